@@ -1,0 +1,1 @@
+"""The REST API robots and scripts use (token authentication)."""

@@ -1,0 +1,6 @@
+from django.apps import AppConfig
+
+
+class ApiConfig(AppConfig):
+    name = "roboearth_web.api"
+    verbose_name = "REST API"

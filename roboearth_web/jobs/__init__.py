@@ -1,0 +1,1 @@
+"""Background jobs (planning, simulation): their rows, Celery tasks and services."""

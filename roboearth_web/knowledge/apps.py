@@ -1,0 +1,6 @@
+from django.apps import AppConfig
+
+
+class KnowledgeConfig(AppConfig):
+    name = "roboearth_web.knowledge"
+    verbose_name = "Knowledge base"

@@ -1,0 +1,1 @@
+"""Browser pages: knowledge base browsing and editing, planning, the dashboard."""

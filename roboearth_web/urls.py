@@ -1,0 +1,16 @@
+"""URL routes: pages, REST API (with its OpenAPI schema), admin and accounts."""
+from django.contrib import admin
+from django.contrib.auth import views as auth_views
+from django.urls import include, path
+from drf_spectacular.views import SpectacularAPIView, SpectacularSwaggerView
+
+urlpatterns = [
+    path("admin/", admin.site.urls),
+    path("accounts/login/", auth_views.LoginView.as_view(), name="login"),
+    path("accounts/logout/", auth_views.LogoutView.as_view(), name="logout"),
+    path("api/schema/", SpectacularAPIView.as_view(), name="api-schema"),
+    path("api/docs/", SpectacularSwaggerView.as_view(url_name="api-schema"), name="api-docs"),
+    path("api/", include("roboearth_web.api.urls")),
+    path("jobs/", include("roboearth_web.jobs.urls")),
+    path("", include("roboearth_web.pages.urls")),
+]
