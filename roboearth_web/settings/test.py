@@ -1,5 +1,7 @@
 """Tests: whatever DATABASE_URL/REDIS_URL the environment gives (CI: PostgreSQL and Redis),
 otherwise SQLite and the in-process worker. Fast password hashing."""
+import os
+
 from .base import *  # noqa: F403
 
 DEBUG = False
@@ -9,3 +11,12 @@ STORAGES = {
     "staticfiles": {"BACKEND": "django.contrib.staticfiles.storage.StaticFilesStorage"},
 }
 ALLOWED_HOSTS = ["*"]
+
+# Only the worker phase of the test run (ROBOEARTH_TEST_PHASE=worker, see ./dev) talks to a real
+# broker; every other test runs jobs in-process so that it never waits for a worker.
+if os.environ.get("ROBOEARTH_TEST_PHASE") != "worker":
+    CELERY_BROKER_URL = "memory://"
+    CELERY_RESULT_BACKEND = "cache+memory://"
+    CELERY_TASK_ALWAYS_EAGER = True
+    CELERY_TASK_STORE_EAGER_RESULT = True
+    CELERY_TASK_EAGER_PROPAGATES = True
