@@ -5,45 +5,26 @@ shown by the view next to the user's unchanged text.
 """
 from __future__ import annotations
 
-import codecs
-
 from django import forms
 from django.conf import settings
 from django.contrib.auth import get_user_model
 from django.utils.text import slugify
 
-from .download_formats import RDF_FORMATS
+from planner.owl.formats import FORMATS, format_for_filename
+from roboearth_web.knowledge.models import KIND_CHOICES
 
-KIND_CHOICES = (
-    ("recipe", "Action recipe"),
-    ("environment", "Environment (semantic map)"),
-    ("robot", "Robot (SRDL)"),
-    ("annotation", "HTN annotations"),
-    ("ontology", "Supporting ontology"),
-)
-FORMAT_CHOICES = (("", "Detect from the content"),) + tuple((f.name, f.label) for f in RDF_FORMATS)
+FORMAT_CHOICES = (("", "Detect from the content"),) + tuple((f.name, f.label) for f in FORMATS)
 ROLE_CHOICES = (("editor", "Editor (may change the document)"), ("viewer", "Viewer (may read it when private)"))
-
-# What the file name says about the format when the user leaves "detect".
-_EXTENSION_FORMATS = {".owl": "xml", ".rdf": "xml", ".xml": "xml", ".ttl": "turtle", ".nt": "nt",
-                      ".jsonld": "json-ld", ".json": "json-ld"}
 
 
 def max_upload_bytes() -> int:
     return int(settings.KB_MAX_UPLOAD_BYTES)
 
 
-def decode_source(data: bytes, *, name: str) -> str:
-    """RDF sources are stored as text; refuse anything that is not UTF-8 (with or without BOM)."""
-    if data.startswith(codecs.BOM_UTF8):
-        data = data[len(codecs.BOM_UTF8):]
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise forms.ValidationError(
-            f"{name} is not UTF-8 text (byte {error.start} cannot be decoded). "
-            "Save it as UTF-8 and upload it again."
-        ) from error
+def text_for_display(data: bytes) -> str:
+    """An uploaded file's text to put back in the editor after a parse error (the service decodes
+    for real, honouring an XML encoding declaration)."""
+    return data.decode("utf-8", errors="replace").lstrip("\ufeff")
 
 
 def _check_size(text: str, *, name: str) -> None:
@@ -59,16 +40,16 @@ def _check_size(text: str, *, name: str) -> None:
 class SearchForm(forms.Form):
     q = forms.CharField(required=False, label="Search", max_length=500,
                         widget=forms.TextInput(attrs={"type": "search", "placeholder": "Title, label or IRI, e.g. PuttingSomethingSomewhere"}))
-    kind = forms.ChoiceField(required=False, choices=(("", "All kinds"),) + KIND_CHOICES)
+    kind = forms.ChoiceField(required=False, choices=[("", "All kinds")] + list(KIND_CHOICES))
 
 
 class DocumentUploadForm(forms.Form):
     """A new document: its identity, and its first revision from a file or pasted text."""
 
-    kind = forms.ChoiceField(choices=KIND_CHOICES)
+    kind = forms.ChoiceField(choices=[("", "Detect from the content")] + list(KIND_CHOICES), required=False)
     title = forms.CharField(max_length=200, required=False,
                             help_text="Leave empty to use the file name.")
-    slug = forms.SlugField(max_length=100, required=False,
+    slug = forms.SlugField(max_length=120, required=False,
                            help_text="The stable identifier in URLs; derived from the title when empty.")
     description = forms.CharField(required=False, widget=forms.Textarea(attrs={"rows": 3}))
     format = forms.ChoiceField(choices=FORMAT_CHOICES, required=False)
@@ -93,14 +74,13 @@ class DocumentUploadForm(forms.Form):
                     f"{upload.name} is {upload.size:,} bytes; the knowledge base accepts at most "
                     f"{max_upload_bytes():,} bytes (setting KB_MAX_UPLOAD_BYTES)."))
                 return data
-            try:
-                data["source_text"] = decode_source(upload.read(), name=upload.name)
-            except forms.ValidationError as error:
-                self.add_error("file", error)
-                return data
-            stem, dot, extension = upload.name.rpartition(".")
-            if not data.get("format") and dot:
-                data["format"] = _EXTENSION_FORMATS.get(f".{extension.lower()}", "")
+            data["source_data"] = upload.read()  # bytes: the knowledge base decodes them
+            data["source_text"] = text_for_display(data["source_data"])
+            data["source_name"] = upload.name
+            by_name = format_for_filename(upload.name)
+            if not data.get("format") and by_name is not None:
+                data["format"] = by_name.name
+            stem, dot, _ = upload.name.rpartition(".")
             base_name = stem if dot else upload.name
         else:
             try:
@@ -108,7 +88,8 @@ class DocumentUploadForm(forms.Form):
             except forms.ValidationError as error:
                 self.add_error("source", error)
                 return data
-            data["source_text"] = pasted
+            data["source_data"] = data["source_text"] = pasted
+            data["source_name"] = None
             base_name = ""
         if not data.get("title"):
             if not base_name:
@@ -116,10 +97,11 @@ class DocumentUploadForm(forms.Form):
                 return data
             data["title"] = base_name
         if not data.get("slug"):
-            data["slug"] = slugify(data["title"])[:100]
+            data["slug"] = slugify(data["title"])[:120]
             if not data["slug"]:
                 self.add_error("slug", "Give an identifier made of letters, digits, hyphens or underscores.")
         data["format"] = data.get("format") or None
+        data["kind"] = data.get("kind") or None
         data["message"] = data.get("message") or "Initial revision"
         return data
 

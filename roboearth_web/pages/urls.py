@@ -1,3 +1,26 @@
-from django.urls import path  # noqa: F401
+"""Browser pages of the knowledge base (included at the site root)."""
+from django.urls import path
 
-urlpatterns: list = []
+from .views import discussions, documents, revisions, roles
+
+app_name = "pages"
+
+urlpatterns = [
+    path("", documents.document_list, name="document-list"),
+    path("documents/new/", documents.document_upload, name="document-upload"),
+    path("documents/<slug:slug>/", documents.document_detail, name="document-detail"),
+    path("documents/<slug:slug>/download/", documents.document_download, name="document-download"),
+    path("documents/<slug:slug>/edit/", revisions.revision_edit, name="revision-edit"),
+    path("documents/<slug:slug>/history/", revisions.revision_history, name="revision-history"),
+    path("documents/<slug:slug>/diff/", revisions.revision_diff, name="revision-diff"),
+    path("documents/<slug:slug>/revisions/<int:number>/", revisions.revision_detail, name="revision-detail"),
+    path("documents/<slug:slug>/revisions/<int:number>/download/", documents.document_download,
+         name="revision-download"),
+    path("documents/<slug:slug>/revisions/<int:number>/revert/", revisions.revision_revert, name="revision-revert"),
+    path("documents/<slug:slug>/roles/", roles.document_roles, name="document-roles"),
+    path("documents/<slug:slug>/roles/revoke/", roles.document_role_revoke, name="document-role-revoke"),
+    path("documents/<slug:slug>/discussions/", discussions.thread_list, name="thread-list"),
+    path("documents/<slug:slug>/discussions/<int:thread_id>/", discussions.thread_detail, name="thread-detail"),
+    path("documents/<slug:slug>/discussions/<int:thread_id>/status/", discussions.thread_status,
+         name="thread-status"),
+]

@@ -33,7 +33,8 @@ def test_bad_owl_fails_the_job_with_the_line(django_capture_on_commit_callbacks)
         job = services.job_create(kind="owl.validate", params={"source": bad, "name": "bad.owl"})
     job.refresh_from_db()
     assert job.status == Job.Status.FAILED
-    assert job.error.startswith("bad.owl:3:"), job.error  # file and line of the undeclared prefix
+    assert job.error.startswith("bad.owl:4:"), job.error  # file and line of the stray close tag
+    assert "opened at line 3" in job.error
     assert job.result is None
 
 

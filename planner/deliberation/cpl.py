@@ -1,0 +1,115 @@
+"""A plan -> a CRAM plan language (CPL) program, as in the paper's Figure 8.
+
+``(def-cram-function NAME () (with-designators (...) (achieve-operator `(!op ,arg ...)) ...))`` with
+one designator per object, location and robot part the plan uses. A location designator describes
+the location by the objects the initial state relates it to (``(location `((in-center-of ,coke1)))``),
+so it depends on their designators; all designators are emitted in a topological order of that
+dependency graph, as ``with-designators`` binds sequentially like ``LET*``. Every comma sits inside a
+backquote, so the text is valid Common Lisp.
+"""
+from __future__ import annotations
+
+import heapq
+import re
+from dataclasses import dataclass
+
+from .errors import DeliberationError
+from .shop_syntax import Atom
+from .world_state import SymbolInfo
+
+# relations of the initial state that describe a location through other designators
+LOCATION_RELATIONS = ("in-center-of", "on-top-of", "in-reach-of", "in-area")
+_LISP_SYMBOL = re.compile(r"^[a-z0-9][a-z0-9*+<>=/_.-]*$")
+
+
+@dataclass(frozen=True)
+class Designator:
+    name: str
+    kind: str  # "object" or "location"
+    form: str
+    depends_on: tuple[str, ...]
+
+
+def _check_symbol(s: str) -> str:
+    if not _LISP_SYMBOL.match(s) or re.fullmatch(r"[0-9.+-]+", s):
+        raise DeliberationError(f"symbol {s!r} cannot be a CPL designator name; rename the individual "
+                                f"(letters, digits and hyphens, not only digits)")
+    return s
+
+
+def designators_for(steps, facts, symbols: dict[str, SymbolInfo]) -> list[Designator]:
+    """The designators the steps need (and what those depend on), in definition order."""
+    relations: dict[str, list[tuple[str, str]]] = {}
+    for f in facts:
+        if f.name in LOCATION_RELATIONS and len(f.args) == 2 and isinstance(f.args[0], str):
+            relations.setdefault(f.args[0], []).append((f.name, str(f.args[1])))
+    wanted: dict[str, Designator] = {}
+    pending = [str(a) for s in steps for a in s.args if isinstance(a, str) and str(a) in symbols]
+    while pending:
+        name = pending.pop(0)
+        if name in wanted:
+            continue
+        info = symbols[name]
+        if info.kind == "location" and relations.get(name):
+            rel = [(r, o) for r, o in relations[name] if o in symbols]
+            inside = " ".join(f"({r} ,{_check_symbol(o)})" for r, o in rel)
+            form = f"(location `({inside}))"
+            deps = tuple(dict.fromkeys(o for _, o in rel))
+        else:
+            form = f"(object '((name {_check_symbol(name)}) (type {_check_symbol(info.type_name)})))"
+            deps = ()
+        wanted[name] = Designator(_check_symbol(name), "location" if form.startswith("(location") else "object", form, deps)
+        pending.extend(d for d in deps if d not in wanted)
+    return _topological(wanted)
+
+
+def _topological(designators: dict[str, Designator]) -> list[Designator]:
+    indeg = {n: 0 for n in designators}
+    users: dict[str, list[str]] = {n: [] for n in designators}
+    for d in designators.values():
+        for dep in d.depends_on:
+            indeg[d.name] += 1
+            users[dep].append(d.name)
+    ready = [n for n, k in indeg.items() if k == 0]
+    heapq.heapify(ready)
+    out = []
+    while ready:
+        n = heapq.heappop(ready)
+        out.append(designators[n])
+        for u in users[n]:
+            indeg[u] -= 1
+            if indeg[u] == 0:
+                heapq.heappush(ready, u)
+    if len(out) != len(designators):
+        raise DeliberationError("designators depend on each other in a cycle: "
+                                + ", ".join(sorted(n for n in designators if n not in {d.name for d in out})))
+    return out
+
+
+def _step_form(step) -> str:
+    args = []
+    for a in step.args:
+        if isinstance(a, (int, float)):
+            args.append(repr(a))
+        else:
+            args.append("," + _check_symbol(str(a)))
+    return "(achieve-operator `(" + " ".join([step.name, *args]) + "))"
+
+
+def write_cpl(steps, facts: tuple[Atom, ...], symbols: dict[str, SymbolInfo], *, name: str = "generated-plan",
+              comment: str = "") -> str:
+    """The CPL program for ``steps`` (internal ``!!`` operators are left out: they move nothing)."""
+    actions = [s for s in steps if not s.name.startswith("!!")]
+    designators = designators_for(actions, facts, symbols)
+    lines = [f";;; {c}" for c in comment.splitlines()] if comment else []
+    lines.append(f"(def-cram-function {_check_symbol(name)} ()")
+    lines.append("  (with-designators")
+    if designators:
+        defs = [f"      ({d.name}\n        {d.form})" for d in designators]
+        lines.append("      (" + "\n".join(defs).lstrip()[0:] + ")")
+    else:
+        lines.append("      ()")
+    for s in actions:
+        lines.append("    " + _step_form(s))
+    lines[-1] += "))"
+    return "\n".join(lines) + "\n"

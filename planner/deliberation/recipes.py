@@ -1,0 +1,163 @@
+"""Recipe -> task network: the recipe's ``subAction`` restrictions, ordered by its
+``orderingConstraints`` (``PartialOrdering-Strict`` individuals with ``occursBeforeInOrdering`` /
+``occursAfterInOrdering``), recursively through sub-recipes, each action becoming the task of the
+HTN method that decomposes it, with its parameters bound through the method's variable mappings.
+"""
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+from rdflib import URIRef
+
+from .annotations import MethodLink
+from .capabilities import named_members
+from .errors import AnnotationError, ParameterError, RecipeStructureError
+from .knowledge import Knowledge
+from .namespaces import CORE, KNOWROB, local_name, symbol
+from .shop_syntax import Atom, Var
+
+SUB_ACTION = KNOWROB.subAction
+
+
+@dataclass(frozen=True)
+class PlannedAction:
+    """One step of the task network: the recipe action, the method chosen for it, and its task."""
+
+    action: str
+    method: str
+    task: Atom
+    bindings: tuple[tuple[str, str], ...]  # (property IRI, individual symbol)
+
+
+def ordered_sub_actions(kb: Knowledge, recipe) -> list:
+    """The recipe's own sub-actions in an order that respects every ordering constraint; ties are
+    broken by IRI so the order is reproducible."""
+    subs = []
+    for r in kb.own_restrictions(recipe, SUB_ACTION):
+        if r.kind != "some":
+            continue
+        for m in named_members(kb, r.filler):
+            if m not in subs:
+                subs.append(m)
+    if not subs:
+        return []
+    pairs = []
+    for r in kb.own_restrictions(recipe, KNOWROB.orderingConstraints):
+        orders = [r.filler] if r.kind == "value" else []
+        for o in orders:
+            before = kb.graph.value(o, KNOWROB.occursBeforeInOrdering)
+            after = kb.graph.value(o, KNOWROB.occursAfterInOrdering)
+            for end in (before, after):
+                if end is None or end not in subs:
+                    raise RecipeStructureError(
+                        f"recipe {recipe}: ordering constraint {o} refers to {end}, which is not one of its "
+                        f"sub-actions ({', '.join(local_name(s) for s in subs)}); fix the constraint or add "
+                        f"a 'subAction some {local_name(end) if end is not None else '?'}' restriction")
+            pairs.append((before, after))
+    succ = {s: set() for s in subs}
+    indeg = {s: 0 for s in subs}
+    for b, a in pairs:
+        if a not in succ[b]:
+            succ[b].add(a)
+            indeg[a] += 1
+    ready = [str(s) for s in subs if indeg[s] == 0]
+    heapq.heapify(ready)
+    by_name = {str(s): s for s in subs}
+    out = []
+    while ready:
+        s = by_name[heapq.heappop(ready)]
+        out.append(s)
+        for a in succ[s]:
+            indeg[a] -= 1
+            if indeg[a] == 0:
+                heapq.heappush(ready, str(a))
+    if len(out) != len(subs):
+        stuck = sorted(local_name(s) for s in subs if s not in out)
+        raise RecipeStructureError(
+            f"recipe {recipe}: its ordering constraints form a cycle among {', '.join(stuck)}; "
+            f"remove one occursBeforeInOrdering/occursAfterInOrdering pair")
+    return out
+
+
+def _method_for(kb: Knowledge, action, links: tuple[MethodLink, ...]) -> MethodLink | None:
+    supers = kb.superclasses(action)
+    candidates = [link for link in links for c in link.decomposes if URIRef(c) in supers]
+    if not candidates:
+        return None
+    # the most specific concept wins (a method for PickingUpAnObject beats one for Action)
+    def depth(link):
+        return max(len(kb.superclasses(URIRef(c))) for c in link.decomposes if URIRef(c) in supers)
+    return max(candidates, key=lambda link: (depth(link), link.platform_specific, -len(link.iri)))
+
+
+def _infer(kb: Knowledge, action, prop, environment_members) -> URIRef | None:
+    """A parameter the operator left open, when the map has exactly one candidate for it."""
+    for r in kb.restrictions(action, prop, "some"):
+        found = [m for m in environment_members if kb.is_instance(m, r.filler)]
+        if len(found) == 1:
+            return found[0]
+    return None
+
+
+def task_network(kb: Knowledge, recipe, links: tuple[MethodLink, ...], *, robot, params: dict,
+                 environment_members=(), _depth: int = 0) -> list[PlannedAction]:
+    """The ordered tasks for ``recipe``. ``params`` maps property IRIs to individuals."""
+    if _depth > 32:
+        raise RecipeStructureError(f"recipe {recipe}: sub-recipes nest deeper than 32 levels (a recipe containing itself?)")
+    own = _method_for(kb, recipe, links) if _depth > 0 else None
+    subs = [] if own else ordered_sub_actions(kb, recipe)
+    if not subs:
+        link = own or _method_for(kb, recipe, links)
+        if link is None:
+            raise AnnotationError(
+                f"no HTN method decomposes {recipe} or any of its superclasses; add a plan:Method with "
+                f"'plan:decomposes' one of them, or give {local_name(recipe)} sub-actions")
+        return [_bind(kb, recipe, link, robot, params, environment_members)]
+    out = []
+    for sub in subs:
+        link = _method_for(kb, sub, links)
+        if link is not None:
+            out.append(_bind(kb, sub, link, robot, params, environment_members))
+        elif ordered_sub_actions(kb, sub):
+            out += task_network(kb, sub, links, robot=robot, params=params,
+                                environment_members=environment_members, _depth=_depth + 1)
+        else:
+            raise AnnotationError(
+                f"sub-action {sub} of recipe {recipe} has no HTN method (no plan:Method decomposes it or a "
+                f"superclass) and no sub-actions of its own; annotate it, e.g. 'plan:decomposes "
+                f"{local_name(sub)}' on a method")
+    return out
+
+
+def _bind(kb: Knowledge, action, link: MethodLink, robot, params, members) -> PlannedAction:
+    by_var: dict[str, str] = {}
+    for prop, var in link.mappings:
+        by_var.setdefault(var, prop)
+    args, bindings = [], []
+    for a in link.head.args:
+        if not isinstance(a, Var):
+            args.append(a)
+            continue
+        prop = by_var.get(a.name)
+        if prop is None:
+            raise AnnotationError(
+                f"{link.iri}: head variable ?{a.name} has no plan:VariableMapping, so the recipe action "
+                f"{local_name(action)} cannot fill it; map it from a recipe property")
+        p = URIRef(prop)
+        value = None
+        for r in kb.restrictions(action, p, "value"):
+            value = r.filler
+        if value is None and p == CORE.performedBy:
+            value = robot
+        if value is None:
+            value = params.get(prop)
+        if value is None:
+            value = _infer(kb, action, p, members)
+        if value is None:
+            raise ParameterError(
+                f"the task needs a value for {local_name(prop)} ({prop}) for {local_name(action)}; pass "
+                f"--param {local_name(prop)}=IRI (the map has no single individual that fits)")
+        args.append(symbol(value))
+        bindings.append((prop, symbol(value)))
+    return PlannedAction(str(action), link.iri, Atom(link.head.name, tuple(args)), tuple(bindings))

@@ -1,0 +1,169 @@
+"""Semantic map + SRDL -> the planner's initial state, and the symbol table the CPL writer needs.
+
+The translation is generic on purpose: every object property between individuals of the map becomes
+a fact named after the property (``core:inReachOf`` -> ``(in-reach-of region thing)``), every class
+of an individual a unary fact (``core:Region`` -> ``(region start-region)``), so that new map
+vocabulary reaches the planner without code changes; the HTN annotations' axioms interpret it. Only
+the robot's own configuration (which arms and tray it has, where it starts, what it holds) needs
+rules, and those follow fixtures/README.md.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from rdflib import Literal, URIRef
+from rdflib.namespace import OWL, RDF, RDFS
+
+from .errors import UnknownIdentifierError
+from .knowledge import Knowledge
+from .namespaces import CORE, KNOWROB, SRDL_COMP, local_name, symbol
+from .shop_syntax import Atom
+
+_SKIP_PROPERTIES = {RDF.type, KNOWROB.describedInMap, OWL.sameAs, RDFS.seeAlso}
+_SKIP_TYPES = {KNOWROB.SemanticMapPerception, KNOWROB.RotationMatrix3D}
+_META = (str(OWL), str(RDF), str(RDFS))
+
+
+def name_symbol(iri) -> str:
+    """A class or property as a predicate name: camelCase split by hyphens, lower case."""
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "-", local_name(iri)).replace("--", "-").lower()
+
+
+@dataclass(frozen=True)
+class SymbolInfo:
+    """What a symbol of the state stands for: its IRI, its kind (``object``, ``location``,
+    ``robot-part``, ``state``) and the type a CPL object designator shows."""
+
+    symbol: str
+    iri: str
+    kind: str
+    type_name: str
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    robot: URIRef
+    arms: tuple[URIRef, ...]
+    grippers: tuple[URIRef, ...]
+    trays: tuple[URIRef, ...]
+
+
+@dataclass(frozen=True)
+class InitialState:
+    facts: tuple[Atom, ...]
+    symbols: dict  # symbol -> SymbolInfo
+    robot: RobotModel
+    start_region: str
+
+
+def robot_model(kb: Knowledge, robot) -> RobotModel:
+    """The robot's arms, grippers and tray: its components typed core:Arm/Gripper/Tray, found
+    through ``srdl2-comp:subComponent`` (or, for SRDL that does not link them, by namespace)."""
+    g = kb.graph
+    comps, stack = set(), [robot]
+    while stack:
+        x = stack.pop()
+        for y in g.objects(x, SRDL_COMP.subComponent):
+            if y not in comps:
+                comps.add(y)
+                stack.append(y)
+    ns = str(robot).rsplit("#", 1)[0]
+
+    def parts(cls):
+        linked = [c for c in comps if kb.is_instance(c, cls)]
+        if not linked:
+            linked = [c for c in kb.instances(cls) if str(c).rsplit("#", 1)[0] == ns]
+        return tuple(sorted(linked, key=str))
+
+    return RobotModel(robot, parts(CORE.Arm), parts(CORE.Gripper), parts(CORE.Tray))
+
+
+def _type_facts(kb: Knowledge, ind) -> list[Atom]:
+    out = []
+    for t in sorted(kb.types(ind), key=str):
+        if isinstance(t, URIRef) and not str(t).startswith(_META):
+            out.append(Atom(name_symbol(t), (symbol(ind),)))
+    return out
+
+
+def _most_specific_type(kb: Knowledge, ind) -> str:
+    asserted = [t for t in kb._asserted_types.get(ind, ()) if isinstance(t, URIRef) and not str(t).startswith(_META)]
+    preferred = [t for t in asserted if str(t).startswith(str(KNOWROB))] or asserted
+    # prefer a type that is not a superclass of another asserted type
+    specific = [t for t in preferred if not any(t != u and kb.is_subclass(u, t) for u in preferred)] or preferred
+    return name_symbol(sorted(specific, key=str)[0]) if specific else "thing"
+
+
+def _value(v):
+    if isinstance(v, Literal):
+        py = v.toPython()
+        if isinstance(py, (int, float)) and not isinstance(py, bool):
+            return py
+        return str(py).lower()
+    return symbol(v)
+
+
+def build_initial_state(kb: Knowledge, robot, environment) -> InitialState:
+    """The facts of the initial state and the symbol table, for ``robot`` in the map ``environment``."""
+    g = kb.graph
+    members = [s for s in g.subjects(KNOWROB.describedInMap, environment)]
+    members = [m for m in members if not (kb.types(m) & _SKIP_TYPES)]
+    if not members:
+        raise UnknownIdentifierError(
+            f"environment {environment} has no objects (nothing is knowrob:describedInMap it); "
+            f"pass the IRI of a knowrob:SemanticEnvironmentMap individual")
+    start = g.value(environment, CORE.robotStartRegion)
+    if start is None:
+        raise UnknownIdentifierError(f"environment {environment} does not say where the robot starts "
+                                     f"(core:robotStartRegion); add it to the map")
+    model = robot_model(kb, robot)
+    symmetric = set(g.subjects(RDF.type, OWL.SymmetricProperty)) | {CORE.adjacentTo}
+    facts: list[Atom] = []
+    symbols: dict[str, SymbolInfo] = {}
+    member_set = set(members)
+
+    for m in sorted(members, key=str):
+        facts += _type_facts(kb, m)
+        is_location = kb.is_instance(m, CORE.Region) or kb.is_instance(m, CORE.SymbolicPose)
+        symbols[symbol(m)] = SymbolInfo(symbol(m), str(m), "location" if is_location else "object",
+                                        _most_specific_type(kb, m))
+        for p, o in sorted(g.predicate_objects(m), key=lambda po: (str(po[0]), str(po[1]))):
+            if p in _SKIP_PROPERTIES or str(p).startswith(_META):
+                continue
+            if isinstance(o, Literal) and not str(p).startswith(str(CORE)):
+                continue  # sizes and the like: geometry is the simulator's business
+            facts.append(Atom(name_symbol(p), (symbol(m), _value(o))))
+            if p in symmetric and isinstance(o, URIRef):
+                facts.append(Atom(name_symbol(p), (symbol(o), symbol(m))))
+            if isinstance(o, URIRef) and o not in member_set and symbol(o) not in symbols:
+                symbols[symbol(o)] = SymbolInfo(symbol(o), str(o), "state", _most_specific_type(kb, o))
+
+    r = symbol(robot)
+    facts.append(Atom("robot", (r,)))
+    facts += [f for f in _type_facts(kb, robot) if f.name != "robot"]
+    facts.append(Atom("robot-at", (r, symbol(start))))
+    symbols[r] = SymbolInfo(r, str(robot), "robot-part", _most_specific_type(kb, robot))
+    for arm in model.arms:
+        a = symbol(arm)
+        facts += _type_facts(kb, arm)
+        facts += [Atom("arm-of", (a, r)), Atom("arm-parked", (a,))]
+        state = g.value(arm, CORE.gripperState)
+        facts.append(Atom("gripper-state", (a, symbol(state) if state is not None else "object-state-closed")))
+        facts += [Atom("holds", (a, symbol(o))) for o in g.objects(arm, CORE.holds)]
+        symbols[a] = SymbolInfo(a, str(arm), "robot-part", "arm")
+    for grip in model.grippers:
+        facts += _type_facts(kb, grip)
+        facts += [Atom("gripper-of-arm", (symbol(grip), symbol(a))) for a in g.objects(grip, CORE.gripperOfArm)]
+        symbols[symbol(grip)] = SymbolInfo(symbol(grip), str(grip), "robot-part", "gripper")
+    for tray in model.trays:
+        t = symbol(tray)
+        facts += _type_facts(kb, tray)
+        facts += [Atom("tray-of", (t, r)), Atom("tray-config", (t, "tray-down"))]
+        facts += [Atom("on-tray", (symbol(o), t)) for o in g.objects(tray, CORE.holds)]
+        symbols[t] = SymbolInfo(t, str(tray), "robot-part", "tray")
+    for const, kind in (("object-state-open", "object-state"), ("object-state-closed", "object-state"),
+                        ("tray-up", "tray-configuration"), ("tray-down", "tray-configuration")):
+        symbols.setdefault(const, SymbolInfo(const, str(CORE[const]), "state", kind))
+    unique = tuple(dict.fromkeys(facts))
+    return InitialState(unique, symbols, model, symbol(start))

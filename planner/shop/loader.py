@@ -1,0 +1,276 @@
+"""From Lisp forms to the domain model: ``defdomain``, ``defproblem`` and ``make-problem`` as they
+are written in the wild (inside ``defun``/``let``/``eval-when``, quoted, SHOP2 and SHOP3 argument
+forms).  Shape errors name the form, its line and what a correct form looks like."""
+from __future__ import annotations
+
+from .errors import ShopSyntaxError
+from .model import EMPTY_TASKS, Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
+from .sexpr import SList, read_all
+from .terms import DottedList, Var
+
+_ARITHMETIC_HEADS = {"+", "-", "*", "/", "max", "min", "abs", "1+", "1-", "expt", "sqrt", "float",
+                     "if", "eval", "quote", "length"}
+
+
+def _pos(form, source):
+    return {"source": source, "line": getattr(form, "line", None), "column": getattr(form, "column", None)}
+
+
+def _unquote(form):
+    while isinstance(form, tuple) and len(form) == 2 and form[0] in ("quote", "quasiquote"):
+        form = form[1]
+    return form
+
+
+def _walk(forms, heads):
+    """Yield every form headed by one of ``heads``, looking inside wrappers but not inside a hit."""
+    for form in forms:
+        if isinstance(form, tuple) and form:
+            if form[0] in heads:
+                yield form
+            else:
+                yield from _walk(form, heads)
+
+
+def parse_domain(text: str, source: str = "<domain>") -> Domain:
+    """The first ``defdomain`` in ``text`` (wrappers, comments and other forms are tolerated)."""
+    forms = read_all(text, source)
+    for form in _walk(forms, ("defdomain",)):
+        return domain_from_form(form, source)
+    raise ShopSyntaxError("no (defdomain name (...)) form found; a SHOP domain file must contain one",
+                          source=source)
+
+
+def parse_problems(text: str, source: str = "<problem>") -> tuple[Problem, ...]:
+    """Every ``defproblem`` / ``make-problem`` form in ``text``, in order."""
+    forms = read_all(text, source)
+    problems = tuple(problem_from_form(f, source)
+                     for f in _walk(forms, ("defproblem", "make-problem")))
+    if not problems:
+        raise ShopSyntaxError("no (defproblem ...) or (make-problem ...) form found", source=source)
+    return problems
+
+
+def domain_from_form(form, source: str) -> Domain:
+    if len(form) < 3:
+        raise ShopSyntaxError("defdomain needs a name and a list of items: (defdomain name (items...))",
+                              **_pos(form, source))
+    name = form[1]
+    if isinstance(name, tuple):   # (defdomain (name :redefine-ok t) ...)
+        name = name[0] if name else None
+    if not isinstance(name, str):
+        raise ShopSyntaxError("the domain name must be a symbol", **_pos(form, source))
+    items = _unquote(form[2])
+    if not isinstance(items, tuple):
+        raise ShopSyntaxError("defdomain's second argument must be a list of items", **_pos(form, source))
+    operators, methods, axioms = [], [], []
+    for item in items:
+        if not isinstance(item, tuple) or not item:
+            raise ShopSyntaxError(f"a domain item must be a list such as (:operator ...), got {item!r}",
+                                  **_pos(form, source))
+        kind = item[0]
+        if kind == ":operator":
+            operators.append(operator_from_form(item, source))
+        elif kind == ":method":
+            methods.append(method_from_form(item, source))
+        elif kind == ":-":
+            axioms.append(axiom_from_form(item, source))
+        else:
+            raise ShopSyntaxError(
+                f"unsupported domain item {kind!r}: the planner reads :operator, :method and :- items",
+                **_pos(item, source))
+    return Domain(name=name, operators=tuple(operators), methods=tuple(methods), axioms=tuple(axioms),
+                  source=source)
+
+
+def _check_head(head, item, source, what, bang: bool | None):
+    if not isinstance(head, tuple) or not head or not isinstance(head[0], str):
+        raise ShopSyntaxError(f"{what} head must be a list starting with a symbol, got {head!r}",
+                              **_pos(item, source))
+    if bang is True and not head[0].startswith("!"):
+        raise ShopSyntaxError(f"operator name {head[0]!r} must start with '!'", **_pos(item, source))
+    if bang is False and head[0].startswith("!"):
+        raise ShopSyntaxError(f"method name {head[0]!r} must not start with '!' (that marks operators)",
+                              **_pos(item, source))
+    return tuple(head)
+
+
+def _is_cost(form) -> bool:
+    if isinstance(form, (int, float)) or isinstance(form, Var):
+        return True
+    return isinstance(form, tuple) and bool(form) and form[0] in _ARITHMETIC_HEADS
+
+
+def _effects(form):
+    """A delete or add list: a list of atoms, a single atom, or a variable holding a list."""
+    if isinstance(form, Var):
+        return form
+    if isinstance(form, tuple) and form and isinstance(form[0], str) and form[0] not in (":protection", "forall"):
+        return (tuple(form),)   # a single atom written without the enclosing list
+    if isinstance(form, tuple) and form and form[0] in (":protection", "forall"):
+        return (tuple(form),)
+    return tuple(form) if isinstance(form, tuple) else form
+
+
+def operator_from_form(item, source) -> Operator:
+    """SHOP2 ``(:operator h pre del add [cost])``; also SHOP1 ``(:operator h del add [cost])``,
+    which SHOP3 still accepts and the logistics and blocks domains use."""
+    parts = item[1:]
+    if not parts:
+        raise ShopSyntaxError("(:operator (!name ?args) precondition delete add [cost]) needs a head",
+                              **_pos(item, source))
+    head = _check_head(parts[0], item, source, "an operator", True)
+    rest = parts[1:]
+    if len(rest) == 2:
+        pre, dele, add, cost = (), rest[0], rest[1], 1.0
+    elif len(rest) == 3:
+        if _is_cost(rest[2]) and not isinstance(rest[2], Var):
+            pre, dele, add, cost = (), rest[0], rest[1], rest[2]
+        else:
+            pre, dele, add, cost = rest[0], rest[1], rest[2], 1.0
+    elif len(rest) == 4:
+        pre, dele, add, cost = rest
+    else:
+        raise ShopSyntaxError(
+            f"operator {head[0]} has {len(rest)} parts after its head; expected "
+            "precondition, delete list, add list and an optional cost", **_pos(item, source))
+    return Operator(head=head, precondition=pre, delete=_effects(dele), add=_effects(add), cost=cost,
+                    line=getattr(item, "line", None))
+
+
+def method_from_form(item, source) -> Method:
+    parts = item[1:]
+    if not parts:
+        raise ShopSyntaxError("(:method (name ?args) [branch-name] precondition tasks ...) needs a head",
+                              **_pos(item, source))
+    head = _check_head(parts[0], item, source, "a method", False)
+    rest = list(parts[1:])
+    branches = []
+    while rest:
+        name = None
+        if isinstance(rest[0], str) and len(rest) >= 3:
+            name = rest.pop(0)
+        if len(rest) < 2:
+            raise ShopSyntaxError(
+                f"method {head[0]}: each branch needs a precondition and a task list "
+                f"(branch {len(branches) + 1} is incomplete)", **_pos(item, source))
+        pre = rest.pop(0)
+        tasks = task_list_from_form(rest.pop(0), item, source)
+        branches.append(Branch(name, pre, tasks))
+    if not branches:
+        raise ShopSyntaxError(f"method {head[0]} has no branches", **_pos(item, source))
+    return Method(head=head, branches=tuple(branches), line=getattr(item, "line", None))
+
+
+def axiom_from_form(item, source) -> Axiom:
+    parts = item[1:]
+    if not parts:
+        raise ShopSyntaxError("(:- (head ?args) [name] tail ...) needs a head", **_pos(item, source))
+    head = _check_head(parts[0], item, source, "an axiom", None)
+    rest = list(parts[1:])
+    if not rest:
+        return Axiom(head=head, branches=(Branch(None, ()),), line=getattr(item, "line", None))
+    branches = []
+    while rest:
+        name = None
+        if isinstance(rest[0], str) and len(rest) >= 2:
+            name = rest.pop(0)
+        branches.append(Branch(name, rest.pop(0)))
+    return Axiom(head=head, branches=tuple(branches), line=getattr(item, "line", None))
+
+
+def task_from_form(form, item, source) -> TaskAtom:
+    body = tuple(form)
+    immediate = False
+    if body and body[0] == ":task":
+        body = body[1:]
+    if body and body[0] == ":immediate":
+        immediate = True
+        body = body[1:]
+    if not body or not isinstance(body[0], str):
+        raise ShopSyntaxError(f"a task must be (name args...), got {form!r}", **_pos(item, source))
+    return TaskAtom(body[0], tuple(body[1:]), immediate)
+
+
+def task_list_from_form(form, item, source) -> TaskList:
+    """SHOP's ``process-task-list``: () is empty; (:ordered ..)/(:unordered ..) are kept; a bare
+    task becomes a one-task ordered list; a list of tasks is ordered."""
+    form = _unquote(form)
+    if isinstance(form, DottedList) or not isinstance(form, tuple):
+        raise ShopSyntaxError(f"a task list must be a list, got {form!r}", **_pos(item, source))
+    if not form:
+        return EMPTY_TASKS
+    head = form[0]
+    if head in (":ordered", ":unordered"):
+        items = []
+        for sub in form[1:]:
+            tl = task_list_from_form(sub, item, source) if _is_task_list(sub) else None
+            if tl is None:
+                items.append(task_from_form(sub, item, source))
+            elif tl.items:
+                items.append(tl)
+        return TaskList(head == ":ordered", tuple(items))
+    if isinstance(head, str):
+        return TaskList(True, (task_from_form(form, item, source),))
+    items = []
+    for sub in form:
+        if _is_task_list(sub):
+            tl = task_list_from_form(sub, item, source)
+            if tl.items:
+                items.append(tl)
+        else:
+            if not isinstance(sub, tuple):
+                raise ShopSyntaxError(f"a task must be a list (name args...), got {sub!r}",
+                                      **_pos(item, source))
+            items.append(task_from_form(sub, item, source))
+    return TaskList(True, tuple(items))
+
+
+def _is_task_list(form) -> bool:
+    return isinstance(form, tuple) and bool(form) and form[0] in (":ordered", ":unordered")
+
+
+def problem_from_form(form, source) -> Problem:
+    line = getattr(form, "line", None)
+    args = [_unquote(a) for a in form[1:]]
+    if form[0] == "make-problem" or len(args) in (3, 4):
+        pass
+    if len(args) == 4:
+        name, domain_name, state, tasks = args
+    elif len(args) == 3:
+        name, state, tasks = args
+        domain_name = None
+    else:
+        raise ShopSyntaxError(
+            f"({form[0]} name [domain] state tasks) takes 3 or 4 arguments, got {len(args)}",
+            **_pos(form, source))
+    if isinstance(name, tuple) and name:   # SHOP3: (defproblem (name :keys...) ...)
+        name = name[0]
+    if isinstance(domain_name, tuple):
+        domain_name = domain_name[0] if domain_name else None
+    if not isinstance(name, str):
+        raise ShopSyntaxError("a problem name must be a symbol", **_pos(form, source))
+    if not isinstance(state, tuple):
+        raise ShopSyntaxError(f"problem {name}: the initial state must be a list of atoms",
+                              **_pos(form, source))
+    atoms = []
+    for atom in state:
+        if not isinstance(atom, tuple) or not atom or not isinstance(atom[0], str):
+            raise ShopSyntaxError(f"problem {name}: {atom!r} is not an atom (pred args...)",
+                                  **_pos(form, source))
+        atoms.append(_plain(atom))
+    return Problem(name=name, domain_name=domain_name, state=tuple(atoms),
+                   tasks=task_list_from_form(tasks, form, source), source=source, line=line)
+
+
+def _plain(term):
+    """Strip reader position wrappers so that state atoms are plain hashable tuples."""
+    if isinstance(term, tuple):
+        return tuple(_plain(t) for t in term)
+    if isinstance(term, DottedList):
+        return DottedList(tuple(_plain(t) for t in term.items), _plain(term.tail))
+    return term
+
+
+def plain(term):
+    return _plain(term)

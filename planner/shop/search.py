@@ -1,0 +1,580 @@
+"""SHOP2's search: depth-first forward decomposition with backtracking, on an explicit stack.
+
+``seek-plans`` in SHOP3 is recursive; here every search node is a generator of its successors and the
+stack holds those generators, so a 2000-step plan needs no deep recursion.  The state is changed in
+place by operators and rolled back from its undo log whenever the search returns to a node (no state
+copies).  Which task is tried, in which order, follows SHOP3: if a top task is ``:immediate`` only the
+first such task is tried; otherwise every top task is tried in order; methods in the order written,
+branches as if-then-else, satisfiers in SHOP's order (see :mod:`planner.shop.conditions`), and method
+reductions are forced immediate (SHOP's ``force-immediate-reduction``).
+"""
+from __future__ import annotations
+
+import itertools
+import sys
+import time
+
+from .conditions import ALL, Condition, Context, Scope, _collect_all, build, compile_goal, \
+    compile_pattern, match, normalize
+from .errors import ShopError, UnboundVariableError, UnknownTaskError
+from .lisp import UNBOUND, LispCompiler, strip
+from .model import Domain, Problem, TaskAtom, TaskList
+from .network import Leaf, Seq, complete, force_immediate, leaves, reduce, resolve
+from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
+from .state import State
+from .terms import DottedList, Var, format_term
+
+WHICH = ("first", "all", "shortest", "cheapest")
+DEFAULT_MAX_DEPTH = 100_000
+_PROT = 1
+_ATOM = 0
+_fresh_counter = itertools.count(1)
+
+
+def _where(kind, item) -> str:
+    line = getattr(item, "line", None)
+    return f" in {kind} {item.name}" + (f" (line {line})" if line else "")
+
+
+def _unbound_names(p, env, scope: Scope) -> list[str]:
+    names = scope.names()
+    out = []
+
+    def walk(q):
+        if q[0] == "v":
+            if env[q[1]] is UNBOUND:
+                out.append(names[q[1]])
+        elif q[0] == "l":
+            for r in q[1]:
+                walk(r)
+        elif q[0] == "d":
+            for r in q[1]:
+                walk(r)
+            walk(q[2])
+    walk(p)
+    return out
+
+
+class _Effects:
+    """A delete or add list, expanded per application in SHOP's order."""
+
+    def __init__(self, form, scope: Scope, ctx: Context, where: str, what: str):
+        self.scope = scope
+        self.where = where
+        self.what = what
+        self.ctx = ctx
+        if isinstance(form, Var):
+            self.var = compile_pattern(form, scope)
+            self.items = None
+        else:
+            self.var = None
+            self.items = [self._compile_item(e) for e in (form or ())]
+
+    def _compile_item(self, e):
+        e = strip(e)
+        if not isinstance(e, tuple) or not e:
+            raise ShopError(f"{e!r} is not an effect (an atom, (:protection atom) or (forall ...)){self.where}")
+        if e[0] == ":protection":
+            return (_PROT, compile_pattern(e[1], self.scope), e)
+        if e[0] == "forall":
+            if len(e) != 4:
+                raise ShopError(f"(forall (?vars) bounds effects) expected, got {format_term(e)}{self.where}")
+            bounds = compile_goal(normalize(e[2]), self.scope, ALL, self.ctx, self.where)
+            subs = [self._compile_item(x) for x in (e[3] if isinstance(e[3], tuple) and e[3] and isinstance(e[3][0], tuple) else (e[3],))]
+            return (2, bounds, subs)
+        return (_ATOM, compile_pattern(e, self.scope), e)
+
+    def expand(self, env) -> list:
+        """SHOP's process-*-list + shop-union: last written first, each atom once."""
+        seq: list = []
+        if self.var is not None:
+            value = build(self.var, env)
+            if value is UNBOUND:
+                raise UnboundVariableError(f"the {self.what} list variable has no value{self.where}")
+            if not isinstance(value, tuple):
+                raise ShopError(f"the {self.what} list variable holds {format_term(value)}, not a list of "
+                                f"atoms{self.where}")
+            for atom in value:
+                if isinstance(atom, tuple) and atom and atom[0] == ":protection":
+                    seq.append((_PROT, atom[1]))
+                else:
+                    seq.append((_ATOM, atom))
+        else:
+            self._expand_items(self.items, env, seq)
+        out = []
+        seen = set()
+        for item in reversed(seq):
+            if item not in seen:
+                seen.add(item)
+                out.append(item)
+        return out
+
+    def _expand_items(self, items, env, seq):
+        for item in items:
+            if item[0] == 2:
+                for snap in _collect_all(item[1], env):
+                    self._expand_items(item[2], list(snap), seq)
+                continue
+            kind, pat, form = item
+            value = build(pat, env)
+            if value is UNBOUND:
+                names = ", ".join(_unbound_names(pat, env, self.scope))
+                raise UnboundVariableError(
+                    f"unbound variable {names} in the {self.what} effect {format_term(form)}{self.where}: "
+                    f"bind it in the precondition or the operator's head")
+            seq.append((kind, value))
+
+
+class CompiledOperator:
+    def __init__(self, op, ctx: Context):
+        self.op = op
+        self.name = op.name
+        self.where = _where("operator", op)
+        scope = self.scope = Scope()
+        self.head = [compile_pattern(strip(a), scope) for a in op.head[1:]]
+        self.has_pre = normalize(op.precondition) != ("and",)
+        self.pre = Condition(op.precondition, scope, ctx, self.where) if self.has_pre else None
+        self.dels = _Effects(op.delete, scope, ctx, self.where, "delete")
+        self.adds = _Effects(op.add, scope, ctx, self.where, "add")
+        cost = strip(op.cost)
+        if isinstance(cost, (int, float)):
+            self.cost = lambda env, c=cost: c
+        else:
+            self.cost = LispCompiler(scope.slot, self.where).compile(cost)
+        self.nslots = len(scope)
+
+
+class CompiledMethod:
+    def __init__(self, method, ctx: Context):
+        self.method = method
+        self.name = method.name
+        self.where = _where("method", method)
+        scope = self.scope = Scope()
+        self.head = [compile_pattern(strip(a), scope) for a in method.head[1:]]
+        self.branches = []
+        for i, br in enumerate(method.branches):
+            cond = Condition(br.precondition, scope, ctx, self.where + f", branch {br.name or i + 1}")
+            self.branches.append((br.name or f"branch-{i + 1}", cond, _compile_tasks(br.tasks, scope)))
+        self.nslots = len(scope)
+
+
+def _compile_tasks(tl: TaskList, scope: Scope):
+    def comp(item):
+        if isinstance(item, TaskAtom):
+            return ("t", item.name, [compile_pattern(strip(a), scope) for a in item.args], item.immediate)
+        return ("s", item.ordered, [comp(i) for i in item.items])
+    return comp(tl)
+
+
+def _build_fresh(p, env, fresh):
+    kind = p[0]
+    if kind == "c":
+        return p[1]
+    if kind == "v":
+        v = env[p[1]]
+        if v is UNBOUND:
+            v = fresh.get(p[1])
+            if v is None:
+                v = fresh[p[1]] = Var(f"?v{next(_fresh_counter)}")
+        return v
+    if kind == "l":
+        return tuple(_build_fresh(q, env, fresh) for q in p[1])
+    items = tuple(_build_fresh(q, env, fresh) for q in p[1])
+    tail = _build_fresh(p[2], env, fresh)
+    if isinstance(tail, tuple):
+        return items + tail
+    return DottedList(items, tail)
+
+
+def _instantiate(tmpl, env, fresh):
+    if tmpl[0] == "t":
+        return Leaf(tmpl[1], tuple(_build_fresh(p, env, fresh) for p in tmpl[2]), tmpl[3])
+    children = tuple(c for c in (_instantiate(x, env, fresh) for x in tmpl[2]) if c is not None)
+    if not children:
+        return None
+    return Seq(tmpl[1], children)
+
+
+def network_of(tl: TaskList):
+    def conv(item):
+        if isinstance(item, TaskAtom):
+            return Leaf(item.name, tuple(strip(a) for a in item.args), item.immediate)
+        children = tuple(c for c in (conv(i) for i in item.items) if c is not None)
+        return Seq(item.ordered, children) if children else None
+    return conv(tl)
+
+
+def _unify_head(head, args, env):
+    """Bind the clause's head slots to the task's arguments; free task variables become aliases."""
+    aliases = []
+    trail: list = []
+    if len(head) != len(args):
+        return None
+    for hp, a in zip(head, args):
+        if isinstance(a, Var):
+            aliases.append((hp, a))
+            continue
+        if not match(hp, a, env, trail):
+            return None
+    return aliases
+
+
+def _bind_aliases(aliases, env, bindings):
+    """After a precondition: give free task variables the values their head slots got."""
+    if not aliases:
+        return bindings
+    new = None
+    for hp, var in aliases:
+        value = build(hp, env)
+        if value is UNBOUND:
+            if hp[0] == "v":
+                env[hp[1]] = var   # the variable travels on, still free
+            continue
+        current = (new or bindings).get(var)
+        if current is not None:
+            if current != value:
+                return None
+            continue
+        if new is None:
+            new = dict(bindings)
+        new[var] = value
+    return new if new is not None else bindings
+
+
+class _located:
+    """Give errors raised while compiling a clause the clause's file and line."""
+
+    def __init__(self, source, line):
+        self.source, self.line = source, line
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if isinstance(exc, ShopError):
+            if exc.source is None:
+                exc.source = self.source
+            if exc.line is None:
+                exc.line = self.line
+        return False
+
+
+class Planner:
+    """A domain compiled for search.  Compiling is done once per domain; searches reuse it."""
+
+    def __init__(self, domain: Domain):
+        self.domain = domain
+        self.ctx = Context(domain)
+        self._ops: dict = {}
+        self._methods: dict = {}
+        self._checkers: dict = {}
+
+    def operator(self, name):
+        cop = self._ops.get(name)
+        if cop is None:
+            op = self.domain.operator(name)
+            if op is None:
+                return None
+            with _located(self.domain.source, op.line):
+                cop = self._ops[name] = CompiledOperator(op, self.ctx)
+        return cop
+
+    def methods(self, name):
+        cms = self._methods.get(name)
+        if cms is None:
+            cms = []
+            for m in self.domain.methods_for(name):
+                with _located(self.domain.source, m.line):
+                    cms.append(CompiledMethod(m, self.ctx))
+            self._methods[name] = cms
+        return cms
+
+    def check(self, problem: Problem) -> None:
+        """Every task the problem or a method names must be an operator or a method."""
+        def check_atom(atom: TaskAtom, where: str, line):
+            if atom.name.startswith("!"):
+                op = self.domain.operator(atom.name)
+                if op is None:
+                    raise UnknownTaskError(f"unknown operator {atom.name}{where}: the domain defines no "
+                                           f"(:operator ({atom.name} ...) ...)", source=self.domain.source
+                                           if "method" in where else problem.source, line=line)
+            elif not self.domain.methods_for(atom.name):
+                raise UnknownTaskError(f"unknown task {atom.name}{where}: the domain defines no "
+                                       f"(:method ({atom.name} ...) ...)",
+                                       source=self.domain.source if "method" in where else problem.source,
+                                       line=line)
+        for atom in problem.tasks.atoms():
+            check_atom(atom, f" in problem {problem.name}", problem.line)
+        for m in self.domain.methods:
+            for br in m.branches:
+                for atom in br.tasks.atoms():
+                    check_atom(atom, f" in method {m.name}", m.line)
+
+    # -- protections -----------------------------------------------------------------------------
+    def _holds(self, literal) -> bool:
+        fn = self._checkers.get(literal)
+        if fn is None:
+            positive = literal
+            negate = False
+            if isinstance(literal, tuple) and literal and literal[0] == "not" and len(literal) == 2:
+                positive, negate = literal[1], True
+            if isinstance(positive, tuple) and positive and not self.domain.axioms_for(positive[0]):
+                def fn(positive=positive, negate=negate):
+                    return (positive in self.ctx.state) != negate
+            else:
+                solve, n = self.ctx.dynamic_goal(literal, "first")
+
+                def fn(solve=solve, n=n):
+                    return solve([UNBOUND] * n, lambda: True)
+            self._checkers[literal] = fn
+        return fn()
+
+    def _protections_ok(self, state: State) -> bool:
+        for literal in state.protections:
+            if not self._holds(literal):
+                return False
+        return True
+
+    # -- one operator application ----------------------------------------------------------------
+    def apply(self, cop: CompiledOperator, args, bindings, state: State):
+        env = [UNBOUND] * cop.nslots
+        aliases = _unify_head(cop.head, args, env)
+        if aliases is None:
+            return None
+        if cop.has_pre:
+            snap = cop.pre.first(env)
+            if snap is None:
+                return None
+            env = list(snap)
+        bindings = _bind_aliases(aliases, env, bindings)
+        if bindings is None:
+            return None
+        dels = cop.dels.expand(env)
+        adds = cop.adds.expand(env)
+        cost = cop.cost(env)
+        if isinstance(cost, bool) or not isinstance(cost, (int, float)):
+            cost = 1
+        mark = state.mark()
+        for kind, x in dels:
+            if kind == _PROT:
+                state.unprotect(x)
+            else:
+                state.delete(x)
+        for kind, x in adds:
+            if kind == _ATOM:
+                state.add(x)
+        if state.protections and not self._protections_ok(state):
+            state.undo_to(mark)
+            return None
+        for kind, x in adds:
+            if kind == _PROT:
+                if not self._holds(x):
+                    state.undo_to(mark)
+                    raise ShopError(f"operator {cop.name} adds the protection {format_term(x)}, which "
+                                    f"does not hold in the state{cop.where}")
+                state.protect(x)
+        step_args = tuple(_build_fresh(p, env, {}) for p in cop.head)
+        return Step(cop.name, step_args, float(cost)), bindings
+
+    def reductions(self, cm: CompiledMethod, args, bindings):
+        env0 = [UNBOUND] * cm.nslots
+        aliases = _unify_head(cm.head, args, env0)
+        if aliases is None:
+            return []
+        for name, cond, tmpl in cm.branches:
+            sols = cond.all(env0)
+            if not sols:
+                continue
+            out = []
+            seen = set()
+            fresh: dict = {}
+            for snap in sols:
+                env = list(snap)
+                nb = _bind_aliases(aliases, env, bindings)
+                if nb is None:
+                    continue
+                red = _instantiate(tmpl, env, fresh)
+                alts = force_immediate(red) if red is not None else [None]
+                for alt in alts:
+                    key = alt.key() if alt is not None else None
+                    if key in seen:
+                        continue
+                    seen.add(key)
+                    out.append((name, alt, nb))
+            return out
+        return []
+
+    # -- the search --------------------------------------------------------------------------------
+    def search(self, problem: Problem, which="first", time_limit=None, max_nodes=None, max_depth=None,
+               progress=None, cost_bound=None) -> SearchResult:
+        if which not in WHICH:
+            raise ValueError(f"which must be one of {', '.join(WHICH)}, not {which!r}")
+        self.check(problem)
+        if max_depth is None:
+            max_depth = DEFAULT_MAX_DEPTH
+        old_limit = sys.getrecursionlimit()
+        sys.setrecursionlimit(max(old_limit, 200_000))
+        state = State(problem.state)
+        self.ctx.state = state
+        started = time.perf_counter()
+        deadline = started + time_limit if time_limit is not None else None
+        net = network_of(problem.tasks)
+        from .network import top_tasks
+        root = (net, tuple(top_tasks(net)), None, 0.0, 0, 0, {}, None)
+        plans: list = []
+        best_len = None
+        best_cost = None
+        nodes = 0
+        backtracks = 0
+        limit = None
+        stack = [(self._expand(root, state), state.mark())]
+        try:
+            while stack:
+                gen, mark = stack[-1]
+                if state.mark() != mark:
+                    state.undo_to(mark)
+                child = next(gen, None)
+                if child is None:
+                    stack.pop()
+                    backtracks += 1
+                    continue
+                nodes += 1
+                if nodes & 63 == 0:
+                    if deadline is not None and time.perf_counter() > deadline:
+                        limit = "time"
+                        break
+                    if progress is not None and nodes & 1023 == 0:
+                        progress(nodes)
+                if max_nodes is not None and nodes >= max_nodes:
+                    limit = "nodes"
+                    if not child[1]:
+                        plans.append(self._plan(child, net))
+                    break
+                if which == "shortest" and best_len is not None and child[4] >= best_len:
+                    continue
+                if which == "cheapest" and best_cost is not None and child[3] >= best_cost:
+                    continue
+                if cost_bound is not None and child[3] > cost_bound:
+                    continue
+                if not child[1]:
+                    plan = self._plan(child, net)
+                    if which == "first":
+                        plans.append(plan)
+                        break
+                    if which == "all":
+                        plans.append(plan)
+                    elif which == "shortest":
+                        plans[:] = [plan]
+                        best_len = child[4]
+                    else:
+                        plans[:] = [plan]
+                        best_cost = child[3]
+                    continue
+                if child[5] >= max_depth:
+                    limit = "depth"
+                    continue
+                stack.append((self._expand(child, state), state.mark()))
+        finally:
+            sys.setrecursionlimit(old_limit)
+            state.undo_to(0)
+        seconds = time.perf_counter() - started
+        if progress is not None:
+            progress(nodes)
+        stats = Stats(nodes_expanded=nodes, backtracks=backtracks, seconds=seconds, plans_found=len(plans),
+                      inferences=self.ctx.inferences)
+        explanation = None
+        if not plans:
+            from .explain import explain_failure
+            explanation = explain_failure(self, problem)
+        return SearchResult(plans=tuple(plans), stats=stats, limit=limit, explanation=explanation)
+
+    def _expand(self, node, state):
+        top = node[1]
+        for leaf in top:
+            if leaf.immediate:
+                yield from self._expand_task(node, leaf, state)
+                return
+        for leaf in top:
+            yield from self._expand_task(node, leaf, state)
+
+    def _expand_task(self, node, leaf, state):
+        net, top, plan, cost, nact, depth, bindings, events = node
+        args = leaf.args if leaf.ground else resolve(leaf.args, bindings)
+        if leaf.primitive:
+            cop = self.operator(leaf.name)
+            if cop is None:
+                raise UnknownTaskError(f"unknown operator {leaf.name}: the domain defines no "
+                                       f"(:operator ({leaf.name} ...) ...)", source=self.domain.source)
+            res = self.apply(cop, args, bindings, state)
+            if res is None:
+                return
+            step, nb = res
+            new_net, new_top = complete(net, top, leaf)
+            yield (new_net, new_top, (step, plan), cost + step.cost,
+                   nact + (0 if step.internal else 1), depth + 1, nb, (("s", leaf, step), events))
+            return
+        cms = self.methods(leaf.name)
+        if not cms:
+            raise UnknownTaskError(f"unknown task {leaf.name}: the domain defines no method for it",
+                                   source=self.domain.source)
+        for cm in cms:
+            for name, alt, nb in self.reductions(cm, args, bindings):
+                if alt is None:
+                    new_net, new_top = complete(net, top, leaf)
+                else:
+                    new_net, new_top = reduce(net, top, leaf, alt)
+                yield (new_net, new_top, plan, cost, nact, depth + 1, nb,
+                       (("r", leaf, cm.name, name, alt), events))
+
+    def _plan(self, node, root_net) -> Plan:
+        steps = []
+        p = node[2]
+        while p is not None:
+            steps.append(p[0])
+            p = p[1]
+        steps.reverse()
+        bindings = node[6]
+        events = []
+        e = node[7]
+        while e is not None:
+            events.append(e[0])
+            e = e[1]
+        events.reverse()
+        info = {}
+        step_no = {}
+        index = 0
+        for ev in events:
+            if ev[0] == "s":
+                info[id(ev[1])] = ("s", index)
+                index += 1
+            else:
+                info[id(ev[1])] = ("r", ev[2], ev[3], tuple(leaves(ev[4])))
+
+        def node_of(leaf):
+            task = (leaf.name,) + tuple(resolve(leaf.args, bindings))
+            rec = info.get(id(leaf))
+            if rec is None:
+                return TreeNode(task=task)
+            if rec[0] == "s":
+                return TreeNode(task=task, step=rec[1])
+            return TreeNode(task=task, method=rec[1], branch=rec[2], children=tuple(node_of(c) for c in rec[3]))
+
+        old = sys.getrecursionlimit()
+        sys.setrecursionlimit(max(old, 200_000))
+        try:
+            roots = tuple(node_of(l) for l in leaves(root_net))
+        finally:
+            sys.setrecursionlimit(old)
+        return Plan(steps=tuple(steps), cost=float(node[3]), tree=PlanTree(roots))
+
+
+def find_plans(domain: Domain, problem: Problem, which: str = "first", time_limit=None, max_nodes=None,
+               max_depth=None, progress=None, cost_bound=None) -> SearchResult:
+    """Search for plans of ``problem`` in ``domain`` (SHOP2 semantics).
+
+    ``which``: "first", "all", "shortest" (fewest actions, ties: first found) or "cheapest"
+    (lowest cost, branch and bound, ties: first found).  ``cost_bound`` prunes partial plans costing
+    more (SHOP's ``:optimize-cost N``).  Limits never hang: the result says which one was hit and
+    carries the plans found so far."""
+    return Planner(domain).search(problem, which=which, time_limit=time_limit, max_nodes=max_nodes,
+                                  max_depth=max_depth, progress=progress, cost_bound=cost_bound)

@@ -1,0 +1,240 @@
+"""The REST API for people's scripts and robots (token auth): one view per operation, each reading
+its input, calling one service or selector, and shaping the answer."""
+from __future__ import annotations
+
+from django.http import HttpResponse
+from drf_spectacular.types import OpenApiTypes
+from drf_spectacular.utils import OpenApiParameter, OpenApiResponse, extend_schema
+from rest_framework import status
+from rest_framework.negotiation import BaseContentNegotiation
+from rest_framework.pagination import LimitOffsetPagination
+from rest_framework.parsers import FormParser, JSONParser, MultiPartParser
+from rest_framework.permissions import IsAuthenticated, IsAuthenticatedOrReadOnly
+from rest_framework.response import Response
+from rest_framework.views import APIView
+
+from planner.owl.formats import FORMAT_NAMES, FORMATS, RdfFormat, format_for_content_type, format_named
+from roboearth_web.knowledge import selectors, services
+from roboearth_web.knowledge.exceptions import (DocumentParseError, InvalidInputError, RevisionNotFoundError,
+                                                StaleRevisionError)
+from roboearth_web.knowledge.models import KINDS, Document
+
+from .serializers import (DiffSerializer, DocumentCreateInputSerializer, DocumentDetailSerializer,
+                          DocumentSerializer, ErrorSerializer, RevisionCreateInputSerializer,
+                          RevisionRevertInputSerializer, RevisionSummarySerializer, StaleErrorSerializer)
+
+BAD_OWL = OpenApiResponse(ErrorSerializer, description="the source does not parse (line and column given)")
+NOT_FOUND = OpenApiResponse(ErrorSerializer, description="no such document or revision")
+
+
+class KnowledgeApi(APIView):
+    """Maps the knowledge base's typed errors to HTTP answers a client can act on."""
+
+    permission_classes = [IsAuthenticatedOrReadOnly]
+
+    def handle_exception(self, exc):
+        if isinstance(exc, DocumentParseError):
+            return Response({"detail": str(exc), "line": exc.line, "column": exc.column},
+                            status=status.HTTP_400_BAD_REQUEST)
+        if isinstance(exc, StaleRevisionError):
+            return Response({"detail": str(exc), "base_revision": exc.base_number,
+                             "current_revision": exc.current_number}, status=status.HTTP_409_CONFLICT)
+        if isinstance(exc, InvalidInputError):
+            return Response({"detail": str(exc), "field": exc.field}, status=status.HTTP_400_BAD_REQUEST)
+        if isinstance(exc, (Document.DoesNotExist, RevisionNotFoundError)):
+            return Response({"detail": str(exc) if isinstance(exc, RevisionNotFoundError) else "no such document"},
+                            status=status.HTTP_404_NOT_FOUND)
+        return super().handle_exception(exc)
+
+    def visible_document(self, request, slug: str) -> Document:
+        document = selectors.document_get(slug=slug)
+        services.check_can_view(request.user, document)
+        return document
+
+
+def _source_of(data) -> bytes | str:
+    upload = data.get("file")
+    return upload.read() if upload else data["source"]
+
+
+class DocumentListApi(KnowledgeApi):
+    @extend_schema(
+        operation_id="documents_list",
+        parameters=[OpenApiParameter("kind", str, enum=list(KINDS)),
+                    OpenApiParameter("q", str, description="search title, labels and defined IRIs"),
+                    OpenApiParameter("limit", int), OpenApiParameter("offset", int)],
+        responses=DocumentSerializer(many=True))
+    def get(self, request):
+        kind = request.query_params.get("kind") or None
+        if kind is not None and kind not in KINDS:
+            raise InvalidInputError(f"unknown kind {kind!r}; use one of: {', '.join(KINDS)}", field="kind")
+        documents = selectors.document_list(user=request.user, kind=kind, q=request.query_params.get("q"))
+        paginator = LimitOffsetPagination()
+        page = paginator.paginate_queryset(documents, request, view=self)
+        return paginator.get_paginated_response(DocumentSerializer(page, many=True).data)
+
+
+class DocumentCreateApi(KnowledgeApi):
+    permission_classes = [IsAuthenticated]
+    parser_classes = [JSONParser, MultiPartParser, FormParser]
+
+    @extend_schema(operation_id="documents_create", request=DocumentCreateInputSerializer,
+                   responses={201: DocumentSerializer, 400: BAD_OWL})
+    def post(self, request):
+        serializer = DocumentCreateInputSerializer(data=request.data)
+        serializer.is_valid(raise_exception=True)
+        data = serializer.validated_data
+        upload = data.get("file")
+        document = services.document_create(
+            owner=request.user, kind=data.get("kind"), slug=data["slug"], title=data["title"],
+            source=_source_of(data), format=data.get("format"), description=data["description"],
+            message=data["message"], is_public=data["is_public"], source_name=upload.name if upload else None)
+        return Response(DocumentSerializer(document).data, status=status.HTTP_201_CREATED)
+
+
+class DocumentDetailApi(KnowledgeApi):
+    @extend_schema(operation_id="documents_retrieve", responses={200: DocumentDetailSerializer, 404: NOT_FOUND})
+    def get(self, request, slug: str):
+        document = self.visible_document(request, slug)
+        imports = []
+        if document.current_revision:
+            imports = [{"iri": iri, "document": target.slug if target else None}
+                       for iri, target in selectors.document_imports(revision=document.current_revision)]
+        data = DocumentSerializer(document).data
+        data["imports"] = imports
+        return Response(data)
+
+
+class RevisionListApi(KnowledgeApi):
+    @extend_schema(operation_id="revisions_list", responses={200: RevisionSummarySerializer(many=True), 404: NOT_FOUND})
+    def get(self, request, slug: str):
+        document = self.visible_document(request, slug)
+        return Response(RevisionSummarySerializer(selectors.revision_list(document=document), many=True).data)
+
+
+class RevisionCreateApi(KnowledgeApi):
+    permission_classes = [IsAuthenticated]
+    parser_classes = [JSONParser, MultiPartParser, FormParser]
+
+    @extend_schema(operation_id="revisions_create", request=RevisionCreateInputSerializer,
+                   responses={201: RevisionSummarySerializer, 400: BAD_OWL,
+                              409: OpenApiResponse(StaleErrorSerializer, description="the base revision is stale")})
+    def post(self, request, slug: str):
+        document = self.visible_document(request, slug)
+        serializer = RevisionCreateInputSerializer(data=request.data)
+        serializer.is_valid(raise_exception=True)
+        data = serializer.validated_data
+        revision = services.revision_create(document=document, author=request.user, source=_source_of(data),
+                                            format=data.get("format"), message=data["message"],
+                                            base_revision_number=data["base_revision"])
+        return Response(RevisionSummarySerializer(revision).data, status=status.HTTP_201_CREATED)
+
+
+class RevisionRevertApi(KnowledgeApi):
+    permission_classes = [IsAuthenticated]
+
+    @extend_schema(operation_id="revisions_revert", request=RevisionRevertInputSerializer,
+                   responses={201: RevisionSummarySerializer, 404: NOT_FOUND})
+    def post(self, request, slug: str):
+        document = self.visible_document(request, slug)
+        serializer = RevisionRevertInputSerializer(data=request.data)
+        serializer.is_valid(raise_exception=True)
+        revision = services.revision_revert(document=document, author=request.user,
+                                            to_number=serializer.validated_data["to_revision"],
+                                            message=serializer.validated_data.get("message"))
+        return Response(RevisionSummarySerializer(revision).data, status=status.HTTP_201_CREATED)
+
+
+class RevisionDetailApi(KnowledgeApi):
+    @extend_schema(operation_id="revisions_retrieve", responses={200: RevisionSummarySerializer, 404: NOT_FOUND})
+    def get(self, request, slug: str, number: int):
+        document = self.visible_document(request, slug)
+        return Response(RevisionSummarySerializer(selectors.revision_get(document=document, number=number)).data)
+
+
+class _AnyAccept(BaseContentNegotiation):
+    """The source view negotiates RDF formats itself; DRF's renderers only render its errors."""
+
+    def select_parser(self, request, parsers):
+        return parsers[0] if parsers else None
+
+    def select_renderer(self, request, renderers, format_suffix=None):
+        return renderers[0], renderers[0].media_type
+
+
+def negotiated_format(accept: str, requested: str | None, default: str) -> RdfFormat:
+    """``?format=`` wins; otherwise the Accept header's best listed RDF type; else ``default``."""
+    if requested:
+        return format_named(requested)
+    choices = []
+    for position, part in enumerate(accept.split(",")):
+        media, *params = [p.strip() for p in part.split(";")]
+        quality = 1.0
+        for param in params:
+            if param.startswith("q="):
+                try:
+                    quality = float(param[2:])
+                except ValueError:
+                    quality = 0.0
+        fmt = format_for_content_type(media) if media not in ("*/*", "") else None
+        if fmt is not None and quality > 0:
+            choices.append((-quality, position, fmt))
+    return min(choices)[2] if choices else format_named(default)
+
+
+class RevisionSourceApi(KnowledgeApi):
+    content_negotiation_class = _AnyAccept
+
+    @extend_schema(
+        operation_id="revisions_source",
+        parameters=[OpenApiParameter("format", str, enum=list(FORMAT_NAMES),
+                                     description="overrides Accept; default: the format it was uploaded in")],
+        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND})
+    def get(self, request, slug: str, number: int | None = None):
+        document = self.visible_document(request, slug)
+        revision = (selectors.revision_get(document=document, number=number) if number is not None
+                    else document.current_revision)
+        if revision is None:
+            raise RevisionNotFoundError(document, 1)
+        try:
+            fmt = negotiated_format(request.headers.get("Accept", ""), request.query_params.get("format"),
+                                    revision.format)
+        except ValueError as exc:
+            raise InvalidInputError(str(exc), field="format") from None
+        data, content_type = selectors.revision_serialize(revision=revision, format=fmt)
+        response = HttpResponse(data, content_type=f"{content_type}; charset=utf-8")
+        response["Content-Disposition"] = f'inline; filename="{document.slug}-r{revision.number}{fmt.extension}"'
+        response["Vary"] = "Accept"
+        return response
+
+
+class DocumentDiffApi(KnowledgeApi):
+    @extend_schema(
+        operation_id="documents_diff",
+        parameters=[OpenApiParameter("from", int, required=True), OpenApiParameter("to", int, required=True)],
+        responses={200: DiffSerializer, 404: NOT_FOUND})
+    def get(self, request, slug: str):
+        document = self.visible_document(request, slug)
+        try:
+            from_number = int(request.query_params["from"])
+            to_number = int(request.query_params["to"])
+        except (KeyError, ValueError):
+            raise InvalidInputError("give the two revision numbers as ?from=N&to=M", field="from") from None
+        diff = selectors.revision_diff(document=document, from_number=from_number, to_number=to_number)
+        return Response(DiffSerializer({
+            "from_revision": from_number, "to_revision": to_number, "added": list(diff.added),
+            "removed": list(diff.removed), "added_count": diff.added_count, "removed_count": diff.removed_count,
+            "added_ntriples": diff.added_ntriples, "removed_ntriples": diff.removed_ntriples,
+            "text_diff": diff.text_diff}).data)
+
+
+class DocumentSourceApi(RevisionSourceApi):
+    """The current revision's source (what a robot fetches when it wants "the latest")."""
+
+    @extend_schema(
+        operation_id="documents_source",
+        parameters=[OpenApiParameter("format", str, enum=list(FORMAT_NAMES),
+                                     description="overrides Accept; default: the format it was uploaded in")],
+        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND})
+    def get(self, request, slug: str):
+        return super().get(request, slug)

@@ -1,0 +1,111 @@
+"""Documents: the searchable list, one document's page, upload, and download in any RDF format."""
+from __future__ import annotations
+
+from django.contrib import messages
+from django.contrib.auth.decorators import login_required
+from django.core.paginator import Paginator
+from django.http import HttpResponse
+from django.shortcuts import redirect, render
+from django.views.decorators.http import require_http_methods
+
+from planner.owl.formats import format_named
+from roboearth_web.knowledge import exceptions, selectors, services
+
+from ..document_access import document_page, revision_or_404, user_may
+from ..download_formats import RDF_FORMATS, UnknownFormatError, requested_format
+from ..forms import DocumentUploadForm, SearchForm, max_upload_bytes
+from ..source_highlighting import source_highlight
+
+PAGE_SIZE = 50
+
+
+def document_list(request):
+    form = SearchForm(request.GET or None)
+    kind = q = None
+    if form.is_valid():
+        kind = form.cleaned_data["kind"] or None
+        q = form.cleaned_data["q"].strip() or None
+    documents = selectors.document_list(user=request.user, kind=kind, q=q)
+    page = Paginator(documents, PAGE_SIZE).get_page(request.GET.get("page"))
+    return render(request, "pages/document_list.html", {
+        "form": form, "page": page, "documents": page.object_list, "kind": kind, "q": q,
+        "kinds": form.fields["kind"].choices[1:],
+    })
+
+
+@document_page(needs="view")
+def document_detail(request, document):
+    revision = document.current_revision
+    return render(request, "pages/document_detail.html", {
+        "document": document,
+        "revision": revision,
+        "summary": selectors.revision_summary(revision=revision),
+        "imports": selectors.document_imports(revision=revision),
+        "source": source_highlight(revision.source, revision.format, digest=revision.sha256),
+        "formats": RDF_FORMATS,
+        "can_edit": user_may("edit", request.user, document),
+        "can_admin": user_may("admin", request.user, document),
+        "tab": "document",
+    })
+
+
+@login_required
+@require_http_methods(["GET", "POST"])
+def document_upload(request):
+    form = DocumentUploadForm(request.POST or None, request.FILES or None)
+    parse_error = None
+    status = 200
+    if request.method == "POST" and form.is_valid():
+        data = form.cleaned_data
+        try:
+            document = services.document_create(
+                owner=request.user, kind=data["kind"], slug=data["slug"], title=data["title"],
+                source=data["source_data"], format=data["format"], description=data["description"],
+                message=data["message"], is_public=data["is_public"], source_name=data["source_name"],
+            )
+        except exceptions.DocumentParseError as error:
+            parse_error = error
+            status = 400
+            # The file input cannot be refilled, so the file's text moves into the paste box.
+            form = _form_keeping_text(form, data["source_text"])
+        except exceptions.InvalidInputError as error:  # slug taken or invalid, unknown kind or format
+            form.add_error(error.field if error.field in form.fields else None, str(error))
+            status = 400
+        else:
+            messages.success(request, f"Created {document.title} (revision {document.current_revision.number}).")
+            return redirect("pages:document-detail", slug=document.slug)
+    elif request.method == "POST":
+        status = 400
+    return render(request, "pages/document_upload.html",
+                  {"form": form, "parse_error": parse_error, "max_upload_bytes": max_upload_bytes()},
+                  status=status)
+
+
+@document_page(needs="view")
+def document_download(request, document, number: int | None = None):
+    """``?format=`` or ``Accept`` choose the serialisation; without either, the source as uploaded."""
+    revision = document.current_revision if number is None else revision_or_404(document, number)
+    try:
+        wanted = requested_format(query_value=request.GET.get("format"), accept=request.headers.get("Accept"))
+    except UnknownFormatError as error:
+        response = HttpResponse(str(error), status=406, content_type="text/plain; charset=utf-8")
+        response["Vary"] = "Accept"
+        return response
+    fmt = format_named(wanted or revision.format)
+    body, content_type = selectors.revision_serialize(revision=revision, format=fmt)  # as uploaded when it is
+    response = HttpResponse(body, content_type=_with_charset(content_type))
+    response["Content-Disposition"] = f'inline; filename="{document.slug}-r{revision.number}{fmt.extension}"'
+    response["Vary"] = "Accept"
+    return response
+
+
+def _with_charset(content_type: str) -> str:
+    return content_type if "charset=" in content_type else f"{content_type}; charset=utf-8"
+
+
+def _form_keeping_text(form: DocumentUploadForm, text: str) -> DocumentUploadForm:
+    data = form.data.copy()
+    data["source"] = text
+    kept = DocumentUploadForm(data)
+    kept.is_valid()
+    return kept

@@ -1,0 +1,206 @@
+"""The executor: runs a plan's steps through the robot's process modules in a fresh PyBullet world and
+reports, per step, done or failed with the reason, simulated and wall time; then the checks that matter
+(the drink is at the drop-off, no arm holds anything). It stops at the first failure.
+
+``run_plan`` is the one entry point for the command line and the web layer."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable
+
+from .errors import RobotModelError, SemanticMapError, UnknownOperatorError
+from .native_output import native_stdout_to_stderr
+from .perception import Detection, PassivePerception
+from .platforms import Platform, platform_named
+from .plan_input import Step, steps_from_data
+from .process_modules import ARITY, CONTRACT, operators_for
+from .process_modules.context import ExecutionContext, StepFailure
+from .process_modules.gripper import resting_on
+from .recording import FrameStreamer, Recorder, Recording
+from .robot import Robot
+from .semantic_map import SemanticMap, read_semantic_map
+from .srdl_reader import platform_from_srdl
+from .world import World
+
+
+@dataclass(frozen=True)
+class StepReport:
+    step: Step
+    outcome: str  # "done" | "failed"
+    reason: str
+    sim_time: float  # simulated seconds this step took
+    wall_time: float
+    started_at: float  # simulated time at the start of the step
+
+    def to_dict(self) -> dict:
+        return {"step": list(self.step), "outcome": self.outcome, "reason": self.reason,
+                "sim_time": round(self.sim_time, 3), "wall_time": round(self.wall_time, 4),
+                "started_at": round(self.started_at, 3)}
+
+
+@dataclass
+class ExecutionReport:
+    robot: str
+    environment: str
+    steps: list[StepReport]
+    sim_time: float
+    wall_time: float
+    physics_steps: int
+    checks: dict
+    total_steps: int
+    detections: list[Detection] = field(default_factory=list)
+    door_events: list[dict] = field(default_factory=list)
+    recording: Recording | None = None
+
+    @property
+    def success(self) -> bool:
+        return (len(self.steps) == self.total_steps and all(s.outcome == "done" for s in self.steps)
+                and all(c.get("ok") for c in self.checks.values()))
+
+    @property
+    def failed_step(self) -> StepReport | None:
+        return next((s for s in self.steps if s.outcome == "failed"), None)
+
+    def to_dict(self) -> dict:
+        first_seen = {}
+        for d in self.detections:
+            first_seen.setdefault(d.object, round(d.time, 3))
+        return {"success": self.success, "robot": self.robot, "environment": self.environment,
+                "steps": [s.to_dict() for s in self.steps], "sim_time": round(self.sim_time, 3),
+                "wall_time": round(self.wall_time, 4), "physics_steps": self.physics_steps,
+                "checks": self.checks, "detections": {"count": len(self.detections), "first_seen": first_seen},
+                "door_events": self.door_events}
+
+
+def resolve_platform(robot: str | Path | Platform) -> Platform:
+    if isinstance(robot, Platform):
+        return robot
+    text = str(robot)
+    if text.endswith((".owl", ".rdf", ".ttl")):
+        return platform_from_srdl(text)
+    if text.endswith(".urdf"):
+        raise RobotModelError(f"{text}: the executor runs the project's platform models (amigo, cob3-4); "
+                              "convert other URDFs with `python -m simulator urdf2srdl`")
+    return platform_named(text)
+
+
+def validate(steps: list[Step], platform: Platform):
+    ops = operators_for(platform)
+    for k, step in enumerate(steps, 1):
+        name = step[0]
+        if name.startswith("!!"):
+            continue
+        if name not in CONTRACT:
+            raise UnknownOperatorError(
+                f"step {k} {' '.join(step)}: unknown operator {name}; the simulator runs only "
+                f"{', '.join(sorted(CONTRACT))} (fixtures/README.md) and skips internal !!operators")
+        if name not in ops:
+            raise UnknownOperatorError(f"step {k} {' '.join(step)}: {platform.name} has no "
+                                       f"{CONTRACT[name][0]} process module for {name}")
+        if len(step) - 1 != ARITY[name]:
+            raise UnknownOperatorError(f"step {k} {' '.join(step)}: {name} takes {ARITY[name]} arguments, "
+                                       f"got {len(step) - 1}")
+
+
+def run_plan(environment_source, robot_source_or_name, steps, *,
+             frame_callback: Callable[[dict], None] | None = None, frame_rate: float = 10.0,
+             progress: Callable[[int, int, Step], None] | None = None, record: bool = True,
+             record_rate: float = 10.0, detection_callback: Callable[[Detection], None] | None = None,
+             time_limit: float | None = None, start_region: str | None = None,
+             goal: tuple[str, str] | None = None) -> ExecutionReport:
+    """Execute ``steps`` (tuples, or the planner's plan data) by ``robot`` in ``environment``.
+
+    ``time_limit`` bounds wall-clock seconds; ``goal`` is (object, symbolic location) for the final check,
+    by default the object and location of the plan's last ``!release``."""
+    semantic_map = (environment_source if isinstance(environment_source, SemanticMap)
+                    else read_semantic_map(environment_source))
+    platform = resolve_platform(robot_source_or_name)
+    steps = steps_from_data(steps) if not (isinstance(steps, list) and all(isinstance(s, tuple) for s in steps)) \
+        else steps
+    validate(steps, platform)
+    start_name = start_region or semantic_map.start_region
+    if start_name is None or start_name not in semantic_map.regions:
+        raise SemanticMapError(f"{semantic_map.source}: no start region for the robot (core:robotStartRegion), "
+                               f"or {start_name!r} is not a region")
+    wall0 = time.perf_counter()
+    with native_stdout_to_stderr():
+        world = World(semantic_map)
+        try:
+            return _execute(world, platform, semantic_map, steps, start_name, frame_callback, frame_rate,
+                            progress, record, record_rate, detection_callback, time_limit, goal, wall0)
+        finally:
+            world.close()
+
+
+def _execute(world, platform, semantic_map, steps, start_name, frame_callback, frame_rate, progress, record,
+             record_rate, detection_callback, time_limit, goal, wall0) -> ExecutionReport:
+    robot = Robot(world.bullet, platform)
+    world.attach_robot(robot, semantic_map.regions[start_name].pose)
+    world.step(int(0.5 / world.dt))  # let the drink settle on the cabinet before anything moves
+    world.time = 0.0
+    ctx = ExecutionContext(world, robot, region=start_name,
+                           deadline_wall=time.monotonic() + time_limit if time_limit else None)
+    perception = PassivePerception(robot, detection_callback)
+    world.observers.append(perception)
+    recorder = Recorder(world, record_rate) if record else None
+    if recorder:
+        world.observers.append(recorder)
+    if frame_callback is not None:
+        world.observers.append(FrameStreamer(world, frame_callback, frame_rate))
+    ops = operators_for(platform)
+    reports: list[StepReport] = []
+    for k, step in enumerate(steps, 1):
+        if progress is not None:
+            progress(k, len(steps), step)
+        t0, w0 = world.time, time.perf_counter()
+        name, args = step[0], step[1:]
+        if name.startswith("!!"):
+            reports.append(StepReport(step, "done", "internal operator: bookkeeping only, nothing to execute",
+                                      0.0, 0.0, t0))
+            continue
+        try:
+            ops[name][1](ctx, *args)
+            outcome, reason = "done", ""
+        except StepFailure as failure:
+            outcome, reason = "failed", str(failure)
+        reports.append(StepReport(step, outcome, reason, world.time - t0, time.perf_counter() - w0, t0))
+        if outcome == "failed":
+            break
+    checks = final_checks(ctx, steps, goal)
+    door_events = [{"door": d.name, "event": e, "time": round(t, 3)} for d in world.doors.values()
+                   for t, e in d.events]
+    return ExecutionReport(platform.robot_symbol, semantic_map.source, reports, world.time,
+                           time.perf_counter() - wall0, world.steps, checks, len(steps),
+                           perception.detections, sorted(door_events, key=lambda e: e["time"]),
+                           recorder.recording if recorder else None)
+
+
+def final_checks(ctx: ExecutionContext, steps: Iterable[Step], goal) -> dict:
+    if goal is None:
+        releases = [s for s in steps if s[0] == "!release"]
+        goal = (releases[-1][2], releases[-1][3]) if releases else None
+    checks = {}
+    if goal is not None:
+        obj, location = goal
+        m = ctx.world.map
+        sp = m.symbolic_poses.get(location)
+        support = sp.of if sp is not None else location
+        if obj in ctx.world.bodies and support in m.objects:
+            ok, where = resting_on(ctx, obj, support)
+            ok = bool(ok and ctx.holder_of(obj) is None)
+            checks["drink_at_drop_off"] = {"ok": ok, "object": obj, "location": location,
+                                           "detail": f"{obj} is at {where}"}
+        else:
+            checks["drink_at_drop_off"] = {"ok": False, "object": obj, "location": location,
+                                           "detail": f"{obj} or {support} is not in the world"}
+    else:
+        checks["drink_at_drop_off"] = {"ok": False, "object": None, "location": None,
+                                       "detail": "the plan releases nothing, so nothing reaches a drop-off"}
+    holding = {arm: h.object for arm, h in ctx.holding.items()}
+    checks["arms_free"] = {"ok": bool(not holding), "holding": holding,
+                           "detail": "no arm holds anything" if not holding else
+                           ", ".join(f"{a} holds {o}" for a, o in holding.items())}
+    return checks

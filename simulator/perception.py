@@ -1,0 +1,70 @@
+"""Passive perception: while the robot works, every object inside its camera's view cone with a clear
+line of sight (a ray test hits the object itself first) is published as a detection."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .geometry import Pose
+
+
+@dataclass(frozen=True)
+class Detection:
+    object: str
+    type: str
+    pose: Pose
+    time: float
+
+    def to_dict(self) -> dict:
+        return {"object": self.object, "type": self.type, "position": list(self.pose.position),
+                "orientation": list(self.pose.orientation), "time": round(self.time, 3)}
+
+
+class PassivePerception:
+    """A world observer: every ``period`` simulated seconds, look through the camera link."""
+
+    def __init__(self, robot, callback: Callable[[Detection], None] | None = None, *, period: float = 0.5,
+                 half_angle: float = math.radians(30), max_range: float = 5.0):
+        self.robot = robot
+        self.callback = callback
+        self.period = period
+        self.cos_half = math.cos(half_angle)
+        self.max_range = max_range
+        self.next_time = 0.0
+        self.detections: list[Detection] = []
+        self.first_seen: dict[str, float] = {}
+
+    def __call__(self, world):
+        if world.time + 1e-9 < self.next_time:
+            return
+        self.next_time = world.time + self.period
+        b = world.bullet
+        eye, rot = self.robot.link_pose(self.robot.platform.camera_link)
+        axis = rot[:, 0]
+        candidates = [(body, info) for body, info in world.info.items()
+                      if info.kind in ("dynamic", "static", "button", "door")
+                      and not any("wall" in t.lower() for t in info.types)]
+        visible = []
+        for body, info in candidates:
+            pos, orn = b.getBasePositionAndOrientation(body)
+            ray = np.array(pos) - eye
+            dist = float(np.linalg.norm(ray))
+            if dist < 1e-6 or dist > self.max_range or ray @ axis / dist < self.cos_half:
+                continue
+            visible.append((body, info, pos, orn))
+        if not visible:
+            return
+        hits = b.rayTestBatch([eye.tolist()] * len(visible), [list(v[2]) for v in visible])
+        for (body, info, pos, orn), hit in zip(visible, hits):
+            if hit[0] != body:
+                continue
+            d = Detection(info.name, info.types[0] if info.types else "Thing", Pose(tuple(pos), tuple(orn)),
+                          world.time)
+            self.detections.append(d)
+            self.first_seen.setdefault(info.name, world.time)
+            if self.callback is not None:
+                self.callback(d)

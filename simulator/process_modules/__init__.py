@@ -1,0 +1,35 @@
+"""Process modules, one per capability and platform, as CRAM has them: navigation, arm motion, gripper,
+tray, button. ``operators_for(platform)`` maps each operator of the fixtures/README.md contract to the
+module that runs it on that platform; an operator the platform cannot run is absent."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from ..platforms import Platform
+from . import arm_motion, button, gripper, navigation, tray
+
+# Operator -> (capability, function). Argument order is the contract's.
+CONTRACT: dict[str, tuple[str, Callable]] = {
+    "!move-to": ("navigation", navigation.move_to),
+    "!move-arm-to": ("arm motion", arm_motion.move_arm_to),
+    "!park-arm": ("arm motion", arm_motion.park_arm),
+    "!change-gripper-state": ("gripper", gripper.change_gripper_state),
+    "!grasp": ("gripper", gripper.grasp),
+    "!release": ("gripper", gripper.release),
+    "!press-button": ("button", button.press_button),
+    "!move-tray": ("tray", tray.move_tray),
+    "!put-on-tray": ("tray", tray.put_on_tray),
+    "!take-from-tray": ("tray", tray.take_from_tray),
+}
+ARITY = {"!move-to": 3, "!move-arm-to": 2, "!park-arm": 1, "!change-gripper-state": 2, "!grasp": 2,
+         "!release": 3, "!press-button": 2, "!move-tray": 2, "!put-on-tray": 3, "!take-from-tray": 3}
+
+
+def operators_for(platform: Platform) -> dict[str, tuple[str, Callable]]:
+    ops = dict(CONTRACT)
+    if platform.tray is None:
+        for name, (capability, _) in CONTRACT.items():
+            if capability == "tray":
+                ops.pop(name)
+    return ops

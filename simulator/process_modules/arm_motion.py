@@ -1,0 +1,181 @@
+"""Arm motion process module: the end effector to a symbolic pose by iterated IK with reachability
+checked, approach and retreat along the hand's axis, parking. Side grasps keep a held drink upright:
+the hand's x axis is horizontal, pointing at the target, its fingers open horizontally."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..platforms import ArmSpec
+from .context import ExecutionContext, StepFailure
+
+APPROACH_DISTANCE = 0.15  # m: pre-grasp offset back along the approach direction
+APPROACH_RISE = 0.04  # m: and up, so that the hand comes in over nothing it could knock over
+RETREAT_DISTANCE = 0.10
+GRIP_ABOVE_CENTRE = 0.2  # of the object's height
+
+
+def approach_rotation(direction) -> np.ndarray:
+    d = np.array([direction[0], direction[1], 0.0])
+    d /= max(np.linalg.norm(d), 1e-9)
+    z = np.array([0.0, 0.0, 1.0])
+    return np.column_stack([d, np.cross(z, d), z])
+
+
+def pre_pose(target, rot) -> np.ndarray:
+    return np.asarray(target) - rot[:, 0] * APPROACH_DISTANCE + np.array([0.0, 0.0, APPROACH_RISE])
+
+
+def shoulder_position(ctx: ExecutionContext, arm: ArmSpec) -> np.ndarray:
+    return np.array(ctx.bullet.getLinkState(ctx.robot.body, ctx.robot.joint(arm.joints[0]))[4])
+
+
+def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore=()):
+    """IK for the target with horizontal approach directions tried from the shoulder's outwards, each
+    from the arm's reaching posture and from where it is; a solution whose arm would touch the world
+    (other than the objects in ``ignore`` and what the arm holds) does not count.
+    Returns (rotation, ik, pre-pose ik), or raises StepFailure saying why nothing reaches."""
+    target = np.asarray(target, dtype=float)
+    base_dir = target - shoulder_position(ctx, arm)
+    base_yaw = math.atan2(base_dir[1], base_dir[0])
+    skip = {ctx.world.bodies[n] for n in ignore if n in ctx.world.bodies}
+    skip |= {ctx.world.bodies[h.object] for h in ctx.holding.values()}
+    bodies = [b for b, info in ctx.world.info.items()
+              if info.kind in ("static", "door", "button", "dynamic") and b not in skip]
+    best, clash = None, None
+    for offset in (0, 0.5, -0.5, 1.0, -1.0, 1.6, -1.6, 2.2, -2.2, math.pi):
+        yaw = base_yaw + offset
+        rot = approach_rotation((math.cos(yaw), math.sin(yaw)))
+        for seed in (arm.ready or None, None):
+            ik = ctx.robot.solve_ik(arm, target, rot, seed=seed, collision_bodies=bodies)
+            if best is None or ik.position_error < best:
+                best = ik.position_error
+            if not ik.ok():
+                continue
+            if ik.collides_with is not None:
+                clash = ctx.world.info[ik.collides_with].name
+                continue
+            pre = ctx.robot.solve_ik(arm, pre_pose(target, rot), rot, seed=ik.joints,
+                                     collision_bodies=bodies)
+            if pre.ok(0.02, 0.15) and pre.collides_with is None:
+                return rot, ik, pre
+    x, y, z = target
+    region = ctx.region or "its current place"
+    if clash is not None and best is not None and best <= 0.01:
+        raise StepFailure(f"{what} at ({x:.2f}, {y:.2f}, {z:.2f}) is reachable by {arm.symbol} from {region} "
+                          f"only with the arm in contact with {clash}")
+    raise StepFailure(f"{what} at ({x:.2f}, {y:.2f}, {z:.2f}) is out of reach of {arm.symbol} from {region} "
+                      f"(closest IK solution misses it by {best * 100:.0f} cm)")
+
+
+def joints_of(arm: ArmSpec, ik) -> dict[str, float]:
+    targets = dict(zip(arm.joints, ik.joints))
+    if ik.lift is not None and arm.lift_joint:
+        targets[arm.lift_joint] = ik.lift
+    return targets
+
+
+def go(ctx: ExecutionContext, arm: ArmSpec, ik, *, what: str, speed: float = 1.0):
+    if not ctx.move_joints(joints_of(arm, ik), speed=speed):
+        raise StepFailure(f"{arm.symbol} was stopped on its way to {what} (something blocks the arm)")
+
+
+def go_straight(ctx: ExecutionContext, arm: ArmSpec, start, end, rot, *, final, what: str, pieces: int = 5):
+    """The grasp point along a straight line (IK at each waypoint, seeded with the last), so that open
+    fingers slide around an object instead of sweeping into it."""
+    seed = None
+    for k in range(1, pieces):
+        point = start + (end - start) * (k / pieces)
+        ik = ctx.robot.solve_ik(arm, point, rot, seed=seed)
+        if not ik.ok(0.01, 0.1):
+            break
+        go(ctx, arm, ik, what=what, speed=0.5)
+        seed = ik.joints
+    go(ctx, arm, final, what=what, speed=0.5)
+
+
+def reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, approach=True, ignore=()):
+    """Move the grasp point to ``target`` through the pre-pose; returns the approach rotation."""
+    rot, ik, pre = plan_reach(ctx, arm, target, what=what, ignore=ignore)
+    if approach:
+        go(ctx, arm, pre, what=what)
+        go_straight(ctx, arm, pre_pose(target, rot), np.asarray(target), rot,
+                    final=ik, what=what)
+    else:
+        go(ctx, arm, ik, what=what)
+    reached, _ = ctx.tool_frame(arm)
+    miss = float(np.linalg.norm(reached - np.asarray(target)))
+    if miss > 0.03:
+        raise StepFailure(f"{arm.symbol} stopped {miss * 100:.0f} cm short of {what}")
+    return rot
+
+
+def retreat(ctx: ExecutionContext, arm: ArmSpec, distance=RETREAT_DISTANCE, up=0.03):
+    """Back the hand out along its axis (and a little up), leaving what it let go of standing."""
+    p, r = ctx.tool_frame(arm)
+    rot = approach_rotation(r[:, 0]) if abs(r[2, 0]) < 0.5 else r
+    target = p - rot[:, 0] * distance + np.array([0, 0, up])
+    final = ctx.robot.solve_ik(arm, target, rot, use_lift=False, seed=ctx.robot.positions(arm.joints))
+    if final.ok(0.03, 0.2):
+        go_straight(ctx, arm, p, target, rot, final=final, what="its retreat pose", pieces=3)
+
+
+def park_arm(ctx: ExecutionContext, arm_symbol: str):
+    arm = ctx.arm(arm_symbol)
+    targets = dict(zip(arm.joints, arm.park))
+    if arm.lift_joint:
+        targets[arm.lift_joint] = arm.lift_range[1]
+    if not ctx.move_joints(targets, speed=1.2):
+        raise StepFailure(f"{arm.symbol} could not reach its parking configuration (blocked)")
+
+
+def symbolic_target(ctx: ExecutionContext, arm: ArmSpec, pose_symbol: str):
+    """Where the grasp point goes for a symbolic pose, and a phrase for messages."""
+    m = ctx.world.map
+    sp = m.symbolic_poses.get(pose_symbol)
+    if sp is None:
+        raise StepFailure(f"{pose_symbol!r} is not a symbolic pose of the map {m.source} "
+                          f"(known: {', '.join(sorted(m.symbolic_poses)) or 'none'})")
+    held = ctx.holding.get(arm.symbol)
+    if sp.pose is not None and sp.relation != "in-center-of":
+        base = np.array(sp.pose.position)
+    else:
+        base = None
+    if sp.relation == "in-center-of":
+        pos, _ = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(sp.of))
+        # Fingers around the upper part: the hand stays clear of the surface the object stands on.
+        grip = np.array(pos) + np.array([0.0, 0.0, m.object(sp.of).size[2] * GRIP_ABOVE_CENTRE])
+        return grip, f"{pose_symbol} (the centre of {sp.of})", sp.of
+    furniture = m.object(sp.of)
+    top = furniture.pose.position[2] + furniture.size[2] / 2
+    lift = 0.10
+    if held is not None:
+        obj = m.object(held.object)
+        lift = obj.size[2] / 2 + 0.012
+    if base is None:
+        base = nearest_top_point(ctx, furniture, inset=0.1)
+    target = np.array([base[0], base[1], top + lift])
+    if held is not None:
+        target = held.tool_for(target)
+    return target, f"{pose_symbol} (on top of {sp.of})", None
+
+
+def nearest_top_point(ctx: ExecutionContext, furniture, inset: float) -> np.ndarray:
+    """The point of a piece of furniture's top, ``inset`` from its edge, nearest to the robot."""
+    x, y, _ = ctx.robot.base_pose()
+    rot = furniture.pose.matrix()[:3, :3]
+    centre = np.array(furniture.pose.position)
+    local = rot.T @ (np.array([x, y, centre[2]]) - centre)
+    half = np.array(furniture.size) / 2 - inset
+    local = np.clip(local, -np.maximum(half, 0), np.maximum(half, 0))
+    return centre + rot @ np.array([local[0], local[1], 0.0])
+
+
+def move_arm_to(ctx: ExecutionContext, arm_symbol: str, pose_symbol: str):
+    arm = ctx.arm(arm_symbol)
+    target, what, obj = symbolic_target(ctx, arm, pose_symbol)
+    if obj is not None and arm.symbol not in ctx.holding:
+        ctx.set_fingers(arm, arm.finger_open, wait=0.3)  # pre-grasp posture: fingers open around it
+    reach(ctx, arm, target, what=what, approach=True, ignore=(obj,) if obj else ())

@@ -1,0 +1,115 @@
+"""What every process module works on: the world, the robot, who holds what, and the motion primitives
+(joint-space moves at the joint's speed, waiting on simulated time) that the modules are made of."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..platforms import ArmSpec
+from ..robot import Robot
+from ..world import World
+
+
+class StepFailure(Exception):
+    """A process module could not do what the step asks; the message is the reason a person reads."""
+
+
+@dataclass
+class Holding:
+    object: str
+    constraint: int
+    tool_to_object: tuple  # (position, orientation) of the object in the grasp point's frame
+    drop: float = 0.0  # how far the object's centre hangs below the grasp point (world z), at grasp time
+
+    def tool_for(self, centre) -> "np.ndarray":
+        """Where the grasp point goes so that the held object's centre ends up at ``centre``."""
+        return np.asarray(centre, dtype=float) + np.array([0.0, 0.0, self.drop])
+
+
+@dataclass
+class ExecutionContext:
+    world: World
+    robot: Robot
+    holding: dict[str, Holding] = field(default_factory=dict)  # arm symbol -> what it holds
+    on_tray: set[str] = field(default_factory=set)
+    region: str | None = None
+    deadline_wall: float | None = None  # time.monotonic() after which a run gives up
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def platform(self):
+        return self.robot.platform
+
+    @property
+    def bullet(self):
+        return self.world.bullet
+
+    # --- symbols ------------------------------------------------------------------------------------
+
+    def arm(self, symbol: str) -> ArmSpec:
+        try:
+            return self.platform.arm(symbol)
+        except KeyError:
+            arms = ", ".join(a.symbol for a in self.platform.arms)
+            raise StepFailure(f"{self.platform.name} has no arm {symbol!r} (its arms: {arms})") from None
+
+    def body_of(self, name: str) -> int:
+        body = self.world.bodies.get(name)
+        if body is None:
+            raise StepFailure(f"there is no object {name!r} in the world built from {self.world.map.source}")
+        return body
+
+    def holder_of(self, obj: str) -> str | None:
+        for arm, held in self.holding.items():
+            if held.object == obj:
+                return arm
+        return None
+
+    # --- time -----------------------------------------------------------------------------------------
+
+    def wait(self, seconds: float):
+        self.world.step(max(1, int(round(seconds / self.world.dt))))
+
+    def check_wall_deadline(self):
+        import time
+        if self.deadline_wall is not None and time.monotonic() > self.deadline_wall:
+            raise StepFailure("the run exceeded its wall-clock time limit")
+
+    # --- joint motion -------------------------------------------------------------------------------
+
+    def move_joints(self, targets: dict[str, float], *, speed: float = 1.0, tolerance: float = 0.02,
+                    timeout: float = 15.0) -> bool:
+        """Interpolate the joint targets at ``speed`` rad/s (m/s for prismatic) and wait until they are
+        reached; returns False if the joints did not get there (blocked) within the timeout."""
+        names = list(targets)
+        start = np.array(self.robot.positions(names))
+        goal = np.array([targets[n] for n in names])
+        distance = float(np.max(np.abs(goal - start))) if names else 0.0
+        duration = max(distance / speed, self.world.dt)
+        steps = int(math.ceil(duration / self.world.dt))
+        for k in range(1, steps + 1):
+            s = k / steps
+            s = s * s * (3 - 2 * s)  # smooth start and stop
+            self.robot.set_joints(dict(zip(names, start + (goal - start) * s)))
+            self.world.step()
+        self.check_wall_deadline()
+        waited = 0.0
+        while waited < timeout:
+            now = np.array(self.robot.positions(names))
+            if np.max(np.abs(now - goal)) <= tolerance:
+                return True
+            self.world.step(6)
+            waited += 6 * self.world.dt
+            if waited > 1.0:
+                break
+        return bool(np.max(np.abs(np.array(self.robot.positions(names)) - goal)) <= tolerance)
+
+    def set_fingers(self, arm: ArmSpec, opening: float, *, wait: float = 0.4):
+        self.robot.set_joints({f: opening for f in arm.finger_joints}, max_velocity=0.2)
+        self.wait(wait)
+
+    def tool_frame(self, arm: ArmSpec):
+        return self.robot.link_pose(arm.tool_link)

@@ -1,0 +1,168 @@
+"""Navigation process module: the base drives from region to adjacent region along the topological
+map at the platform's speed, through a door passage by way of a point on each side of the door.
+
+The base is holonomic and driven by its motors (PD on a trapezoidal profile), so a drink on the tray
+rides along by friction. A safety field stops it, with a failure, when anything static comes within
+``SAFETY_DISTANCE`` while closing in: a closed door, a wall, furniture."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..geometry import wrap_angle
+from .context import ExecutionContext, StepFailure
+
+SAFETY_DISTANCE = 0.05  # m
+ARRIVAL_TOLERANCE = 0.35  # m: the robot counts as being in a region within this of its pose
+DOOR_APPROACH = 0.9  # m from the door's plane, on each side
+
+
+def current_region(ctx: ExecutionContext) -> str | None:
+    x, y, _ = ctx.robot.base_pose()
+    best, name = math.inf, None
+    for region in ctx.world.map.regions.values():
+        d = math.dist((x, y), region.pose.position[:2])
+        if d < best:
+            best, name = d, region.name
+    return name if best <= ARRIVAL_TOLERANCE else None
+
+
+def waypoints(ctx: ExecutionContext, source: str, target: str) -> tuple[list, str | None]:
+    m = ctx.world.map
+    goal = m.regions[target].pose
+    passage = m.passage_between(source, target)
+    points = []
+    if passage is not None:
+        door = m.object(passage.door)
+        centre = np.array(door.pose.position[:2])
+        rot = door.pose.matrix()[:2, :2]
+        normal = rot[:, int(np.argmin(door.size[:2]))]
+        start = np.array(m.regions[source].pose.position[:2])
+        side = 1.0 if (start - centre) @ normal > 0 else -1.0
+        points += [centre + side * normal * DOOR_APPROACH, centre - side * normal * DOOR_APPROACH]
+    points.append(np.array(goal.position[:2]))
+    return points, passage.door if passage else None
+
+
+def move_to(ctx: ExecutionContext, robot: str, source: str, target: str):
+    m = ctx.world.map
+    if robot != ctx.platform.robot_symbol:
+        raise StepFailure(f"this run simulates {ctx.platform.robot_symbol}, not {robot!r}")
+    for name in (source, target):
+        if name not in m.regions:
+            raise StepFailure(f"{name!r} is not a region of the topological map in {m.source}")
+    here = current_region(ctx)
+    if here != source:
+        raise StepFailure(f"{robot} is not at {source} (it is at {here or 'no known region'})")
+    if not m.connected(source, target):
+        raise StepFailure(f"{target} is not adjacent to {source} in the topological map, nor reached "
+                          "through a door passage")
+    points, door = waypoints(ctx, source, target)
+    yaw_goal = m.regions[target].pose.yaw
+    drive(ctx, points, yaw_goal, door=door, target=target)
+    ctx.region = target
+
+
+def obstacles(ctx: ExecutionContext) -> list[int]:
+    return [b for b, info in ctx.world.info.items() if info.kind in ("static", "door", "button")]
+
+
+def nearest_obstacle(ctx: ExecutionContext, bodies) -> tuple[float, int | None]:
+    best, which = math.inf, None
+    for body in bodies:
+        for c in ctx.bullet.getClosestPoints(ctx.robot.body, body, SAFETY_DISTANCE * 3):
+            if c[8] < best:
+                best, which = c[8], body
+    return best, which
+
+
+def drive(ctx: ExecutionContext, points, yaw_goal: float, *, door: str | None, target: str):
+    p = ctx.platform
+    robot = ctx.robot
+    x0, y0, yaw0 = robot.base_pose()
+    path = [np.array([x0, y0])] + [np.asarray(q) for q in points]
+    seg = [float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:])]
+    length = sum(seg)
+    dyaw = wrap_angle(yaw_goal - yaw0)
+    # One trapezoid in path length; yaw follows so that it ends with the translation.
+    v, a = p.max_speed, p.acceleration
+    t_lin = _trapezoid_time(length, v, a)
+    t_yaw = _trapezoid_time(abs(dyaw), p.max_yaw_rate, p.max_yaw_rate)
+    duration = max(t_lin, t_yaw, ctx.world.dt)
+    bodies = obstacles(ctx)
+    last = {}
+    t = 0.0
+    dt = ctx.world.dt
+    check_every = 3
+    k = 0
+    while t < duration + dt:
+        t += dt
+        s = _profile(min(t, duration), duration, length, a)
+        q = _along(path, seg, s)
+        yaw = yaw0 + dyaw * (_profile(min(t, duration), duration, abs(dyaw), p.max_yaw_rate) / abs(dyaw)
+                             if abs(dyaw) > 1e-9 else 0.0)
+        robot.set_joints({"base_x_joint": float(q[0]), "base_y_joint": float(q[1]), "base_yaw_joint": yaw})
+        ctx.world.step()
+        k += 1
+        if k % check_every == 0:
+            _safety(ctx, bodies, last, door, target, s, length)
+            ctx.check_wall_deadline()
+    ctx.wait(0.3)
+    x, y, _ = robot.base_pose()
+    goal = path[-1]
+    if math.dist((x, y), goal) > 0.1:
+        raise StepFailure(f"{p.robot_symbol} stopped {math.dist((x, y), goal):.2f} m short of {target}")
+
+
+def _safety(ctx, bodies, last, door, target, s, length):
+    for body in bodies:
+        pts = ctx.bullet.getClosestPoints(ctx.robot.body, body, SAFETY_DISTANCE)
+        if not pts:
+            last.pop(body, None)
+            continue
+        d = min(c[8] for c in pts)
+        previous = last.get(body)
+        last[body] = d
+        if previous is not None and d < previous - 1e-4:
+            name = ctx.world.info[body].name
+            x, y, _ = ctx.robot.base_pose()
+            what = name
+            if name in ctx.world.doors:
+                state = ctx.world.doors[name].state
+                what = f"door {name} ({'closed' if state == 'closed' else 'not open: ' + state})"
+            raise StepFailure(f"{ctx.platform.robot_symbol} was blocked by {what} at ({x:.2f}, {y:.2f}), "
+                              f"{s:.1f} of {length:.1f} m on its way to {target}")
+
+
+def _trapezoid_time(distance: float, v: float, a: float) -> float:
+    if distance <= 0:
+        return 0.0
+    if distance < v * v / a:
+        return 2 * math.sqrt(distance / a)
+    return distance / v + v / a
+
+
+def _profile(t: float, duration: float, distance: float, a: float) -> float:
+    """Distance covered at time t on a trapezoid of the given duration (symmetric ramps at accel a)."""
+    if distance <= 0 or duration <= 0:
+        return distance
+    # Solve cruise speed v for: distance = v * (duration - v / a)
+    disc = duration * duration - 4 * distance / a
+    v = (duration - math.sqrt(max(disc, 0.0))) * a / 2
+    ramp = v / a
+    if t < ramp:
+        return 0.5 * a * t * t
+    if t > duration - ramp:
+        r = duration - t
+        return distance - 0.5 * a * r * r
+    return 0.5 * a * ramp * ramp + v * (t - ramp)
+
+
+def _along(path, seg, s):
+    for a, b, l in zip(path, path[1:], seg):
+        if s <= l or b is path[-1]:
+            return a + (b - a) * (min(s, l) / l if l > 0 else 0.0)
+        s -= l
+    return path[-1]

@@ -1,0 +1,231 @@
+"""A robot model loaded into a PyBullet world: joints and links by name, motor commands, forward and
+inverse kinematics of its arms.
+
+IK is our own damped-least-squares iteration on PyBullet's Jacobian, restricted to the arm's joints
+(plus a torso where the platform has one), with joint limits and a pull towards the parking pose in the
+null space: ``calculateInverseKinematics`` on the whole body would also move the base and the other arm,
+and its single-shot answer stalls at the iiwa's upright singularity."""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import RobotModelError
+from .geometry import rotation_from_quaternion
+from .platforms import ArmSpec, Platform
+
+
+@dataclass(frozen=True)
+class IkResult:
+    joints: tuple[float, ...]
+    lift: float | None
+    position_error: float
+    orientation_error: float
+    collides_with: int | None = None  # a body the arm would be in contact with at the solution
+
+    def ok(self, position_tolerance=0.01, orientation_tolerance=0.08) -> bool:
+        return self.position_error <= position_tolerance and self.orientation_error <= orientation_tolerance
+
+
+class MeshWarning(UserWarning):
+    """A URDF references a mesh that is not on disk; the link loads without that shape."""
+
+
+def missing_meshes(urdf: Path) -> list[str]:
+    """The mesh files a URDF names (``package://`` resolved against the URDF's folder) that do not exist."""
+    text = urdf.read_text(errors="replace")
+    missing = []
+    for name in sorted(set(re.findall(r'<mesh\s+filename="([^"]+)"', text))):
+        rel = name[len("package://"):] if name.startswith("package://") else name
+        candidates = [urdf.parent / rel]
+        if name.startswith("package://"):
+            candidates.append(urdf.parent / rel.split("/", 1)[-1])
+        if not any(c.exists() for c in candidates):
+            missing.append(name)
+    return missing
+
+
+def load_urdf(bullet, urdf: str | Path, *, base_position=(0, 0, 0), fixed_base=True) -> int:
+    """Load any URDF; warns (``MeshWarning``) for each missing mesh and goes on, as the real Amigo needs."""
+    path = Path(urdf)
+    if not path.is_file():
+        raise RobotModelError(f"{path}: URDF file not found")
+    for name in missing_meshes(path):
+        warnings.warn(f"{path}: mesh {name} is missing; the link loads without it", MeshWarning, stacklevel=2)
+    bullet.setAdditionalSearchPath(str(path.parent))
+    try:
+        return bullet.loadURDF(str(path), base_position, useFixedBase=fixed_base,
+                               flags=bullet.URDF_USE_INERTIA_FROM_FILE)
+    except Exception as exc:  # pybullet raises bare `error` with "Cannot load URDF file."
+        raise RobotModelError(f"{path}: PyBullet cannot load this URDF ({exc}); check that it is valid XML "
+                              "with one root link") from exc
+
+
+class Robot:
+    def __init__(self, bullet, platform: Platform):
+        self.bullet = bullet
+        self.platform = platform
+        self.body = load_urdf(bullet, platform.urdf)
+        self.joint_index: dict[str, int] = {}
+        self.link_index: dict[str, int] = {}
+        self.movable: list[int] = []
+        self.limits: dict[int, tuple[float, float]] = {}
+        for i in range(bullet.getNumJoints(self.body)):
+            info = bullet.getJointInfo(self.body, i)
+            self.joint_index[info[1].decode()] = i
+            self.link_index[info[12].decode()] = i
+            if info[2] != bullet.JOINT_FIXED:
+                self.movable.append(i)
+                lo, hi = info[8], info[9]
+                self.limits[i] = (lo, hi) if hi > lo else (-math.pi, math.pi)
+        self.base_link = self.link_index[platform.base_link]
+        self.dof_column = {j: k for k, j in enumerate(self.movable)}
+        for arm in platform.arms:
+            self.set_joints(dict(zip(arm.joints, arm.park)), reset=True)
+            self.set_joints({f: arm.finger_closed for f in arm.finger_joints}, reset=True)
+        if platform.tray:
+            self.set_joints({platform.tray.joint: platform.tray.configurations["tray-down"]}, reset=True)
+        # Joints with no command hold still against gravity.
+        for j in self.movable:
+            self.bullet.setJointMotorControl2(self.body, j, bullet.POSITION_CONTROL,
+                                              targetPosition=self.bullet.getJointState(self.body, j)[0],
+                                              force=self._effort(j))
+
+    # --- joints -------------------------------------------------------------------------------------
+
+    def _effort(self, j: int) -> float:
+        return max(self.bullet.getJointInfo(self.body, j)[10], 50.0)
+
+    def joint(self, name: str) -> int:
+        try:
+            return self.joint_index[name]
+        except KeyError:
+            raise RobotModelError(f"{self.platform.urdf}: no joint named {name!r}") from None
+
+    def positions(self, names) -> tuple[float, ...]:
+        return tuple(self.bullet.getJointState(self.body, self.joint(n))[0] for n in names)
+
+    def set_joints(self, targets: dict[str, float], *, reset=False, max_velocity=None):
+        for name, value in targets.items():
+            j = self.joint(name)
+            if reset:
+                self.bullet.resetJointState(self.body, j, value)
+            kwargs = {"maxVelocity": max_velocity} if max_velocity else {}
+            self.bullet.setJointMotorControl2(self.body, j, self.bullet.POSITION_CONTROL, targetPosition=value,
+                                              force=self._effort(j), **kwargs)
+
+    def all_positions(self) -> list[float]:
+        return [s[0] for s in self.bullet.getJointStates(self.body, self.movable)]
+
+    # --- frames -------------------------------------------------------------------------------------
+
+    def link_pose(self, link: str | int):
+        index = self.link_index[link] if isinstance(link, str) else link
+        state = self.bullet.getLinkState(self.body, index, computeForwardKinematics=True)
+        return np.array(state[4]), rotation_from_quaternion(state[5])
+
+    def base_pose(self) -> tuple[float, float, float]:
+        x, y, yaw = self.positions(("base_x_joint", "base_y_joint", "base_yaw_joint"))
+        return x, y, yaw
+
+    def links_of(self, names) -> set[int]:
+        return {self.link_index[n] for n in names if n in self.link_index}
+
+    # --- inverse kinematics ---------------------------------------------------------------------------
+
+    def solve_ik(self, arm: ArmSpec, position, rotation=None, *, iterations=150,
+                 use_lift=True, seed=None, collision_bodies=None) -> IkResult:
+        """Damped least squares on position (and orientation if given), within joint limits."""
+        chain = [self.joint(n) for n in arm.joints]
+        lift = self.joint(arm.lift_joint) if (arm.lift_joint and use_lift) else None
+        lift_value = None
+        if lift is not None:
+            # The torso is not an IK joint: it puts the shoulder ~0.3 m above the target, so the
+            # elbow stays high over furniture tops; then the arm's seven joints do the rest.
+            current = self.bullet.getJointState(self.body, lift)[0]
+            shoulder_z = self.bullet.getLinkState(self.body, chain[0], computeForwardKinematics=True)[4][2]
+            lo, hi = arm.lift_range
+            lift_value = float(np.clip(current + (float(position[2]) + 0.3 - shoulder_z), lo, hi))
+        dofs = list(chain)
+        cols = [self.dof_column[j] for j in dofs]
+        saved = {j: self.bullet.getJointState(self.body, j)[0] for j in dofs + ([lift] if lift is not None else [])}
+        if lift is not None:
+            self.bullet.resetJointState(self.body, lift, lift_value)
+        tool = self.link_index[arm.tool_link]
+        target_p = np.asarray(position, dtype=float)
+        target_r = None if rotation is None else np.asarray(rotation, dtype=float)
+        lower = np.array([self.limits[j][0] for j in dofs])
+        upper = np.array([self.limits[j][1] for j in dofs])
+        posture = arm.ready or arm.park
+        rest = np.array(list(posture))
+        q = np.array([saved[j] for j in dofs])
+        if seed is not None:
+            q[:len(chain)] = seed
+        best = None
+        clash = None
+        try:
+            for _ in range(iterations):
+                for j, v in zip(dofs, q):
+                    self.bullet.resetJointState(self.body, j, float(v))
+                p, r = self.link_pose(tool)
+                e_p = target_p - p
+                e_r = np.zeros(3) if target_r is None else _rotation_error(r, target_r)
+                err = (float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r)))
+                if best is None or err[0] + 0.2 * err[1] < best[1][0] + 0.2 * best[1][1]:
+                    best = (q.copy(), err)
+                if err[0] < 0.002 and err[1] < 0.01:
+                    break
+                q_all = self.all_positions()
+                zero = [0.0] * len(q_all)
+                lin, ang = self.bullet.calculateJacobian(self.body, tool, [0, 0, 0], q_all, zero, zero)
+                jl = np.array(lin)[:, cols]
+                if target_r is None:
+                    jac, err_vec = jl, e_p
+                else:
+                    jac = np.vstack([jl, 0.3 * np.array(ang)[:, cols]])
+                    err_vec = np.concatenate([e_p, 0.3 * e_r])
+                step = np.clip(err_vec, -0.1, 0.1)
+                # Active set: a joint at its limit that the step would push further takes no part.
+                free = np.ones(len(dofs))
+                for _attempt in range(3):
+                    jf = jac * free
+                    jjt = jf @ jf.T + 0.02 ** 2 * np.eye(jac.shape[0])
+                    pinv = jf.T @ np.linalg.inv(jjt)
+                    dq = pinv @ step
+                    null = (np.eye(len(dofs)) - pinv @ jf) * free
+                    dq += null @ (0.05 * (rest - q) * free)
+                    pushing = ((q >= upper - 1e-6) & (dq > 0)) | ((q <= lower + 1e-6) & (dq < 0))
+                    if not np.any(pushing & (free > 0)):
+                        break
+                    free[pushing] = 0.0
+                q = np.clip(q + np.clip(dq, -0.3, 0.3), lower, upper)
+            q, _ = best
+            if collision_bodies is not None:
+                for j, v in zip(dofs, q):
+                    self.bullet.resetJointState(self.body, j, float(v))
+                links = self.links_of(arm.gripper_links) | {self.joint(n) for n in arm.joints}
+                clash = self.collisions(links, collision_bodies)
+        finally:
+            for j, v in saved.items():
+                self.bullet.resetJointState(self.body, j, v)
+        q, (pe, oe) = best
+        return IkResult(tuple(float(v) for v in q[:len(chain)]), lift_value, pe, oe, clash)
+
+    def collisions(self, links: set[int], bodies, margin: float = 0.005) -> int | None:
+        """The first of ``bodies`` that any of ``links`` touches (within ``margin``), or None."""
+        for body in bodies:
+            for c in self.bullet.getClosestPoints(self.body, body, margin):
+                if c[3] in links:
+                    return body
+        return None
+
+
+def _rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Axis-angle of target * current^T in the world frame (small-angle form via cross products)."""
+    return 0.5 * sum(np.cross(current[:, i], target[:, i]) for i in range(3))

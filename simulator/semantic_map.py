@@ -1,0 +1,287 @@
+"""Reads a KnowRob-style semantic map (OWL, RDF/XML or Turtle) into plain data the world builder uses.
+
+Objects are ``knowrob:SemanticMapPerception`` events (``objectActedOn`` the object, ``eventOccursAt`` a
+``knowrob:RotationMatrix3D`` with ``m00`` .. ``m33``); the latest perception of an object wins, as
+KnowRob's ``current_object_pose`` has it. Sizes are ``widthOfObject`` (x), ``depthOfObject`` (y) and
+``heightOfObject`` (z), the convention of ``fixtures/README.md``. Properties are matched by local name so
+that the project's ``core:`` vocabulary and KnowRob's own files (the IAS kitchen) read alike.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import rdflib
+from rdflib import RDF, Literal, URIRef
+
+from .errors import SemanticMapError
+from .geometry import Pose
+
+# Classes whose instances are things a robot picks up: they become dynamic bodies.
+MANIPULABLE_TYPES = frozenset({
+    "drink", "cup", "mug", "bottle", "can", "drinkingglass", "foodordrink", "foodordrinkoringredient",
+    "box-container", "plate", "bowl", "spatula", "pancakemaker", "food",
+})
+# Parts too small or too abstract to be worth a collision body in the simulator.
+IGNORED_TYPES = frozenset({"hinge", "handle", "controlknob", "semanticenvironmentmap"})
+
+
+@dataclass(frozen=True)
+class MapObject:
+    name: str
+    iri: str
+    types: tuple[str, ...]
+    pose: Pose | None
+    size: tuple[float, float, float] | None
+    on: str | None = None
+
+    def is_a(self, *type_names: str) -> bool:
+        wanted = {t.lower() for t in type_names}
+        return any(t.lower() in wanted for t in self.types)
+
+    @property
+    def manipulable(self) -> bool:
+        return self.on is not None or any(t.lower() in MANIPULABLE_TYPES for t in self.types)
+
+
+@dataclass(frozen=True)
+class Region:
+    """A node of the topological map: the base pose of a robot standing there."""
+
+    name: str
+    pose: Pose
+    area: str | None = None
+    in_reach_of: str | None = None
+
+
+@dataclass(frozen=True)
+class DoorPassage:
+    name: str
+    source: str
+    target: str
+    door: str
+
+
+@dataclass(frozen=True)
+class Door:
+    name: str
+    button: str | None
+    stays_open_for: float
+    initially_open: bool
+
+
+@dataclass(frozen=True)
+class SymbolicPose:
+    """A named place for an end effector: the centre of an object, or the top of a piece of furniture."""
+
+    name: str
+    relation: str  # "in-center-of" | "on-top-of"
+    of: str
+    pose: Pose | None = None
+
+
+@dataclass(frozen=True)
+class SemanticMap:
+    source: str
+    objects: dict[str, MapObject]
+    regions: dict[str, Region] = field(default_factory=dict)
+    adjacency: frozenset[tuple[str, str]] = frozenset()
+    passages: tuple[DoorPassage, ...] = ()
+    doors: dict[str, Door] = field(default_factory=dict)
+    symbolic_poses: dict[str, SymbolicPose] = field(default_factory=dict)
+    start_region: str | None = None
+
+    def object(self, name: str) -> MapObject:
+        try:
+            return self.objects[name]
+        except KeyError:
+            raise SemanticMapError(
+                f"{self.source}: no object named {name!r} in the semantic map "
+                f"(known: {', '.join(sorted(self.objects)) or 'none'})") from None
+
+    def passage_between(self, a: str, b: str) -> DoorPassage | None:
+        for passage in self.passages:
+            if passage.source == a and passage.target == b:
+                return passage
+        return None
+
+    def connected(self, a: str, b: str) -> bool:
+        return (a, b) in self.adjacency or self.passage_between(a, b) is not None
+
+
+def local_name(term) -> str:
+    text = str(term)
+    for sep in ("#", "/"):
+        if sep in text:
+            text = text.rsplit(sep, 1)[1]
+    return text
+
+
+def symbol(term) -> str:
+    """The planner's symbol for an OWL individual: its local name, lower-cased (fixtures/README.md)."""
+    return local_name(term).lower()
+
+
+class _Triples:
+    """Triples indexed by subject and by the predicate's local name (any namespace)."""
+
+    def __init__(self, graph: rdflib.Graph):
+        self.by_subject: dict[URIRef, dict[str, list]] = defaultdict(lambda: defaultdict(list))
+        for s, p, o in graph:
+            self.by_subject[s][local_name(p)].append(o)
+        self.graph = graph
+
+    def values(self, s, prop: str) -> list:
+        return self.by_subject.get(s, {}).get(prop, [])
+
+    def value(self, s, prop: str):
+        vals = self.values(s, prop)
+        return vals[0] if vals else None
+
+    def subjects_with(self, prop: str):
+        return [s for s, props in self.by_subject.items() if prop in props]
+
+    def types(self, s) -> tuple[str, ...]:
+        return tuple(local_name(t) for t in self.graph.objects(s, RDF.type)
+                     if local_name(t) != "NamedIndividual")
+
+
+def _number(term, where: str) -> float:
+    if not isinstance(term, Literal):
+        raise SemanticMapError(f"{where}: expected a number, found {term!r}")
+    try:
+        return float(term)
+    except (TypeError, ValueError):
+        raise SemanticMapError(f"{where}: {term!r} is not a number") from None
+
+
+def _matrix(t: _Triples, node, where: str) -> np.ndarray:
+    m = np.eye(4)
+    for i in range(4):
+        for j in range(4):
+            v = t.value(node, f"m{i}{j}")
+            if v is not None:
+                m[i, j] = _number(v, f"{where}, m{i}{j}")
+    return m
+
+
+def read_semantic_map(source: str | Path) -> SemanticMap:
+    """Parse a semantic map file (RDF/XML ``.owl``/``.rdf`` or Turtle ``.ttl``)."""
+    path = Path(source)
+    if not path.is_file():
+        raise SemanticMapError(f"{path}: semantic map file not found; pass an OWL file with a KnowRob "
+                               "semantic map (e.g. fixtures/environment/paper-world.owl)")
+    fmt = "turtle" if path.suffix in (".ttl", ".turtle") else "xml"
+    graph = rdflib.Graph()
+    try:
+        graph.parse(str(path), format=fmt)
+    except Exception as exc:  # rdflib raises several unrelated types for malformed input
+        raise SemanticMapError(f"{path}: cannot parse as {'Turtle' if fmt == 'turtle' else 'RDF/XML'}: {exc}") from exc
+    return semantic_map_from_graph(graph, str(path))
+
+
+def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> SemanticMap:
+    t = _Triples(graph)
+
+    # Latest SemanticMapPerception of each object wins.
+    poses: dict = {}
+    stamps: dict = {}
+    for perception in t.subjects_with("objectActedOn"):
+        obj = t.value(perception, "objectActedOn")
+        at = t.value(perception, "eventOccursAt")
+        if at is None:
+            continue
+        start = t.value(perception, "startTime")
+        stamp = _stamp(start)
+        if obj in stamps and stamps[obj] > stamp:
+            continue
+        stamps[obj] = stamp
+        poses[obj] = Pose.from_matrix(_matrix(t, at, f"{source}: pose {at} of {local_name(obj)}"))
+    # Poses given directly on the individual (a RotationMatrix3D as the object of eventOccursAt-like
+    # links is the norm; some hand-written maps put m03.. on a pose individual linked by 'pose').
+    objects: dict[str, MapObject] = {}
+    for s in list(t.by_subject):
+        if not isinstance(s, URIRef):
+            continue
+        types = t.types(s)
+        lowered = {x.lower() for x in types}
+        if not types or lowered & {"rotationmatrix3d", "semanticmapperception", "timepoint", "class",
+                                   "objectproperty", "datatypeproperty", "ontology", "annotationproperty"}:
+            continue
+        size = None
+        w, d, h = (t.value(s, k) for k in ("widthOfObject", "depthOfObject", "heightOfObject"))
+        if w is not None and d is not None and h is not None:
+            where = f"{source}: size of {local_name(s)}"
+            size = (_number(w, where), _number(d, where), _number(h, where))
+        on = t.value(s, "on-Physical")
+        if s not in poses and size is None:
+            continue
+        objects[symbol(s)] = MapObject(symbol(s), str(s), types, poses.get(s), size,
+                                       symbol(on) if on is not None else None)
+
+    regions: dict[str, Region] = {}
+    region_subjects = {s for s in t.by_subject if "region" in {x.lower() for x in t.types(s)}}
+    region_subjects |= set(t.subjects_with("adjacentTo"))
+    for s in region_subjects:
+        pose = poses.get(s)
+        if pose is None:
+            raise SemanticMapError(f"{source}: region {local_name(s)} ({s}) has no pose; give it a "
+                                   "SemanticMapPerception with a RotationMatrix3D (the robot's base pose)")
+        area = t.value(s, "inArea") or t.value(s, "partOf") or t.value(s, "regionInArea")
+        reach = t.value(s, "inReachOf")
+        regions[symbol(s)] = Region(symbol(s), pose, symbol(area) if area is not None else None,
+                                    symbol(reach) if reach is not None else None)
+        objects.pop(symbol(s), None)
+
+    adjacency = set()
+    for s in t.subjects_with("adjacentTo"):
+        for o in t.values(s, "adjacentTo"):
+            adjacency.add((symbol(s), symbol(o)))
+            adjacency.add((symbol(o), symbol(s)))
+
+    passages = []
+    for s in t.subjects_with("passageFrom"):
+        src, dst, door = t.value(s, "passageFrom"), t.value(s, "passageTo"), t.value(s, "throughDoor")
+        if dst is None or door is None:
+            raise SemanticMapError(f"{source}: door passage {local_name(s)} needs passageFrom, passageTo "
+                                   "and throughDoor")
+        passages.append(DoorPassage(symbol(s), symbol(src), symbol(dst), symbol(door)))
+        objects.pop(symbol(s), None)
+
+    doors = {}
+    for s in t.by_subject:
+        if "door" not in {x.lower() for x in t.types(s)}:
+            continue
+        button = t.value(s, "openedBy")
+        stay = t.value(s, "staysOpenFor")
+        state = t.value(s, "doorState")
+        doors[symbol(s)] = Door(
+            symbol(s), symbol(button) if button is not None else None,
+            _number(stay, f"{source}: staysOpenFor of {local_name(s)}") if stay is not None else math.inf,
+            state is not None and "open" in symbol(state))
+
+    symbolic = {}
+    for prop, relation in (("inCenterOf", "in-center-of"), ("onTopOf", "on-top-of")):
+        for s in t.subjects_with(prop):
+            symbolic[symbol(s)] = SymbolicPose(symbol(s), relation, symbol(t.value(s, prop)), poses.get(s))
+            objects.pop(symbol(s), None)
+
+    start = None
+    for s in t.subjects_with("robotStartRegion"):
+        start = symbol(t.value(s, "robotStartRegion"))
+
+    return SemanticMap(source, objects, regions, frozenset(adjacency), tuple(passages), doors, symbolic, start)
+
+
+def _stamp(term) -> float:
+    if term is None:
+        return 0.0
+    text = local_name(term)
+    try:
+        return float(text.rsplit("_", 1)[-1])
+    except ValueError:
+        return 0.0

@@ -1,0 +1,136 @@
+"""The REST API as a robot uses it: token auth, upload, revise (with stale detection), list,
+download in any format, diff; errors carry line and column."""
+from __future__ import annotations
+
+import pytest
+import rdflib
+from rdflib.compare import isomorphic
+from rest_framework.authtoken.models import Token
+from rest_framework.test import APIClient
+
+from planner.owl.parsing import parse_rdf
+from tests.factories import ROBOT_TTL, UserFactory, make_document
+
+
+@pytest.fixture
+def robot_client(db):
+    user = UserFactory(username="tiago-robot")
+    token = Token.objects.create(user=user)
+    client = APIClient()
+    client.credentials(HTTP_AUTHORIZATION=f"Token {token.key}")
+    client.user = user
+    return client
+
+
+def test_create_then_fetch_and_list(robot_client):
+    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL},
+                                 format="json")
+    assert response.status_code == 201, response.content
+    assert response.json()["kind"] == "robot"  # guessed from the hasCapability restriction
+    assert response.json()["current_revision"]["number"] == 1
+    detail = APIClient().get("/api/documents/tiago/").json()  # anonymous read of a public document
+    assert detail["ontology_iri"] == "http://example.org/kb/tiago.owl"
+    assert detail["imports"] == [{"iri": "package://ias_knowledge_base/owl/knowrob.owl", "document": None}]
+    listing = APIClient().get("/api/documents/", {"q": "TIAGo mobile"}).json()
+    assert [d["slug"] for d in listing["results"]] == ["tiago"]
+    assert APIClient().get("/api/documents/", {"kind": "recipe"}).json()["results"] == []
+
+
+def test_upload_as_multipart_file(robot_client):
+    from django.core.files.uploadedfile import SimpleUploadedFile
+
+    upload = SimpleUploadedFile("tiago.ttl", ROBOT_TTL.encode(), content_type="text/turtle")
+    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload},
+                                 format="multipart")
+    assert response.status_code == 201, response.content
+    assert response.json()["current_revision"]["format"] == "turtle"
+
+
+def test_bad_owl_is_a_400_with_line_and_column(robot_client):
+    broken = ROBOT_TTL.replace('rdfs:label "tiago 1" .', 'rdfs:label "tiago 1"')
+    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "T", "source": broken},
+                                 format="json")
+    assert response.status_code == 400
+    body = response.json()
+    assert (body["line"], body["column"]) == (19, 1)  # where the missing "." was expected
+    assert "expected" in body["detail"]
+    assert robot_client.get("/api/documents/tiago/").status_code == 404  # nothing stored
+
+
+def test_anonymous_cannot_write_and_strangers_cannot_revise(db):
+    document = make_document()
+    anonymous = APIClient()
+    assert anonymous.post("/api/documents/create/", {"slug": "x", "title": "x", "source": ROBOT_TTL},
+                          format="json").status_code in (401, 403)
+    stranger = APIClient()
+    stranger.force_authenticate(UserFactory(username="stranger"))
+    response = stranger.post(f"/api/documents/{document.slug}/revisions/create/",
+                             {"source": ROBOT_TTL, "message": "mine", "base_revision": 1}, format="json")
+    assert response.status_code == 403
+
+
+def test_revision_with_stale_base_is_409_with_the_current_number(robot_client):
+    make_document(owner=robot_client.user)
+    url = "/api/documents/tiago/revisions/create/"
+    first = robot_client.post(url, {"source": ROBOT_TTL.replace("move_base", "move_arm"), "message": "arm",
+                                    "base_revision": 1}, format="json")
+    assert first.status_code == 201 and first.json()["number"] == 2
+    assert first.json()["added_count"] == 4 and first.json()["removed_count"] == 4
+    stale = robot_client.post(url, {"source": ROBOT_TTL, "message": "late edit", "base_revision": 1}, format="json")
+    assert stale.status_code == 409
+    assert stale.json()["current_revision"] == 2 and stale.json()["base_revision"] == 1
+    assert [r["number"] for r in robot_client.get("/api/documents/tiago/revisions/").json()] == [2, 1]
+
+
+def test_source_download_by_accept_and_by_query(robot_client):
+    make_document(owner=robot_client.user)
+    original = robot_client.get("/api/documents/tiago/source/")
+    assert original.status_code == 200
+    assert original.content == ROBOT_TTL.encode() and original["Content-Type"].startswith("text/turtle")
+    reference = parse_rdf(ROBOT_TTL, format="turtle")
+    for accept, fmt in [("application/rdf+xml", "xml"), ("application/n-triples", "nt"),
+                        ("application/ld+json;q=0.9, text/html;q=1.0", "json-ld")]:
+        response = robot_client.get("/api/documents/tiago/revisions/1/source/", HTTP_ACCEPT=accept)
+        assert response.status_code == 200, (accept, response.content)
+        assert isomorphic(parse_rdf(response.content, format=fmt), reference), accept
+    by_query = robot_client.get("/api/documents/tiago/source/?format=xml", HTTP_ACCEPT="text/turtle")
+    assert by_query["Content-Type"].startswith("application/rdf+xml")
+    assert isinstance(parse_rdf(by_query.content, format="xml"), rdflib.Graph)
+    assert robot_client.get("/api/documents/tiago/source/?format=owl-functional").status_code == 400
+
+
+def test_diff_and_revert(robot_client):
+    make_document(owner=robot_client.user)
+    robot_client.post("/api/documents/tiago/revisions/create/",
+                      {"source": ROBOT_TTL.replace("move_base", "move_arm"), "message": "arm", "base_revision": 1},
+                      format="json")
+    diff = robot_client.get("/api/documents/tiago/diff/", {"from": 1, "to": 2}).json()
+    assert diff["added"] == ["tiago:Tiago subClassOf (srdl2-cap:hasCapability some srdl2-cap:move_arm)"]
+    assert diff["removed"] == ["tiago:Tiago subClassOf (srdl2-cap:hasCapability some srdl2-cap:move_base)"]
+    assert "-        [ a owl:Restriction" in diff["text_diff"]
+    reverted = robot_client.post("/api/documents/tiago/revert/", {"to_revision": 1}, format="json")
+    assert reverted.status_code == 201 and reverted.json()["number"] == 3
+    assert robot_client.get("/api/documents/tiago/source/").content == ROBOT_TTL.encode()
+    assert robot_client.get("/api/documents/tiago/diff/", {"from": 1, "to": 9}).status_code == 404
+
+
+def test_private_documents_are_hidden_from_others(db):
+    owner = UserFactory(username="owner")
+    make_document(owner=owner, is_public=False)
+    assert APIClient().get("/api/documents/tiago/").status_code == 403
+    assert APIClient().get("/api/documents/").json()["results"] == []
+    client = APIClient()
+    client.force_authenticate(owner)
+    assert client.get("/api/documents/tiago/").status_code == 200
+
+
+def test_openapi_schema_builds_without_warnings(db):
+    from drf_spectacular.drainage import GENERATOR_STATS
+    from drf_spectacular.generators import SchemaGenerator
+
+    GENERATOR_STATS.reset()
+    schema = SchemaGenerator().get_schema(request=None, public=True)
+    assert "/api/documents/{slug}/revisions/create/" in schema["paths"]
+    assert not GENERATOR_STATS._warn_cache and not GENERATOR_STATS._error_cache, (
+        GENERATOR_STATS._warn_cache, GENERATOR_STATS._error_cache)
+    assert APIClient().get("/api/schema/").status_code == 200

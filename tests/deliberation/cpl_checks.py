@@ -1,0 +1,68 @@
+"""Checks of generated CPL text with SBCL: that the Lisp reader accepts it (balanced, every comma
+inside a backquote) and that, run against stand-ins for CRAM's macros (with-designators is LET*),
+every designator is bound before it is used."""
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+SBCL = shutil.which("sbcl")
+
+STANDINS = """
+(defmacro def-cram-function (name args &body body) `(defun ,name ,args ,@body))
+(defmacro with-designators (bindings &body body) `(let* ,bindings ,@body))
+(defun object (description) (list :object description))
+(defun location (description) (list :location description))
+(defvar *steps* nil)
+(defun achieve-operator (form) (push form *steps*))
+"""
+
+
+def _sbcl(*evals: str) -> subprocess.CompletedProcess:
+    args = [SBCL, "--noinform", "--non-interactive", "--no-sysinit", "--no-userinit"]
+    for e in evals:
+        args += ["--eval", e]
+    return subprocess.run(args, capture_output=True, text=True, timeout=60)
+
+
+def sbcl_read_forms(text: str) -> subprocess.CompletedProcess:
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "plan.lisp"
+        path.write_text(text)
+        return _sbcl(f'(with-open-file (s "{path}") (loop for f = (read s nil) while f count f))',
+                     "(sb-ext:exit :code 0)")
+
+
+def sbcl_run_plan(text: str, function: str = "generated-plan") -> subprocess.CompletedProcess:
+    """Loads the plan with the stand-ins, calls it, prints each achieved operator form (one a line).
+    An unbound designator makes SBCL signal UNBOUND-VARIABLE, so the exit code is not 0."""
+    with tempfile.TemporaryDirectory() as d:
+        standins, plan = Path(d) / "standins.lisp", Path(d) / "plan.lisp"
+        standins.write_text(STANDINS)
+        plan.write_text(text)
+        return _sbcl(f'(load "{standins}")',
+                     f'(handler-bind ((warning (lambda (w) (format t "WARNING: ~A~%" w) (sb-ext:exit :code 3)))) (load "{plan}"))',
+                     f"({function})",
+                     '(let ((*print-pretty* nil)) (dolist (s (reverse *steps*)) (format t "STEP ~S~%" s)))',
+                     "(sb-ext:exit :code 0)")
+
+
+def defined_before_use(text: str) -> list[str]:
+    """A textual check independent of SBCL: every ``,name`` in a designator refers to a designator
+    defined above it; every ``,name`` in a step refers to some designator. Returns the violations."""
+    problems, defined = [], []
+    body = text.split("(achieve-operator", 1)
+    for m in re.finditer(r"^\s+\(+([a-z0-9-]+)\n\s+\((object|location) (.*)$", body[0], re.M):
+        name, _, form = m.groups()
+        for ref in re.findall(r",([a-z0-9-]+)", form):
+            if ref not in defined:
+                problems.append(f"{name} uses {ref} before it is defined")
+        defined.append(name)
+    if len(body) > 1:
+        for ref in re.findall(r",([a-z0-9-]+)", body[1]):
+            if ref not in defined:
+                problems.append(f"a step uses {ref}, which is not a designator")
+    return problems

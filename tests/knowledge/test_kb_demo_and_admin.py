@@ -1,0 +1,56 @@
+"""load_demo is idempotent and loads the corpus; the admin works for every model."""
+from __future__ import annotations
+
+import io
+
+import pytest
+from django.contrib.auth import get_user_model
+from django.core.management import call_command
+from django.urls import reverse
+
+from roboearth_web.knowledge.models import (Comment, DefinedEntity, DiscussionThread, Document, DocumentRole,
+                                            OntologyImport, Revision)
+from roboearth_web.knowledge import services
+from tests.factories import make_document
+
+pytestmark = pytest.mark.django_db
+
+
+def test_load_demo_twice(monkeypatch, shared_dir):
+    monkeypatch.setenv("ROBOEARTH_SHARED", str(shared_dir))
+    monkeypatch.setenv("DEMO_PASSWORD", "demo-pass-123")
+    out = io.StringIO()
+    call_command("load_demo", stdout=out)
+    demo = get_user_model().objects.get(username="demo")
+    assert demo.check_password("demo-pass-123")
+    assert Document.objects.filter(owner=demo).count() >= 18
+    assert Document.objects.get(slug="knowrob_knowrob__mod_srdl_owl_pr2").kind == "robot"
+    revisions = Revision.objects.count()
+    call_command("load_demo", stdout=io.StringIO())
+    assert Revision.objects.count() == revisions
+    assert "rejected" in out.getvalue()
+
+
+def test_load_demo_without_the_shared_folder_says_so(monkeypatch, tmp_path):
+    monkeypatch.setenv("ROBOEARTH_SHARED", str(tmp_path))
+    import roboearth_web.knowledge.shared_data as shared_data
+
+    monkeypatch.setattr(shared_data, "REPO_ROOT", tmp_path / "repo")  # no ../shared beside it either
+    out = io.StringIO()
+    call_command("load_demo", stdout=out)
+    assert "shared corpus not found" in out.getvalue()
+
+
+def test_admin_pages_for_every_model(client):
+    admin = get_user_model().objects.create_superuser("root", "root@example.org", "root-pass-123")
+    document = make_document(owner=admin)
+    thread = services.thread_create(document=document, author=admin, title="t", body="b")
+    client.force_login(admin)
+    for model in (Document, Revision, DefinedEntity, OntologyImport, DocumentRole, DiscussionThread, Comment):
+        meta = model._meta
+        listing = client.get(reverse(f"admin:{meta.app_label}_{meta.model_name}_changelist"))
+        assert listing.status_code == 200, model
+        obj = model.objects.first()
+        change = client.get(reverse(f"admin:{meta.app_label}_{meta.model_name}_change", args=[obj.pk]))
+        assert change.status_code == 200, model
+    assert thread.pk

@@ -1,0 +1,75 @@
+"""Graph diffs: re-serialising shows no change, blank-node restrictions read like OWL, and the
+stored triples are exactly the changed ones."""
+from __future__ import annotations
+
+import rdflib
+
+from planner.owl.diff import graph_diff
+from planner.owl.parsing import parse_rdf
+
+
+def _corpus(shared_dir, name):
+    return (shared_dir / "corpus" / "owl" / name).read_bytes()
+
+
+def test_reserialising_the_same_ontology_shows_no_change(shared_dir):
+    graph = parse_rdf(_corpus(shared_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl"))
+    for fmt, serializer in (("turtle", "turtle"), ("xml", "pretty-xml"), ("nt", "nt"), ("json-ld", "json-ld")):
+        again = parse_rdf(graph.serialize(format=serializer), format=fmt)
+        diff = graph_diff(graph, again)
+        assert diff.is_empty and diff.added_count == diff.removed_count == 0, fmt
+
+
+def test_changing_one_restriction_filler_reads_as_one_changed_axiom(shared_dir):
+    text = _corpus(shared_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl").decode()
+    changed = text.replace("&srdl2-cap;move_base", "&srdl2-cap;move_arm", 1)
+    diff = graph_diff(parse_rdf(text), parse_rdf(changed), old_text=text, new_text=changed)
+    assert len(diff.added) == 1 and len(diff.removed) == 1
+    assert diff.removed[0].startswith("Amigo subClassOf (")
+    assert "(srdl2-cap:hasCapability some srdl2-cap:move_base)" in diff.removed[0]
+    assert "(srdl2-cap:hasCapability some srdl2-cap:move_base)" not in diff.added[0]
+    assert " and " in diff.added[0]  # the intersectionOf list is rendered, not shown as rdf:first/rest
+    assert "-                        <owl:someValuesFrom rdf:resource=\"&srdl2-cap;move_base\"/>" in diff.text_diff
+    # the stored triples re-parse as N-Triples and include the new filler
+    added = rdflib.Graph().parse(data=diff.added_ntriples, format="nt")
+    assert (None, rdflib.OWL.someValuesFrom, rdflib.URIRef("http://ias.cs.tum.edu/kb/srdl2-cap.owl#move_arm")) in added
+    assert len(added) == diff.added_count
+
+
+def test_plain_triples_added_and_removed():
+    old = parse_rdf("""@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+k:Cup rdfs:subClassOf k:Container . k:Cup rdfs:label "cup" .""", format="turtle")
+    new = parse_rdf("""@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+k:Cup rdfs:subClassOf k:Container . k:Cup rdfs:label "drinking cup"@en .""", format="turtle")
+    diff = graph_diff(old, new)
+    assert diff.added == ('k:Cup label "drinking cup"@en',)
+    assert diff.removed == ('k:Cup label "cup"',)
+    assert diff.added_ntriples == ('<http://ias.cs.tum.edu/kb/knowrob.owl#Cup> '
+                                   '<http://www.w3.org/2000/01/rdf-schema#label> "drinking cup"@en .\n')
+    assert diff.unchanged_count == 1
+
+
+def test_first_revision_adds_every_triple_even_repeated_restrictions():
+    text = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix cap: <http://ias.cs.tum.edu/kb/srdl2-cap.owl#> .
+<http://e.org/r#R> rdfs:subClassOf [ a owl:Restriction ; owl:onProperty cap:hasCapability ; owl:someValuesFrom cap:move_base ] ,
+                                   [ a owl:Restriction ; owl:onProperty cap:hasCapability ; owl:someValuesFrom cap:move_base ] ."""
+    graph = parse_rdf(text, format="turtle")
+    diff = graph_diff(None, graph)
+    assert diff.added_count == len(graph) == 8
+    assert diff.added == ("<http://e.org/r#R> subClassOf (cap:hasCapability some cap:move_base)",) * 2
+
+
+def test_cardinality_and_union_render_readably():
+    text = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
+k:TwoArmedRobot rdfs:subClassOf [ a owl:Restriction ; owl:onProperty k:hasArm ; owl:minCardinality 2 ] .
+k:Utensil owl:equivalentClass [ owl:unionOf ( k:Fork k:Knife ) ] .
+k:NotCup owl:complementOf k:Cup ."""
+    diff = graph_diff(None, parse_rdf(text, format="turtle"))
+    assert 'k:TwoArmedRobot subClassOf (k:hasArm min 2)' in diff.added
+    assert "k:Utensil equivalentClass (k:Fork or k:Knife)" in diff.added

@@ -1,0 +1,48 @@
+"""Fixtures for the browser-page tests: real corpus files (read from the shared folder located by the
+suite's ``shared_dir`` fixture, never copied into the repo) and accounts."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from pages_sources import KNOWROB, TEST_BOT_TTL
+
+
+@pytest.fixture(scope="session")
+def corpus_path(shared_dir):
+    def path(name: str) -> Path:
+        found = shared_dir / "corpus" / "owl" / name
+        if not found.is_file():
+            raise FileNotFoundError(f"{found} is missing from the shared corpus")
+        return found
+
+    return path
+
+
+@pytest.fixture(scope="session")
+def knowrob_source(corpus_path) -> str:
+    return corpus_path(KNOWROB).read_text(encoding="utf-8")
+
+
+@pytest.fixture
+def owner(django_user_model):
+    return django_user_model.objects.create_user("ada", password="pw-ada-123")
+
+
+@pytest.fixture
+def editor(django_user_model):
+    return django_user_model.objects.create_user("grace", password="pw-grace-123")
+
+
+@pytest.fixture
+def stranger(django_user_model):
+    return django_user_model.objects.create_user("mallory", password="pw-mallory-123")
+
+
+@pytest.fixture
+def test_bot(db, owner):
+    """A small SRDL-style robot in Turtle with one blank-node restriction and two imports."""
+    from roboearth_web.knowledge import services
+
+    return services.document_create(owner=owner, kind="robot", slug="test-bot", title="Test bot",
+                                    source=TEST_BOT_TTL, format="turtle", message="First description")

@@ -1,0 +1,96 @@
+"""Who may read and write: anonymous read of public documents, editors write, owners manage roles."""
+from __future__ import annotations
+
+import pytest
+from django.urls import reverse
+from pages_sources import TEST_BOT_TTL
+
+from roboearth_web.knowledge import services
+from roboearth_web.knowledge.models import Revision
+
+pytestmark = pytest.mark.django_db
+
+
+@pytest.fixture
+def private_bot(owner):
+    return services.document_create(owner=owner, kind="robot", slug="secret-bot", title="Secret bot",
+                                    source=TEST_BOT_TTL, format="turtle", is_public=False)
+
+
+def edit_post(client, slug, base=1):
+    return client.post(reverse("pages:revision-edit", args=[slug]),
+                       {"source": TEST_BOT_TTL.replace("move_base", "move_arm"), "message": "m", "base_revision": base})
+
+
+def test_anonymous_reads_public_documents(client, test_bot):
+    for name in ("pages:document-detail", "pages:revision-history", "pages:thread-list"):
+        assert client.get(reverse(name, args=["test-bot"])).status_code == 200
+    assert client.get(reverse("pages:revision-detail", args=["test-bot", 1])).status_code == 200
+
+
+def test_anonymous_is_sent_to_login_for_private_documents_and_writes(client, test_bot, private_bot):
+    for url in (reverse("pages:document-detail", args=["secret-bot"]),
+                reverse("pages:revision-edit", args=["test-bot"])):
+        response = client.get(url)
+        assert response.status_code == 302
+        assert response["Location"].startswith(reverse("login")) and "next=" in response["Location"]
+    assert edit_post(client, "test-bot").status_code == 302
+    assert Revision.objects.filter(document=test_bot).count() == 1
+
+
+def test_signed_in_stranger_gets_a_friendly_403(client, stranger, test_bot, private_bot):
+    client.force_login(stranger)
+    response = client.get(reverse("pages:document-detail", args=["secret-bot"]))
+    assert response.status_code == 403
+    assert b"mallory" in response.content and b"owner" in response.content
+    assert edit_post(client, "test-bot").status_code == 403
+    assert client.post(reverse("pages:revision-revert", args=["test-bot", 1])).status_code == 403
+    assert client.get(reverse("pages:document-roles", args=["test-bot"])).status_code == 403
+    assert Revision.objects.filter(document=test_bot).count() == 1
+
+
+def test_private_documents_are_not_listed_to_strangers(client, stranger, owner, private_bot):
+    client.force_login(stranger)
+    assert b"Secret bot" not in client.get(reverse("pages:document-list")).content
+    client.force_login(owner)
+    assert b"Secret bot" in client.get(reverse("pages:document-list")).content
+
+
+def test_viewer_reads_a_private_document_but_cannot_edit(client, owner, stranger, private_bot):
+    services.role_grant(document=private_bot, user=stranger, role="viewer", granted_by=owner)
+    client.force_login(stranger)
+    page = client.get(reverse("pages:document-detail", args=["secret-bot"]))
+    assert page.status_code == 200
+    assert b"Edit in the browser" not in page.content
+    assert edit_post(client, "secret-bot").status_code == 403
+
+
+def test_owner_grants_and_revokes_the_editor_role(client, owner, editor, test_bot):
+    client.force_login(owner)
+    response = client.post(reverse("pages:document-roles", args=["test-bot"]), {"username": "grace", "role": "editor"})
+    assert response.status_code == 302
+    roles_page = client.get(reverse("pages:document-roles", args=["test-bot"])).content.decode()
+    assert "grace" in roles_page and "editor" in roles_page
+
+    client.force_login(editor)
+    assert edit_post(client, "test-bot").status_code == 302
+    assert client.get(reverse("pages:document-roles", args=["test-bot"])).status_code == 403  # editors do not manage roles
+
+    client.force_login(owner)
+    client.post(reverse("pages:document-role-revoke", args=["test-bot"]), {"user_id": editor.pk})
+    client.force_login(editor)
+    assert edit_post(client, "test-bot", base=2).status_code == 403
+    assert Revision.objects.filter(document=test_bot).count() == 2
+
+
+def test_granting_to_an_unknown_account_names_it(client, owner, test_bot):
+    client.force_login(owner)
+    response = client.post(reverse("pages:document-roles", args=["test-bot"]), {"username": "nobody", "role": "editor"})
+    assert response.status_code == 400
+    assert b"no account named" in response.content
+
+
+def test_unknown_document_is_a_friendly_404(client, db):
+    response = client.get(reverse("pages:document-detail", args=["no-such-robot"]))
+    assert response.status_code == 404
+    assert b"no-such-robot" in response.content and b"search the knowledge base" in response.content
