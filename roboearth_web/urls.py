@@ -12,5 +12,6 @@ urlpatterns = [
     path("api/docs/", SpectacularSwaggerView.as_view(url_name="api-schema"), name="api-docs"),
     path("api/", include("roboearth_web.api.urls")),
     path("jobs/", include("roboearth_web.jobs.urls")),
+    path("plan/", include("roboearth_web.planning.urls")),
     path("", include("roboearth_web.pages.urls")),
 ]

@@ -40,6 +40,7 @@ class DoorMechanism:
     stays_open_for: float
     opening: float = 0.0  # 0 closed .. 1 open
     pressed_at: float | None = None
+    touching: bool = False
     events: list = field(default_factory=list)
 
     @property
@@ -228,9 +229,12 @@ class World:
             self.steps += 1
             if self.robot is not None:
                 for door in self.doors.values():
-                    if door.button_body is not None and self._touched(door.button_body):
-                        if door.pressed_at is None or self.time - door.pressed_at > 1.0:
-                            door.press(self.time)
+                    if door.button_body is None:
+                        continue
+                    touched = self._touched(door.button_body)
+                    if touched and not door.touching:  # a touch begins: one press, however long it lasts
+                        door.press(self.time)
+                    door.touching = touched
             for observer in self.observers:
                 observer(self)
 

@@ -104,6 +104,7 @@ def format_for_filename(filename: str) -> RdfFormat | None:
     return None
 
 
+_SYNTAX_NEUTRAL_EXTENSIONS = (".owl",)
 _XML_START = re.compile(r"<(\?xml|!DOCTYPE|!--|[A-Za-z_][\w.-]*(:[A-Za-z_][\w.-]*)?[\s>/])")
 _NT_LINE = re.compile(r"(<[^>\s]*>|_:\S+)\s+<[^>\s]*>\s+(<[^>\s]*>|_:\S+|\")")
 
@@ -111,11 +112,13 @@ _NT_LINE = re.compile(r"(<[^>\s]*>|_:\S+)\s+<[^>\s]*>\s+(<[^>\s]*>|_:\S+|\")")
 def guess_format(data: bytes | str, filename: str | None = None) -> str:
     """Name the serialisation of ``data``: "xml", "turtle", "nt" or "json-ld".
 
-    A file name's extension wins (people name their files on purpose); otherwise the first
-    meaningful characters decide. Turtle is the fallback because it is the most permissive text
-    form, so its parser gives the most useful error for text that is none of the four.
+    A file name's extension wins (people name their files on purpose), except ``.owl``, which
+    says "an ontology" rather than a syntax: ``.owl`` files in the wild are RDF/XML, but also
+    Turtle, so for them (and files without a telling extension) the first meaningful characters
+    decide. Turtle is the fallback because it is the most permissive text form, so its parser
+    gives the most useful error for text that is none of the four.
     """
-    if filename:
+    if filename and not filename.lower().endswith(_SYNTAX_NEUTRAL_EXTENSIONS):
         fmt = format_for_filename(filename)
         if fmt is not None:
             return fmt.name

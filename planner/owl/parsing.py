@@ -26,6 +26,7 @@ the context. Every failure is an :class:`OwlParseError` naming source, line and 
 """
 from __future__ import annotations
 
+import io
 import json
 import re
 import xml.sax
@@ -140,7 +141,11 @@ def parse_rdf(data: bytes | str, *, format: str | None = None, source: str = "<s
 
 def _parse_with(graph: rdflib.Graph, raw: bytes, plugin: str, source: str, base_iri: str | None) -> None:
     try:
-        graph.parse(data=raw, format=plugin, publicID=base_iri)
+        if plugin == _SAFE_XML_PLUGIN:
+            # a byte stream, so that expat honours the XML declaration's encoding (data= means UTF-8)
+            graph.parse(source=io.BytesIO(raw), format=plugin, publicID=base_iri)
+        else:
+            graph.parse(data=raw, format=plugin, publicID=base_iri)
     except OwlParseError:
         raise
     except BadSyntax as exc:
@@ -401,8 +406,7 @@ def _from_rdflib_parser_error(exc: ParserError, raw: bytes, plugin: str, source:
 
 def _locate_ntriples_error(raw: bytes, message: str, source: str) -> OwlParseError:
     """rdflib's N-Triples errors carry no line number: find the first line that fails alone."""
-    from rdflib.plugins.parsers.ntriples import W3CNTriplesParser, DummySink
-    import io
+    from rdflib.plugins.parsers.ntriples import DummySink, W3CNTriplesParser
 
     for number, line in enumerate(raw.decode("utf-8", errors="replace").splitlines(), start=1):
         stripped = line.strip()

@@ -125,6 +125,38 @@ class _Effects:
             seq.append((kind, value))
 
 
+def _effect_vars(effects, out, bound_here=frozenset()):
+    from .terms import variables_of
+    if isinstance(effects, Var) or not isinstance(effects, tuple):
+        return
+    for e in effects:
+        if isinstance(e, tuple) and e and e[0] == "forall" and len(e) == 4:
+            local = set(variables_of(e[1])) | set(variables_of(e[2]))
+            subs = e[3] if isinstance(e[3], tuple) and e[3] and isinstance(e[3][0], tuple) else (e[3],)
+            _effect_vars(subs, out, bound_here | local)
+            continue
+        for v in variables_of(e):
+            if v not in bound_here:
+                out.setdefault(v, e)
+
+
+def _check_effect_variables(op, where):
+    """An effect variable that neither the head nor the precondition can bind is a domain error
+    (SHOP3 only notices when it tries to add a non-ground atom)."""
+    from .terms import variables_of
+    known = set(variables_of(op.head)) | set(variables_of(op.precondition))
+    if isinstance(op.cost, tuple):
+        pass
+    found: dict = {}
+    _effect_vars(op.delete, found)
+    _effect_vars(op.add, found)
+    for v, e in found.items():
+        if v not in known:
+            raise UnboundVariableError(
+                f"unbound variable {v.name} in the effect {format_term(e)}{where}: it appears in neither "
+                f"the operator's head nor its precondition")
+
+
 class CompiledOperator:
     def __init__(self, op, ctx: Context):
         self.op = op
@@ -136,6 +168,7 @@ class CompiledOperator:
         self.pre = Condition(op.precondition, scope, ctx, self.where) if self.has_pre else None
         self.dels = _Effects(op.delete, scope, ctx, self.where, "delete")
         self.adds = _Effects(op.add, scope, ctx, self.where, "add")
+        _check_effect_variables(op, self.where)
         cost = strip(op.cost)
         if isinstance(cost, (int, float)):
             self.cost = lambda env, c=cost: c
@@ -342,16 +375,18 @@ class Planner:
         if aliases is None:
             return None
         if cop.has_pre:
-            snap = cop.pre.first(env)
+            with _located(self.domain.source, cop.op.line):
+                snap = cop.pre.first(env)
             if snap is None:
                 return None
             env = list(snap)
         bindings = _bind_aliases(aliases, env, bindings)
         if bindings is None:
             return None
-        dels = cop.dels.expand(env)
-        adds = cop.adds.expand(env)
-        cost = cop.cost(env)
+        with _located(self.domain.source, cop.op.line):
+            dels = cop.dels.expand(env)
+            adds = cop.adds.expand(env)
+            cost = cop.cost(env)
         if isinstance(cost, bool) or not isinstance(cost, (int, float)):
             cost = 1
         mark = state.mark()
@@ -382,7 +417,8 @@ class Planner:
         if aliases is None:
             return []
         for name, cond, tmpl in cm.branches:
-            sols = cond.all(env0)
+            with _located(self.domain.source, cm.method.line):
+                sols = cond.all(env0)
             if not sols:
                 continue
             out = []

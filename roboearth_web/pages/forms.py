@@ -27,6 +27,19 @@ def text_for_display(data: bytes) -> str:
     return data.decode("utf-8", errors="replace").lstrip("\ufeff")
 
 
+def newline_of(text: str) -> str:
+    """The line ending a stored source uses ("\r\n" when most of its lines end so, else "\n")."""
+    crlf = text.count("\r\n")
+    return "\r\n" if crlf and crlf * 2 > text.count("\n") else "\n"
+
+
+def with_newlines(text: str, newline: str) -> str:
+    """Browsers send a textarea's lines ended by CRLF whatever the file used; put the document's own
+    line ending back so an edit of one line is a one-line change in the text diff."""
+    text = text.replace("\r\n", "\n").replace("\r", "\n")
+    return text if newline == "\n" else text.replace("\n", newline)
+
+
 def _check_size(text: str, *, name: str) -> None:
     size = len(text.encode("utf-8"))
     limit = max_upload_bytes()
@@ -88,7 +101,7 @@ class DocumentUploadForm(forms.Form):
             except forms.ValidationError as error:
                 self.add_error("source", error)
                 return data
-            data["source_data"] = data["source_text"] = pasted
+            data["source_data"] = data["source_text"] = pasted = with_newlines(pasted, "\n")
             data["source_name"] = None
             base_name = ""
         if not data.get("title"):
@@ -116,8 +129,12 @@ class RevisionEditForm(forms.Form):
     format = forms.ChoiceField(choices=FORMAT_CHOICES, required=False)
     base_revision = forms.IntegerField(widget=forms.HiddenInput, min_value=1)
 
+    def __init__(self, *args, newline: str = "\n", **kwargs):
+        super().__init__(*args, **kwargs)
+        self.newline = newline
+
     def clean_source(self):
-        source = self.cleaned_data["source"]
+        source = with_newlines(self.cleaned_data["source"], self.newline)
         if not source.strip():
             raise forms.ValidationError("The source is empty; a document needs at least its ontology header.")
         _check_size(source, name="The source")

@@ -33,6 +33,7 @@ INSTALLED_APPS = [
     "roboearth_web.jobs",
     "roboearth_web.pages",
     "roboearth_web.api",
+    "roboearth_web.planning",
 ]
 
 MIDDLEWARE = [

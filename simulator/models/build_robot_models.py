@@ -190,7 +190,7 @@ def cob3_4() -> UrdfBuilder:
             lower=0.0, upper=1.6, effort=300, velocity=1.0)
     # The KUKA arm stands on a mount at the robot's right-front corner, as the real cob3-4's LWR does.
     b.link("arm_0_link", mass=2.0, shape="cylinder", size=(0.07, 0.1), xyz=(0, 0, 0.05), color=ORANGE)
-    b.joint("arm_0_joint", "fixed", "base_link", "arm_0_link", xyz=(0.08, -0.2, 0.75))
+    b.joint("arm_0_joint", "fixed", "base_link", "arm_0_link", xyz=(-0.05, -0.22, 0.75))
     parent = "arm_0_link"
     for i, ((xyz, rpy, limit), (radius, length, centre)) in enumerate(zip(IIWA_JOINTS, IIWA_LINKS), 1):
         link = f"arm_{i}_link"

@@ -111,7 +111,7 @@
   </link>
   <joint name="arm_0_joint" type="fixed">
     <parent link="base_link"/><child link="arm_0_link"/>
-    <origin xyz="0.08 -0.2 0.75" rpy="0 0 0"/>
+    <origin xyz="-0.05 -0.22 0.75" rpy="0 0 0"/>
   </joint>
   <link name="arm_1_link">
     <inertial><origin xyz="0 0 0.08" rpy="0 0 0"/><mass value="2"/><inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial>

@@ -32,23 +32,25 @@ def shoulder_position(ctx: ExecutionContext, arm: ArmSpec) -> np.ndarray:
     return np.array(ctx.bullet.getLinkState(ctx.robot.body, ctx.robot.joint(arm.joints[0]))[4])
 
 
-def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore=()):
+def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore=(), approach_yaw=None):
     """IK for the target with horizontal approach directions tried from the shoulder's outwards, each
     from the arm's reaching posture and from where it is; a solution whose arm would touch the world
     (other than the objects in ``ignore`` and what the arm holds) does not count.
     Returns (rotation, ik, pre-pose ik), or raises StepFailure saying why nothing reaches."""
     target = np.asarray(target, dtype=float)
     base_dir = target - shoulder_position(ctx, arm)
-    base_yaw = math.atan2(base_dir[1], base_dir[0])
+    base_yaw = math.atan2(base_dir[1], base_dir[0]) if approach_yaw is None else approach_yaw
     skip = {ctx.world.bodies[n] for n in ignore if n in ctx.world.bodies}
     skip |= {ctx.world.bodies[h.object] for h in ctx.holding.values()}
     bodies = [b for b, info in ctx.world.info.items()
               if info.kind in ("static", "door", "button", "dynamic") and b not in skip]
     best, clash = None, None
-    for offset in (0, 0.5, -0.5, 1.0, -1.0, 1.6, -1.6, 2.2, -2.2, math.pi):
+    seeds = [arm.ready or None, None, arm.park] + [tuple(v) for v in _random_seeds(ctx, arm)]
+    offsets = (0, 0.5, -0.5, 1.0, -1.0, 1.6, -1.6, 2.2, -2.2, math.pi) if approach_yaw is None else (0, 0.3, -0.3)
+    for offset in offsets:
         yaw = base_yaw + offset
         rot = approach_rotation((math.cos(yaw), math.sin(yaw)))
-        for seed in (arm.ready or None, None):
+        for seed in seeds:
             ik = ctx.robot.solve_ik(arm, target, rot, seed=seed, collision_bodies=bodies)
             if best is None or ik.position_error < best:
                 best = ik.position_error
@@ -59,6 +61,8 @@ def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore
                 continue
             pre = ctx.robot.solve_ik(arm, pre_pose(target, rot), rot, seed=ik.joints,
                                      collision_bodies=bodies)
+            if not (pre.ok(0.02, 0.15) and pre.collides_with is None):
+                pre = ctx.robot.solve_ik(arm, pre_pose(target, rot), rot, seed=seed, collision_bodies=bodies)
             if pre.ok(0.02, 0.15) and pre.collides_with is None:
                 return rot, ik, pre
     x, y, z = target
@@ -68,6 +72,13 @@ def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore
                           f"only with the arm in contact with {clash}")
     raise StepFailure(f"{what} at ({x:.2f}, {y:.2f}, {z:.2f}) is out of reach of {arm.symbol} from {region} "
                       f"(closest IK solution misses it by {best * 100:.0f} cm)")
+
+
+def _random_seeds(ctx: ExecutionContext, arm: ArmSpec, n: int = 3):
+    """Restarts for IK when the reaching posture leads into a local minimum; fixed seed, so runs repeat."""
+    rng = np.random.default_rng(7)
+    limits = [ctx.robot.limits[ctx.robot.joint(j)] for j in arm.joints]
+    return [np.array([rng.uniform(0.7 * lo, 0.7 * hi) for lo, hi in limits]) for _ in range(n)]
 
 
 def joints_of(arm: ArmSpec, ik) -> dict[str, float]:

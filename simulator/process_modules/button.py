@@ -3,9 +3,11 @@ withdraw. The world, not this module, opens the door: it does so when it sees th
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .arm_motion import go, plan_reach
+from .arm_motion import go, joints_of, plan_reach
 from .context import ExecutionContext, StepFailure
 
 
@@ -32,10 +34,13 @@ def press_button(ctx: ExecutionContext, arm_symbol: str, button: str):
     fingertip = 0.04  # the fingertips are this far beyond the grasp point
     target = face - toward * (0.006 - fingertip)
     pressed_before = {d.name: d.pressed_at for d in doors}
-    _, ik, pre = plan_reach(ctx, arm, target, what=f"{button}", ignore=(button,) + tuple(d.name for d in doors))
+    # Straight at the face; a little off square if the arm cannot (the fingertip still lands on it).
+    _, ik, pre = plan_reach(ctx, arm, target, what=f"{button}", ignore=(button,) + tuple(d.name for d in doors),
+                            approach_yaw=math.atan2(-toward[1], -toward[0]))
     go(ctx, arm, pre, what=button)
-    go(ctx, arm, ik, what=button, speed=0.3)
-    ctx.wait(0.3)
+    # Into the button: the arm is meant to stop against it, so not getting all the way is success.
+    ctx.move_joints(joints_of(arm, ik), speed=0.3)
+    ctx.wait(0.2)
     go(ctx, arm, pre, what=f"the retreat from {button}")
     if doors and all(d.pressed_at == pressed_before[d.name] for d in doors):
         tip, _ = ctx.tool_frame(arm)

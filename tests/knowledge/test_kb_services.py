@@ -168,3 +168,32 @@ def test_summary_selector_and_imports_selector():
     assert selectors.document_imports(revision=document.current_revision) == [
         ("package://ias_knowledge_base/owl/knowrob.owl", knowrob)]
     assert list(selectors.document_imported_by(document=knowrob)) == [document]
+
+
+def test_hostile_upload_is_refused_and_nothing_stored():
+    from tests.owl.test_owl_parsing import BILLION_LAUGHS  # noqa: F401 - same attack file as the parser tests
+
+    owner = UserFactory()
+    with pytest.raises(DocumentParseError) as info:
+        services.document_create(owner=owner, kind="ontology", slug="lol", title="lol", source=BILLION_LAUGHS)
+    assert "nested entities" in str(info.value)
+    assert not Document.objects.exists()
+
+
+def test_upload_size_limit_comes_from_settings(settings):
+    settings.KB_MAX_UPLOAD_BYTES = 200
+    with pytest.raises(DocumentParseError, match="upload limit is 200 bytes"):
+        make_document()
+
+
+def test_non_utf8_xml_with_declared_encoding_is_kept_byte_for_byte():
+    text = ('<?xml version="1.0" encoding="ISO-8859-1"?>\n'
+            '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
+            'xmlns:rdfs="http://www.w3.org/2000/01/rdf-schema#" xmlns:owl="http://www.w3.org/2002/07/owl#">'
+            '<owl:NamedIndividual rdf:about="http://example.org/kb/kueche.owl#Kuehlschrank">'
+            '<rdfs:label>K\u00fchlschrank</rdfs:label></owl:NamedIndividual></rdf:RDF>\n')
+    raw = text.encode("iso-8859-1")
+    document = make_document(slug="kueche", kind="environment", title="K\u00fcche", source=raw)
+    revision = document.current_revision
+    assert revision.source_bytes == raw and revision.source_encoding == "ISO-8859-1"
+    assert DefinedEntity.objects.get(revision=revision).label == "K\u00fchlschrank"

@@ -279,6 +279,11 @@ def test_format_is_guessed_from_content_when_no_name_is_given():
     assert guess_format("<http://a/x> <http://a/p> <http://a/y> .\n") == "nt"
     assert guess_format('{"@id": "http://a/x"}') == "json-ld"
     assert guess_format("anything", "robot.ttl") == "turtle"
+    assert guess_format("<http://a/x> <http://a/p> <http://a/y> .\n", "robot.nt") == "nt"
+    # .owl names an ontology, not a syntax: the content decides
+    assert guess_format(TURTLE, "core.owl") == "turtle"
+    assert guess_format(KNOWROB_STYLE, "knowrob.owl") == "xml"
+    assert guess_format("# a comment first\n" + TURTLE, "plan.owl") == "turtle"
     assert guess_format(b"\xef\xbb\xbf" + RDF_HEAD.encode()) == "xml"
 
 

@@ -98,6 +98,28 @@ class TestEdit:
         assert test_bot.current_revision.source == changed
         assert test_bot.current_revision.message == "arm instead of base"
 
+    def test_browser_crlf_keeps_the_documents_line_endings(self, client, owner, test_bot):
+        """Browsers send textarea lines ended by CRLF; a one-line edit must stay a one-line change."""
+        client.force_login(owner)
+        changed = TEST_BOT_TTL.replace("move_base", "move_arm")
+        assert self.edit(client, test_bot, changed.replace("\n", "\r\n"), base=1).status_code == 302
+        test_bot.refresh_from_db()
+        assert test_bot.current_revision.source == changed
+        diff = client.get(reverse("pages:revision-diff", args=["test-bot"]), {"from": 1, "to": 2}).content.decode()
+        assert diff.count('<span class="del">') == 1 and diff.count('<span class="add">') == 1
+
+    def test_crlf_documents_stay_crlf(self, client, owner):
+        from roboearth_web.knowledge import services
+
+        windows = TEST_BOT_TTL.replace("\n", "\r\n")
+        document = services.document_create(owner=owner, kind="robot", slug="windows-bot", title="Windows bot",
+                                            source=windows.encode(), format="turtle")
+        client.force_login(owner)
+        changed = windows.replace("move_base", "move_arm")
+        assert self.edit(client, document, changed, base=1).status_code == 302
+        document.refresh_from_db()
+        assert document.current_revision.source == changed
+
     def test_parse_error_shows_line_and_column_keeps_text_and_stores_nothing(self, client, owner, test_bot):
         client.force_login(owner)
         response = self.edit(client, test_bot, BROKEN_TTL, base=1)

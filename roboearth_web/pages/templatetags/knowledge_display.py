@@ -50,3 +50,12 @@ def query_with(context, **changes) -> str:
             query[key] = value
     encoded = query.urlencode()
     return f"?{encoded}" if encoded else "?"
+
+
+@register.simple_tag(takes_context=True)
+def user_may(context, needs: str, document) -> bool:
+    """``{% user_may "edit" document as can_edit %}``: only for showing or hiding links and buttons;
+    every view checks again through the knowledge base."""
+    from roboearth_web.pages.document_access import user_may as check
+
+    return check(needs, context["request"].user, document)

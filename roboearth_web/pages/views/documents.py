@@ -44,7 +44,6 @@ def document_detail(request, document):
         "source": source_highlight(revision.source, revision.format, digest=revision.sha256),
         "formats": RDF_FORMATS,
         "can_edit": user_may("edit", request.user, document),
-        "can_admin": user_may("admin", request.user, document),
         "tab": "document",
     })
 

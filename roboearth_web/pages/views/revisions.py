@@ -17,7 +17,7 @@ from roboearth_web.knowledge import exceptions, selectors, services
 
 from ..document_access import document_page, revision_or_404, user_may
 from ..download_formats import RDF_FORMATS
-from ..forms import DiffForm, RevertForm, RevisionEditForm
+from ..forms import DiffForm, RevertForm, RevisionEditForm, newline_of
 from ..source_highlighting import source_highlight
 
 
@@ -54,7 +54,7 @@ def revision_edit(request, document):
         })
         return render(request, "pages/revision_edit.html", {"document": document, "form": form, "tab": "edit"})
 
-    form = RevisionEditForm(request.POST)
+    form = RevisionEditForm(request.POST, newline=newline_of(current.source))
     if not form.is_valid():
         return render(request, "pages/revision_edit.html",
                       {"document": document, "form": form, "tab": "edit"}, status=400)
@@ -107,7 +107,7 @@ def revision_diff(request, document):
         form.is_valid()
     else:
         return render(request, "pages/revision_diff.html",
-                      {"document": document, "form": form, "diff": None, "tab": "history",
+                      {"document": document, "form": form, "diff": None, "tab": "diff",
                        "revisions": selectors.revision_list(document=document)}, status=400)
     try:
         diff = selectors.revision_diff(document=document, from_number=from_number, to_number=to_number)
@@ -115,7 +115,7 @@ def revision_diff(request, document):
         raise Http404(str(error)) from error
     return render(request, "pages/revision_diff.html", {
         "document": document, "form": form, "diff": diff, "from_number": from_number, "to_number": to_number,
-        "revisions": selectors.revision_list(document=document), "tab": "history",
+        "revisions": selectors.revision_list(document=document), "tab": "diff",
     })
 
 

@@ -1,0 +1,166 @@
+"""Benchmarks of the deliberation layer (issue 4): prints its figures and the machine.
+
+    .venv/bin/python bench/deliberation.py [--repeat N] [--sizes 10 50 200]
+
+- the paper's experiment for both robots: cold (fresh caches: parse, match, compile, plan, CPL) and
+  warm (same knowledge again: cached compile, plan, CPL); targets cold < 1 s, warm < 50 ms;
+- a scale series on generated corridors of rooms joined by doors (10, 50, 200 regions);
+- capability matching of every robot against every recipe of the real corpus (../shared), cold
+  (indexes built from scratch; parsing reported separately); target < 200 ms.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from planner.deliberation import Deliberation, Source, sources_from_paths  # noqa: E402
+from planner.deliberation.capabilities import RobotCapabilities, match, recipes_in, robots_in  # noqa: E402
+from planner.deliberation.knowledge import Knowledge  # noqa: E402
+from planner.deliberation.semantic_map import generated_world, write_semantic_map  # noqa: E402
+from planner.deliberation.sources import GraphCache  # noqa: E402
+
+TASK = "http://roboearth-deliberation.org/kb/transport-drink.owl#TransportADrink"
+ROBOTS = {"amigo": "http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot1",
+          "cob3-4": "http://roboearth-deliberation.org/kb/cob3-4.owl#cob3-4-robot1"}
+WORLD_MAP = "http://roboearth-deliberation.org/kb/paper-world.owl#paper-world-map"
+PARAMS = {"objectActedOn": "world:coke1", "toLocation": "world:bed1-top"}
+
+
+def shared_dir() -> Path:
+    env = os.environ.get("ROBOEARTH_SHARED")
+    for c in ([Path(env)] if env else []) + [REPO.parent / "shared"]:
+        if (c / "corpus").is_dir():
+            return c
+    raise SystemExit("../shared not found: set ROBOEARTH_SHARED")
+
+
+def robot_paths() -> list[Path]:
+    """The generated SRDL in fixtures/robots/ when it exists, else the test copies."""
+    found = {}
+    for folder in (REPO / "fixtures" / "robots", REPO / "tests" / "deliberation" / "data"):
+        for p in sorted(folder.glob("*.owl")) if folder.is_dir() else []:
+            found.setdefault(p.name, p)
+    return list(found.values())
+
+
+def knowledge(world: Path | Source | None = None) -> list[Source]:
+    fx = REPO / "fixtures"
+    paths = [fx / "ontology", fx / "recipes", fx / "annotations", *robot_paths()]
+    sources = list(sources_from_paths(paths))
+    if world is None:
+        sources += sources_from_paths([fx / "environment"])
+    else:
+        sources.append(world)
+    return sources
+
+
+def machine() -> str:
+    cpu = platform.processor() or "unknown cpu"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()} {platform.release()}"
+
+
+def ms(x: float) -> str:
+    return f"{x * 1000:8.1f} ms"
+
+
+def paper(repeat: int) -> None:
+    print("\n== the paper's experiment (median of", repeat, "runs) ==")
+    sources = knowledge()
+    for name, robot in ROBOTS.items():
+        cold, warm, stages = [], [], []
+        for _ in range(repeat):
+            d = Deliberation()
+            t = time.perf_counter()
+            r = d.instantiate(TASK, robot, WORLD_MAP, sources, params=PARAMS)
+            cold.append(time.perf_counter() - t)
+            stages.append(r.timings)
+            t = time.perf_counter()
+            w = d.instantiate(TASK, robot, WORLD_MAP, sources, params=PARAMS)
+            warm.append(time.perf_counter() - t)
+            assert w.cached and r.chosen is not None
+        st = {k: statistics.median(s[k] for s in stages) for k in stages[0]}
+        detail = ", ".join(f"{k} {v * 1000:.1f}" for k, v in st.items() if k != "total")
+        print(f"{name:8s} cold {ms(statistics.median(cold))}  warm {ms(statistics.median(warm))}   "
+              f"plans {len(r.plans)}, chosen {r.chosen_plan.actions} actions   [cold ms: {detail}]")
+        print(f"{'':8s} targets: cold < 1 s {'ok' if statistics.median(cold) < 1 else 'MISSED'}, "
+              f"warm < 50 ms {'ok' if statistics.median(warm) < 0.05 else 'MISSED'}")
+
+
+def scale(sizes: list[int]) -> None:
+    print("\n== scale series: generated corridors of rooms joined by doors (4 regions a room) ==")
+    params = {"objectActedOn": "world:drink1", "toLocation": "world:bed1-top"}
+    for n in sizes:
+        smap = generated_world(n)
+        world = Source(f"generated-world-{n}.owl", write_semantic_map(smap).encode(), "xml")
+        env = smap.namespace + smap.map_name
+        params = {"objectActedOn": smap.namespace + "drink1", "toLocation": smap.namespace + "bed1-top"}
+        for name, robot in ROBOTS.items():
+            d = Deliberation()
+            t = time.perf_counter()
+            r = d.instantiate(TASK, robot, env, knowledge(world), params=params, time_limit=120)
+            total = time.perf_counter() - t
+            chosen = r.chosen_plan.actions if r.chosen is not None else "-"
+            print(f"{n:4d} regions {name:8s} total {ms(total)}  plan {ms(r.timings.get('plan', 0))}  "
+                  f"compile {ms(r.timings.get('compile', 0))}  plans {len(r.plans)}  chosen {chosen} actions"
+                  + (f"  (limit: {r.limit})" if r.limit else ""))
+
+
+def corpus_matching() -> None:
+    print("\n== capability matching: every robot x every recipe of the corpus ==")
+    owl = shared_dir() / "corpus" / "owl"
+    sources = [s for s in sources_from_paths([owl])]
+    t = time.perf_counter()
+    graphs, refused = [], []
+    cache = GraphCache()
+    for s in sources:
+        try:
+            graphs.append(cache.graph(s))
+        except Exception as exc:  # the three malformed upstream files
+            refused.append(f"{Path(s.name).name}: {str(exc)[:90]}")
+    parsed = time.perf_counter() - t
+    t = time.perf_counter()
+    kb = Knowledge.merge(graphs)
+    merged = time.perf_counter() - t
+    t = time.perf_counter()
+    robots, recipes = robots_in(kb), recipes_in(kb)
+    answers = []
+    for r in robots:
+        rc = RobotCapabilities(kb, r)
+        answers += [match(kb, a, r, rc) for a in recipes]
+    matched = time.perf_counter() - t
+    ok = sum(a.executable for a in answers)
+    print(f"{len(sources)} documents ({len(refused)} refused), {len(kb.graph)} triples: parse {ms(parsed)}, merge {ms(merged)}")
+    print(f"{len(robots)} robots x {len(recipes)} recipes = {len(answers)} answers ({ok} executable): "
+          f"matching cold {ms(matched)}  target < 200 ms {'ok' if matched < 0.2 else 'MISSED'}")
+    for line in refused:
+        print("  refused:", line)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[10, 50, 200])
+    args = ap.parse_args()
+    print("machine:", machine())
+    paper(args.repeat)
+    scale(args.sizes)
+    corpus_matching()
+
+
+if __name__ == "__main__":
+    main()

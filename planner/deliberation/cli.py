@@ -1,0 +1,93 @@
+"""``python -m planner instantiate``: the whole pipeline on files.
+
+Exit codes follow ``python -m planner shop``: 0 a plan was found, 1 no plan (or the robot lacks what
+the recipe needs), 2 the search hit its time limit without a plan, 3 bad input (a message names the
+file, line or IRI).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import DeliberationError
+from .namespaces import local_name
+from .pipeline import DEFAULT
+from .sources import sources_from_paths
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--task", required=True, help="IRI of the recipe (action class), e.g. recipe:TransportADrink")
+    parser.add_argument("--robot", required=True, help="IRI of the robot individual in its SRDL")
+    parser.add_argument("--environment", required=True, help="IRI of the semantic map individual")
+    parser.add_argument("--kb", required=True, nargs="+", metavar="DIR_OR_FILE",
+                        help="OWL documents, or folders searched for them (ontologies, map, SRDL, recipe, annotations)")
+    parser.add_argument("--param", action="append", default=[], metavar="PROPERTY=IRI",
+                        help="a task parameter, e.g. objectActedOn=world:coke1 (repeatable)")
+    parser.add_argument("--shop-out", metavar="DIR", help="write the compiled domain.lisp and problem.lisp here")
+    parser.add_argument("--cpl-out", metavar="FILE", help="write the chosen plan's CPL program here")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--timeout", type=float, default=30.0, metavar="S", help="planning time limit in seconds")
+
+
+def _params(items: list[str]) -> dict:
+    out = {}
+    for item in items:
+        prop, sep, value = item.partition("=")
+        if not sep or not prop or not value:
+            raise DeliberationError(f"--param {item!r}: expected PROPERTY=IRI, e.g. objectActedOn=world:coke1")
+        out[prop.strip()] = value.strip()
+    return out
+
+
+def run(args) -> int:
+    try:
+        sources = sources_from_paths(args.kb)
+        result = DEFAULT.instantiate(args.task, args.robot, args.environment, sources, params=_params(args.param),
+                                     time_limit=args.timeout)
+    except DeliberationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3
+    except Exception as exc:  # the planner's reader errors (ShopError) carry file:line already
+        if type(exc).__name__.endswith(("ShopError", "ShopSyntaxError")) or "Shop" in type(exc).__name__:
+            print(f"error: {exc}", file=sys.stderr)
+            return 3
+        raise
+    if args.shop_out and result.domain_text:
+        out = Path(args.shop_out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "domain.lisp").write_text(result.domain_text)
+        (out / "problem.lisp").write_text(result.problem_text)
+    if args.cpl_out and result.cpl:
+        Path(args.cpl_out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.cpl_out).write_text(result.cpl)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+    else:
+        _print_text(result)
+    if result.chosen is not None:
+        return 0
+    return 2 if result.limit else 1
+
+
+def _print_text(result) -> None:
+    print(result.report.explain())
+    if not result.report.executable:
+        return
+    print("tasks: " + " ".join(t.task.text() for t in result.network))
+    if result.chosen is None:
+        print("no plan.")
+        if result.explanation_text:
+            print(result.explanation_text)
+        return
+    for i, plan in enumerate(result.plans):
+        mark = "chosen" if i == result.chosen else "      "
+        print(f"plan {i + 1} ({plan.actions} actions, cost {plan.cost:g}) {mark}")
+        for step in plan.steps:
+            if not str(step[0]).startswith("!!"):
+                print("   (" + " ".join(map(str, step)) + ")")
+    print()
+    print(result.cpl, end="")
+    timings = ", ".join(f"{k} {v * 1000:.1f} ms" for k, v in result.timings.items())
+    print(f";; {local_name(result.robot)}: {timings}")

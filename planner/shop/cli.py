@@ -1,0 +1,101 @@
+"""``python -m planner shop DOMAIN PROBLEM``: plan from SHOP files on the command line.
+
+Exit status: 0 plans found, 1 no plan exists, 2 a limit (time, nodes, depth) stopped the search,
+3 bad input (the message names file, line and what is wrong).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .errors import ShopError
+from .loader import parse_domain, parse_problems
+from .search import WHICH, find_plans
+
+EXIT_PLANS, EXIT_NO_PLAN, EXIT_LIMIT, EXIT_BAD_INPUT = 0, 1, 2, 3
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("domain", help="a file with a (defdomain ...) form")
+    parser.add_argument("problem", help="a file with (defproblem ...) or (make-problem ...) forms")
+    parser.add_argument("--problem", dest="problem_name", metavar="NAME",
+                        help="which problem of the file to plan for (default: the first)")
+    parser.add_argument("--which", choices=WHICH, default="first",
+                        help="first plan, all plans, the shortest (fewest actions) or the cheapest")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--tree", action="store_true", help="also print each plan's decomposition tree")
+    parser.add_argument("--timeout", type=float, metavar="S", help="stop after S seconds (exit 2)")
+    parser.add_argument("--max-nodes", type=int, metavar="N", help="stop after N expanded nodes (exit 2)")
+    parser.add_argument("--max-depth", type=int, metavar="D", help="fail branches deeper than D (exit 2)")
+
+
+def _read(path: str) -> str:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return fh.read()
+    except OSError as exc:
+        raise ShopError(f"cannot read {path}: {exc.strerror}", source=path) from None
+    except UnicodeDecodeError as exc:
+        raise ShopError(f"{path} is not UTF-8 text ({exc.reason})", source=path) from None
+
+
+def run(args: argparse.Namespace, out=None, err=None) -> int:
+    out = out or sys.stdout
+    err = err or sys.stderr
+    try:
+        domain = parse_domain(_read(args.domain), source=args.domain)
+        problems = parse_problems(_read(args.problem), source=args.problem)
+        if args.problem_name:
+            wanted = args.problem_name.lower()
+            chosen = [p for p in problems if p.name == wanted]
+            if not chosen:
+                raise ShopError(f"no problem named {wanted} in {args.problem}; it defines: "
+                                + ", ".join(p.name for p in problems), source=args.problem)
+            problem = chosen[0]
+        else:
+            problem = problems[0]
+        result = find_plans(domain, problem, which=args.which, time_limit=args.timeout,
+                            max_nodes=args.max_nodes, max_depth=args.max_depth)
+    except ShopError as exc:
+        if getattr(args, "json", False):
+            print(json.dumps(exc.to_dict()), file=out)
+        print(f"{exc}", file=err)
+        return EXIT_BAD_INPUT
+    except RecursionError:
+        print(f"{args.domain}: the domain recurses too deeply in a precondition (axiom recursion); "
+              f"check recursive axioms for a base case", file=err)
+        return EXIT_BAD_INPUT
+    if args.json:
+        print(json.dumps(result.to_dict(tree=args.tree)), file=out)
+    else:
+        for i, plan in enumerate(result.plans, 1):
+            if len(result.plans) > 1:
+                print(f";; plan {i} of {len(result.plans)}", file=out)
+            text = plan.to_text()
+            if text:
+                print(text, file=out)
+            print(f";; cost {plan.cost} ({len(plan.actions)} actions, {len(plan.steps)} steps)", file=out)
+            if args.tree and plan.tree is not None:
+                for line in plan.tree.to_text().splitlines():
+                    print(";; " + line, file=out)
+        s = result.stats
+        print(f";; problem {problem.name}: {s.plans_found} plan(s), {s.nodes_expanded} nodes expanded, "
+              f"{s.backtracks} backtracks, {s.seconds:.3f} s", file=out)
+    if result.limit is not None:
+        print(f"{problem.name}: search stopped by the {result.limit} limit"
+              + (" (plans shown are the best found so far)" if result.plans else ""), file=err)
+        return EXIT_LIMIT
+    if not result.plans:
+        print(f"{problem.name}: no plan exists", file=err)
+        if result.explanation is not None:
+            print(result.explanation.to_text(), file=err)
+        return EXIT_NO_PLAN
+    return EXIT_PLANS
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m planner shop", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))

@@ -1,0 +1,188 @@
+"""An independent plan checker: replays a plan on the initial state, operator by operator.
+
+It shares nothing with the search (no compiled conditions, no undo log): a plain set of atoms, a
+naive unifier and a small prover for conjunctions, ``not``, ``or`` and ground equality tests.  Each
+step must name an operator of the domain, its precondition must hold, its delete and add lists are
+applied (deletes first, as SHOP does), and no protected condition may be violated afterwards.  What
+it cannot check (Lisp calls, axioms) it refuses, rather than passing silently.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .lisp import strip
+from .terms import DottedList, Var, format_term
+
+
+class NotValidatable(Exception):
+    """The plan uses a construct this checker does not implement."""
+
+
+@dataclass(frozen=True)
+class Validation:
+    ok: bool
+    steps_checked: int
+    error: str | None = None
+    final_state: frozenset = frozenset()
+
+
+def _subst(term, b):
+    if isinstance(term, Var):
+        if term in b:
+            return _subst(b[term], b)
+        return term
+    if isinstance(term, tuple):
+        return tuple(_subst(t, b) for t in term)
+    if isinstance(term, DottedList):
+        items = tuple(_subst(t, b) for t in term.items)
+        tail = _subst(term.tail, b)
+        return items + tail if isinstance(tail, tuple) else DottedList(items, tail)
+    return term
+
+
+def _unify(pat, val, b):
+    pat = _subst(pat, b)
+    if isinstance(pat, Var):
+        nb = dict(b)
+        nb[pat] = val
+        return nb
+    if isinstance(pat, tuple) and isinstance(val, tuple):
+        if len(pat) != len(val):
+            return None
+        for p, v in zip(pat, val):
+            b = _unify(p, v, b)
+            if b is None:
+                return None
+        return b
+    if isinstance(pat, DottedList) and isinstance(val, tuple):
+        n = len(pat.items)
+        if len(val) < n:
+            return None
+        b = _unify(pat.items, val[:n], b)
+        return None if b is None else _unify(pat.tail, val[n:], b)
+    return b if pat == val else None
+
+
+def _prove(goals, state, b, axioms):
+    """All bindings extending ``b`` under which the conjunction ``goals`` holds."""
+    if not goals:
+        yield b
+        return
+    g, rest = goals[0], goals[1:]
+    if isinstance(g, Var):
+        g = _subst(g, b)
+    if not isinstance(g, tuple) or not g:
+        raise NotValidatable(f"cannot check the goal {g!r}")
+    head = g[0]
+    if isinstance(head, tuple):
+        yield from _prove(tuple(g) + rest, state, b, axioms)
+        return
+    if head == "and":
+        yield from _prove(tuple(g[1:]) + rest, state, b, axioms)
+        return
+    if head == "not":
+        if next(_prove((g[1],), state, b, axioms), None) is None:
+            yield from _prove(rest, state, b, axioms)
+        return
+    if head == "or":
+        for sub in g[1:]:
+            for b2 in _prove((sub,), state, b, axioms):
+                yield from _prove(rest, state, b2, axioms)
+        return
+    if head in ("eval", "call", "assign", "assign*", "forall", "exists", "imply", ":first", ":sort-by",
+                "setof", "bagof"):
+        raise NotValidatable(f"the checker does not evaluate ({head} ...)")
+    if head in axioms:
+        raise NotValidatable(f"the checker does not prove axioms ({head})")
+    for atom in state:
+        if atom[0] == head and len(atom) == len(g):
+            b2 = _unify(g, atom, b)
+            if b2 is not None:
+                yield from _prove(rest, state, b2, axioms)
+
+
+def _conj(pre):
+    pre = strip(pre)
+    if isinstance(pre, Var):
+        return (pre,)
+    if not pre:
+        return ()
+    if isinstance(pre[0], (tuple, Var)):
+        return tuple(pre)
+    return (pre,)
+
+
+def _effects(eff, b, what, step_text):
+    value = _subst(strip(eff), b)
+    if isinstance(value, Var):
+        raise ValueError(f"{step_text}: the {what} list variable is unbound")
+    out = []
+    for e in value:
+        if isinstance(e, tuple) and e and e[0] == "forall":
+            raise NotValidatable("the checker does not expand forall effects")
+        if any(isinstance(x, Var) for x in _flatten(e)):
+            raise ValueError(f"{step_text}: {what} effect {format_term(e)} is not ground")
+        out.append(e)
+    return out
+
+
+def _flatten(t):
+    if isinstance(t, tuple):
+        for x in t:
+            yield from _flatten(x)
+    else:
+        yield t
+
+
+def _holds(literal, state) -> bool:
+    if isinstance(literal, tuple) and literal and literal[0] == "not":
+        return literal[1] not in state
+    return literal in state
+
+
+def validate_plan(domain, problem, steps) -> Validation:
+    """Replay ``steps`` (Step objects or (name, *args) tuples) from the problem's initial state."""
+    state = set(problem.state)
+    protections: dict = {}
+    axioms = {a.name for a in domain.axioms}
+    ops = {}
+    for op in domain.operators:
+        ops.setdefault(op.name, op)
+    for i, step in enumerate(steps):
+        call = step.call() if hasattr(step, "call") else tuple(step)
+        text = f"step {i} {format_term(call)}"
+        op = ops.get(call[0])
+        if op is None:
+            return Validation(False, i, f"{text}: no operator {call[0]}", frozenset(state))
+        b = _unify(tuple(strip(op.head)), call, {})
+        if b is None:
+            return Validation(False, i, f"{text}: does not match the head {format_term(op.head)}",
+                              frozenset(state))
+        sat = next(_prove(_conj(op.precondition), frozenset(state), b, axioms), None)
+        if sat is None:
+            return Validation(False, i, f"{text}: precondition does not hold", frozenset(state))
+        try:
+            dels = _effects(op.delete, sat, "delete", text)
+            adds = _effects(op.add, sat, "add", text)
+        except ValueError as exc:
+            return Validation(False, i, str(exc), frozenset(state))
+        for d in dels:
+            if d[0] == ":protection":
+                if protections.get(d[1], 0) > 0:
+                    protections[d[1]] -= 1
+            else:
+                state.discard(d)
+        for a in adds:
+            if a[0] != ":protection":
+                state.add(a)
+        for lit, n in protections.items():
+            if n > 0 and not _holds(lit, state):
+                return Validation(False, i, f"{text}: violates the protected condition {format_term(lit)}",
+                                  frozenset(state))
+        for a in adds:
+            if a[0] == ":protection":
+                if not _holds(a[1], state):
+                    return Validation(False, i, f"{text}: protects {format_term(a[1])}, which does not hold",
+                                      frozenset(state))
+                protections[a[1]] = protections.get(a[1], 0) + 1
+    return Validation(True, len(steps), None, frozenset(state))

@@ -1,0 +1,38 @@
+"""A plan run: one request of the deliberation pipeline and its whole answer, reproducible because it
+names the revisions it read."""
+from django.conf import settings
+from django.db import models
+
+
+class PlanRun(models.Model):
+    task_iri = models.CharField(max_length=2000)
+    robot_iri = models.CharField(max_length=2000)
+    environment_iri = models.CharField(max_length=2000)
+    params = models.JSONField(default=dict, blank=True)
+    # [{"slug": ..., "number": ..., "sha256": ...}, ...] in the order given to the planner
+    revisions = models.JSONField(default=list)
+    executable = models.BooleanField(default=False)
+    missing = models.JSONField(default=list, blank=True)
+    result = models.JSONField(default=dict, blank=True)  # InstantiationResult.to_dict()
+    domain_text = models.TextField(blank=True)
+    problem_text = models.TextField(blank=True)
+    cpl = models.TextField(blank=True)
+    error = models.TextField(blank=True)
+    created_by = models.ForeignKey(
+        settings.AUTH_USER_MODEL, null=True, blank=True, on_delete=models.SET_NULL, related_name="plan_runs"
+    )
+    created_at = models.DateTimeField(auto_now_add=True)
+
+    class Meta:
+        ordering = ["-created_at", "-id"]
+
+    def __str__(self) -> str:
+        return f"plan run {self.pk}: {self.task_iri} on {self.robot_iri}"
+
+    @property
+    def plans(self) -> list:
+        return self.result.get("plans", [])
+
+    @property
+    def chosen(self):
+        return self.result.get("chosen")

@@ -1,0 +1,13 @@
+from django.urls import path
+
+from . import views
+
+app_name = "planning"
+urlpatterns = [
+    path("recipe/<slug:slug>/", views.recipe_page, name="recipe"),
+    path("new/", views.run_new, name="run-new"),
+    path("runs/", views.run_list, name="run-list"),
+    path("runs/create/", views.run_create, name="run-create"),
+    path("runs/<int:pk>/", views.run_detail, name="run-detail"),
+    path("runs/<int:pk>/<str:name>", views.run_download, name="run-download"),
+]

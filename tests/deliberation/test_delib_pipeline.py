@@ -1,0 +1,143 @@
+"""The paper's outcomes, end to end through `instantiate`: OWL files -> capability check -> SHOP2
+domain and problem -> all plans -> the shortest chosen -> CPL."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from rdflib import Graph
+from rdflib.namespace import RDF
+
+from planner.deliberation import Deliberation, KnowledgeSourceError, Source, UnknownIdentifierError
+from planner.deliberation.namespaces import CORE
+
+from cpl_checks import SBCL, defined_before_use, sbcl_run_plan
+from deliberation_data import AMIGO, COB, FIXTURES, PARAMS, PIONEER, TASK, WORLD_MAP
+
+
+@pytest.fixture(scope="module")
+def deliberation():
+    return Deliberation()
+
+
+def actions(plan):
+    return [s for s in plan.steps if not s[0].startswith("!!")]
+
+
+def test_amigo_gets_exactly_two_plans_differing_only_in_the_arms(deliberation, paper_sources):
+    result = deliberation.instantiate(TASK, AMIGO, WORLD_MAP, paper_sources, params=PARAMS)
+    assert result.executable and len(result.plans) == 2 and result.chosen == 0
+    first, second = (actions(p) for p in result.plans)
+    swap = {"amigo-arm-left": "amigo-arm-right", "amigo-arm-right": "amigo-arm-left"}
+    assert first != second
+    assert [tuple(swap.get(a, a) for a in step) for step in first] == second
+    # the paper's narrative: to the drink, pick it up with one arm, to the door, press the button
+    # with the other arm, through the door to the drop-off, put the drink down
+    names = [s[0] for s in first]
+    grasp = next(s for s in first if s[0] == "!grasp")
+    press = next(s for s in first if s[0] == "!press-button")
+    release = next(s for s in first if s[0] == "!release")
+    assert first[0] == ("!move-to", "amigo-robot1", "start-region", "cabinet1-reachable-space")
+    assert grasp[1] != press[1] and release[1] == grasp[1] and release[2:] == ("coke1", "bed1-top")
+    assert names.index("!grasp") < names.index("!press-button") < names.index("!release")
+    at_button = first.index(("!move-to", "amigo-robot1", "start-region", "button1-reachable-space"))
+    through = first.index(("!move-to", "amigo-robot1", "button1-reachable-space", "door1-east-space"))
+    assert at_button < names.index("!press-button") < through
+    assert "!put-on-tray" not in names
+
+
+def test_care_o_bot_frees_its_only_arm_with_the_tray_for_the_button(deliberation, paper_sources):
+    result = deliberation.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=PARAMS)
+    assert result.executable and result.chosen == 0
+    steps = actions(result.chosen_plan)
+    names = [s[0] for s in steps]
+    assert {s[1] for s in steps if s[0] in ("!grasp", "!press-button", "!release")} == {"cobarm"}
+    assert names.index("!grasp") < names.index("!put-on-tray") < names.index("!press-button")
+    assert names.index("!press-button") < names.index("!take-from-tray") < names.index("!release")
+    assert ("!move-tray", "cobtray", "tray-up") in steps
+    assert ("!put-on-tray", "cobarm", "coke1", "cobtray") in steps
+    # the tray rides through the door with the drink on it
+    through = steps.index(("!move-to", "cob3-4-robot1", "button1-reachable-space", "door1-east-space"))
+    assert names.index("!put-on-tray") < through < names.index("!take-from-tray")
+
+
+def test_the_shortest_plan_is_chosen_by_actions_not_internal_steps(deliberation, paper_sources):
+    result = deliberation.instantiate(TASK, AMIGO, WORLD_MAP, paper_sources, params=PARAMS)
+    plan = result.chosen_plan
+    assert plan.actions == len(actions(plan)) == 14 < len(plan.steps)
+    assert plan.cost == 14.0  # internal operators cost nothing
+
+
+def test_an_armless_robot_is_refused_with_the_missing_capabilities(deliberation, paper_sources):
+    result = deliberation.instantiate(TASK, PIONEER, WORLD_MAP, paper_sources, params=PARAMS)
+    out = result.to_dict()
+    assert out["executable"] is False and out["plans"] == [] and out["chosen"] is None and out["cpl"] == ""
+    assert sorted(m.rsplit("#")[1] for m in out["missing"]) == ["GraspingCapability", "gripper_action", "move_arm"]
+    assert "lacks GraspingCapability" in result.explanation_text
+
+
+def _world_without_the_door_passage() -> Source:
+    g = Graph().parse(FIXTURES / "environment" / "paper-world.owl")
+    for passage in list(g.subjects(RDF.type, CORE.DoorPassage)):
+        g.remove((passage, None, None))
+        g.remove((None, None, passage))
+    return Source("paper-world-no-passage.ttl", g.serialize(format="turtle").encode(), "turtle")
+
+
+def test_a_map_without_a_path_gives_no_plan_with_the_planners_explanation(deliberation, paper_sources):
+    sources = [s for s in paper_sources if not s.name.endswith("paper-world.owl")] + [_world_without_the_door_passage()]
+    result = deliberation.instantiate(TASK, AMIGO, WORLD_MAP, sources, params=PARAMS)
+    assert result.report.executable  # the robot could, the map does not let it
+    assert result.plans == () and result.chosen is None and not result.executable
+    assert result.explanation is not None
+    assert "carry-while-moving" in result.explanation_text or "pick-up-object" in result.explanation_text
+    assert result.to_dict()["explanation_text"] == result.explanation_text
+
+
+def test_a_second_request_on_unchanged_knowledge_skips_parsing_and_compiling(paper_sources):
+    d = Deliberation()
+    cold = d.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=PARAMS)
+    warm = d.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=PARAMS)
+    assert not cold.cached and warm.cached
+    assert "parse" in cold.timings and "compile" in cold.timings
+    assert "parse" not in warm.timings and "compile" not in warm.timings
+    assert warm.plans == cold.plans and warm.cpl == cold.cpl
+    # a changed document is a different revision: compiled again
+    edited = [Source(s.name, s.data + b"\n", s.format) if s.name.endswith("transport-drink.owl") else s
+              for s in paper_sources]
+    assert not d.instantiate(TASK, COB, WORLD_MAP, edited, params=PARAMS).cached
+
+
+def test_sources_can_be_name_bytes_format_triples(deliberation, paper_sources):
+    triples = [(s.name, s.data, None) for s in paper_sources]
+    result = deliberation.instantiate(TASK, COB, WORLD_MAP, triples, params=PARAMS)
+    assert result.executable
+
+
+def test_progress_reports_each_stage(paper_sources):
+    seen = []
+    Deliberation().instantiate(TASK, AMIGO, WORLD_MAP, paper_sources, params=PARAMS,
+                               progress=lambda stage, info: seen.append(stage))
+    assert [s for s in dict.fromkeys(seen)] == ["parse", "match", "compile", "plan", "cpl"]
+
+
+def test_unknown_robot_iri_is_named(deliberation, paper_sources):
+    with pytest.raises(UnknownIdentifierError, match=r"robot http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot2"):
+        deliberation.instantiate(TASK, AMIGO[:-1] + "2", WORLD_MAP, paper_sources, params=PARAMS)
+
+
+def test_malformed_owl_is_refused_with_its_line(deliberation, paper_sources, corpus_owl):
+    bad = corpus_owl / "flavoi_roboearth__re_ontology_owl_cabinet_model.owl"
+    with pytest.raises(KnowledgeSourceError, match=r"cabinet_model.owl:38"):
+        deliberation.instantiate(TASK, AMIGO, WORLD_MAP, [*paper_sources, Source(str(bad), bad.read_bytes())],
+                                 params=PARAMS)
+
+
+@pytest.mark.skipif(SBCL is None, reason="sbcl is not installed (apt-get install -y sbcl)")
+@pytest.mark.parametrize("robot", [AMIGO, COB])
+def test_the_cpl_of_both_robots_runs_in_sbcl_with_every_designator_bound(deliberation, paper_sources, robot):
+    result = deliberation.instantiate(TASK, robot, WORLD_MAP, paper_sources, params=PARAMS)
+    assert defined_before_use(result.cpl) == []
+    run = sbcl_run_plan(result.cpl)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert len([line for line in run.stdout.splitlines() if line.startswith("STEP ")]) == result.chosen_plan.actions
