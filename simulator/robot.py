@@ -9,12 +9,12 @@ and its single-shot answer stalls at the iiwa's upright singularity."""
 from __future__ import annotations
 
 import math
-import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from defusedxml import ElementTree as SafeET
 
 from .errors import RobotModelError
 from .geometry import rotation_from_quaternion
@@ -38,10 +38,16 @@ class MeshWarning(UserWarning):
 
 
 def missing_meshes(urdf: Path) -> list[str]:
-    """The mesh files a URDF names (``package://`` resolved against the URDF's folder) that do not exist."""
-    text = urdf.read_text(errors="replace")
+    """The mesh files a URDF's ``<mesh>`` elements name (``package://NAME/...`` resolved against the
+    URDF's folder, as the corpus lays packages out) that do not exist. Commented-out meshes don't count."""
+    try:
+        root = SafeET.parse(str(urdf)).getroot()
+    except Exception:  # unreadable XML: PyBullet's loader will report it
+        return []
     missing = []
-    for name in sorted(set(re.findall(r'<mesh\s+filename="([^"]+)"', text))):
+    for name in sorted({m.get("filename", "") for m in root.iter("mesh")}):
+        if not name:
+            continue
         rel = name[len("package://"):] if name.startswith("package://") else name
         candidates = [urdf.parent / rel]
         if name.startswith("package://"):

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from rdflib import BNode, Literal, URIRef
+from rdflib import Literal, URIRef
 from rdflib.namespace import RDF
 
 from .errors import AnnotationError
 from .knowledge import Knowledge
-from .namespaces import PLAN, local_name, symbol
+from .namespaces import PLAN, symbol
 from .shop_syntax import And, Atom, Axiom, Branch, DomainSpec, First, ForAll, Imply, Method, Not, Operator, Or, Var
 
 
@@ -207,4 +207,4 @@ def _check_references(spec: DomainSpec) -> None:
                         f"define one, or check its plan:forPlatform")
 
 
-__all__ = ["compile_domain", "CompiledDomain", "MethodLink", "local_name", "BNode"]
+__all__ = ["compile_domain", "CompiledDomain", "MethodLink", "AnnotationReader"]

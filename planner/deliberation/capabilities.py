@@ -183,7 +183,7 @@ def match(kb: Knowledge, action, robot, robot_caps: RobotCapabilities | None = N
 def robots_in(kb: Knowledge) -> list:
     """Robot individuals: instances of knowrob:Robot, or of a class with ``hasCapability`` axioms."""
     found = set(kb.instances(KNOWROB.Robot))
-    for r in kb._restrictions.values():
+    for r in kb.all_restrictions():
         if r.on_property == SRDL_CAP.hasCapability:
             for cls in kb.subclasses(r.node):
                 if isinstance(cls, URIRef):
@@ -194,9 +194,9 @@ def robots_in(kb: Knowledge) -> list:
 def recipes_in(kb: Knowledge) -> list:
     """Action classes with sub-actions of their own: the recipes."""
     out = set()
-    for r in kb._restrictions.values():
+    for r in kb.all_restrictions():
         if r.on_property == SUB_ACTION:
-            for cls in kb._direct_subs.get(r.node, ()):
-                for c in ([cls] if isinstance(cls, URIRef) else [d for d in kb._direct_subs.get(cls, ()) if isinstance(d, URIRef)]):
+            for cls in kb.direct_subclasses(r.node):
+                for c in ([cls] if isinstance(cls, URIRef) else [d for d in kb.direct_subclasses(cls) if isinstance(d, URIRef)]):
                     out.add(c)
     return sorted(out, key=str)

@@ -49,11 +49,6 @@ def run(args) -> int:
     except DeliberationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 3
-    except Exception as exc:  # the planner's reader errors (ShopError) carry file:line already
-        if type(exc).__name__.endswith(("ShopError", "ShopSyntaxError")) or "Shop" in type(exc).__name__:
-            print(f"error: {exc}", file=sys.stderr)
-            return 3
-        raise
     if args.shop_out and result.domain_text:
         out = Path(args.shop_out)
         out.mkdir(parents=True, exist_ok=True)

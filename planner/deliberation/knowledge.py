@@ -157,6 +157,16 @@ class Knowledge:
         out.sort(key=lambda r: (str(r.on_property), r.kind, str(r.filler)))
         return out
 
+    def all_restrictions(self) -> list[Restriction]:
+        """Every restriction node of the knowledge."""
+        return list(self._restrictions.values())
+
+    def direct_subclasses(self, cls) -> frozenset:
+        return frozenset(self._direct_subs.get(cls, ()))
+
+    def asserted_types(self, individual) -> frozenset:
+        return frozenset(self._asserted_types.get(individual, ()))
+
     def own_restrictions(self, cls, on_property=None) -> list[Restriction]:
         """Restrictions stated on ``cls`` itself (directly or inside its intersection superclasses),
         not inherited from named superclasses: a recipe's own sub-actions."""

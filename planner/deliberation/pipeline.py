@@ -19,7 +19,7 @@ from rdflib import URIRef
 from .annotations import CompiledDomain, compile_domain
 from .capabilities import CapabilityReport, RobotCapabilities, match
 from .cpl import write_cpl
-from .errors import DeliberationError, UnknownIdentifierError
+from .errors import AnnotationError, DeliberationError, UnknownIdentifierError
 from .knowledge import Knowledge
 from .namespaces import KNOWROB, expand, local_name, symbol
 from .recipes import PlannedAction, task_network
@@ -182,8 +182,12 @@ class Deliberation:
         domain_text = domain.spec.text("SHOP2 domain compiled from the HTN annotations for\n" + about)
         problem_text = problem.text("SHOP2 problem compiled from the semantic map, the SRDL and the recipe:\n" + about)
         shop = _shop()
-        parsed = (shop.parse_domain(domain_text, source=f"<domain for {local_name(robot)}>"),
-                  shop.parse_problems(problem_text, source=f"<problem {problem.name}>")[0])
+        try:
+            parsed = (shop.parse_domain(domain_text, source=f"<domain compiled for {local_name(robot)}>"),
+                      shop.parse_problems(problem_text, source=f"<problem {problem.name}>")[0])
+        except shop.ShopError as exc:  # the annotations compiled to something the planner refuses
+            raise AnnotationError(f"the HTN annotations compile to a domain the planner refuses: {exc} "
+                                  f"(write it out with --shop-out to see the line)") from exc
         timings["compile"] = time.perf_counter() - t2
         compiled = Compiled(kb, report, state, domain, network, domain_text, problem_text, parsed)
         self._remember(self._compiled, key, compiled)
@@ -234,9 +238,34 @@ class Deliberation:
                 text = result.explanation.to_text()
             if result.limit:
                 text = f"search stopped by its {result.limit} limit before a plan was found. " + text
+            else:
+                failing = _first_failing_task(shop, compiled, time_limit)
+                if failing is not None:
+                    done, task = failing
+                    explanation = dict(explanation or {}, failing_task=task)
+                    before = ("after " + ", ".join(done) + " (which can be achieved), ") if done else ""
+                    text = f"no plan: {before}the task {task} cannot be achieved.\n" + text
         timings["total"] = time.perf_counter() - started
         return InstantiationResult(plans=plans, chosen=chosen, cpl=cpl, explanation=explanation,
                                    explanation_text=text, tree=tree, limit=result.limit, timings=timings, **common)
+
+
+def _first_failing_task(shop, compiled: Compiled, time_limit) -> tuple[list[str], str] | None:
+    """Which recipe task makes planning fail: the shortest prefix of the task network without a plan.
+    The planner explains the top task; this says which step of the recipe the map or robot blocks."""
+    tasks = [a.task for a in compiled.network]
+    if len(tasks) < 2:
+        return None
+    facts = compiled.state.facts
+    for k in range(1, len(tasks) + 1):
+        problem = ProblemSpec("prefix", compiled.domain.spec.name, facts, tuple(tasks[:k]))
+        found = shop.find_plans(compiled.parsed[0], shop.parse_problems(problem.text())[0], which="first",
+                                time_limit=time_limit)
+        if found.limit:
+            return None
+        if not found.plans:
+            return [t.text() for t in tasks[:k - 1]], tasks[k - 1].text()
+    return None
 
 
 def resolve_params(params: dict) -> dict:

@@ -49,7 +49,7 @@ class SemanticMap:
 
 def _ref(value: str, prefix: str) -> str:
     p, _, rest = value.partition(":")
-    if rest and p in ENTITIES or p == prefix:
+    if rest and (p in ENTITIES or p == prefix):
         return f"&{p};{rest}"
     return f"&{prefix};{value}"
 

@@ -88,7 +88,7 @@ def _type_facts(kb: Knowledge, ind) -> list[Atom]:
 
 
 def _most_specific_type(kb: Knowledge, ind) -> str:
-    asserted = [t for t in kb._asserted_types.get(ind, ()) if isinstance(t, URIRef) and not str(t).startswith(_META)]
+    asserted = [t for t in kb.asserted_types(ind) if isinstance(t, URIRef) and not str(t).startswith(_META)]
     preferred = [t for t in asserted if str(t).startswith(str(KNOWROB))] or asserted
     # prefer a type that is not a superclass of another asserted type
     specific = [t for t in preferred if not any(t != u and kb.is_subclass(u, t) for u in preferred)] or preferred

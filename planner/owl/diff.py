@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
 import rdflib
-from rdflib import OWL, RDF, RDFS, BNode, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, BNode, Literal
 from rdflib.term import Node
 
 _READABLE_VOCABULARIES = (str(RDF), str(RDFS), str(OWL))

@@ -140,3 +140,33 @@ def guess_format(data: bytes | str, filename: str | None = None) -> str:
             return TURTLE.name
         return N_TRIPLES.name if _NT_LINE.match(line) and line.endswith(".") else TURTLE.name
     return TURTLE.name
+
+
+class SerializationError(ValueError):
+    """A graph that cannot be written in the requested syntax (e.g. a predicate IRI that has no
+    XML QName cannot appear in RDF/XML)."""
+
+
+def serialize_graph(graph, fmt: RdfFormat) -> bytes:
+    """``graph`` in ``fmt``, never losing a triple.
+
+    rdflib's pretty RDF/XML writer nests restrictions readably but silently drops assertions on
+    list nodes it writes as ``parseType="Collection"``; when its output re-parses to fewer triples,
+    the plain (flat, lossless) RDF/XML writer is used instead.
+    """
+    import warnings
+
+    import rdflib
+
+    try:
+        if fmt.serializer != "pretty-xml":
+            return graph.serialize(format=fmt.serializer, encoding="utf-8")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the lossy-list warning; checked below instead
+            pretty = graph.serialize(format="pretty-xml", encoding="utf-8")
+        if len(rdflib.Graph().parse(data=pretty, format="xml")) == len(graph):
+            return pretty
+        return graph.serialize(format="xml", encoding="utf-8")
+    except Exception as exc:  # noqa: BLE001 - rdflib's serializers raise assorted types
+        raise SerializationError(f"the graph cannot be written as {fmt.label}: {exc}; "
+                                 "download it as Turtle or N-Triples instead") from exc

@@ -168,6 +168,10 @@ def _parse_with(graph: rdflib.Graph, raw: bytes, plugin: str, source: str, base_
 # RDF/XML: screening pass
 
 
+# References that expand to one character and cannot nest: allowed inside entity values.
+_HARMLESS_REFERENCES = re.compile(r"&(?:amp|lt|gt|quot|apos|#[0-9]+|#x[0-9a-fA-F]+);")
+
+
 class _Refusal(Exception):
     """Raised inside expat callbacks to stop the screening pass with a message."""
 
@@ -198,7 +202,7 @@ def _screen_xml(raw: bytes, source: str, limits: EntityLimits) -> None:
         if state["entities"] > limits.max_entities:
             raise _Refusal(f"more than {limits.max_entities} entity declarations; this looks like an "
                            "entity-expansion attack, not an ontology")
-        if "&" in value or "%" in value or "<" in value:
+        if "&" in _HARMLESS_REFERENCES.sub("", value) or "%" in value or "<" in value:
             raise _Refusal(f"entity &{name}; refers to another entity or contains markup; nested entities "
                            "are refused because they allow exponential expansion ('billion laughs')")
         if len(value) > limits.max_value_chars:

@@ -52,6 +52,20 @@ class Seq:
         return "(" + (":ordered " if self.ordered else ":unordered ") + " ".join(map(repr, self.children)) + ")"
 
 
+def seq(ordered: bool, children: tuple):
+    """A list of subnetworks; an empty list is nothing and a one-element list is its element.
+
+    SHOP keeps such wrappers (``(:ordered (:ordered ... ))`` grows by one level per recursive
+    reduction), but they change neither the top tasks nor what finishing a task releases, and
+    collapsing them keeps every network operation proportional to the width of the network instead of
+    the depth of the recursion so far."""
+    if not children:
+        return None
+    if len(children) == 1:
+        return children[0]
+    return Seq(ordered, children)
+
+
 def top_tasks(net) -> list:
     """SHOP's ``get-top-tasks``: the tasks with no predecessor, in tree order."""
     if net is None:
@@ -113,7 +127,7 @@ def _delete(net, task):
             return net, False
         rest = children[1:]
         new_children = ((new_first,) + rest) if new_first is not None else rest
-        return (Seq(True, new_children) if new_children else None), True
+        return seq(True, new_children), True
     for i, sub in enumerate(children):
         new_sub, found = _delete(sub, task)
         if found:
@@ -121,7 +135,7 @@ def _delete(net, task):
                 new_children = children[:i] + children[i + 1:]
             else:
                 new_children = children[:i] + (new_sub,) + children[i + 1:]
-            return (Seq(False, new_children) if new_children else None), True
+            return seq(False, new_children), True
     return net, False
 
 

@@ -19,7 +19,7 @@ from .conditions import ALL, Condition, Context, Scope, _collect_all, build, com
 from .errors import ShopError, UnboundVariableError, UnknownTaskError
 from .lisp import UNBOUND, LispCompiler, strip
 from .model import Domain, Problem, TaskAtom, TaskList
-from .network import Leaf, Seq, complete, force_immediate, leaves, reduce, resolve
+from .network import Leaf, Seq, complete, force_immediate, leaves, reduce, resolve, seq
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
 from .state import State
 from .terms import DottedList, Var, format_term
@@ -222,18 +222,14 @@ def _build_fresh(p, env, fresh):
 def _instantiate(tmpl, env, fresh):
     if tmpl[0] == "t":
         return Leaf(tmpl[1], tuple(_build_fresh(p, env, fresh) for p in tmpl[2]), tmpl[3])
-    children = tuple(c for c in (_instantiate(x, env, fresh) for x in tmpl[2]) if c is not None)
-    if not children:
-        return None
-    return Seq(tmpl[1], children)
+    return seq(tmpl[1], tuple(c for c in (_instantiate(x, env, fresh) for x in tmpl[2]) if c is not None))
 
 
 def network_of(tl: TaskList):
     def conv(item):
         if isinstance(item, TaskAtom):
             return Leaf(item.name, tuple(strip(a) for a in item.args), item.immediate)
-        children = tuple(c for c in (conv(i) for i in item.items) if c is not None)
-        return Seq(item.ordered, children) if children else None
+        return seq(item.ordered, tuple(c for c in (conv(i) for i in item.items) if c is not None))
     return conv(tl)
 
 

@@ -2,6 +2,7 @@
 its input, calling one service or selector, and shaping the answer."""
 from __future__ import annotations
 
+from django.core.exceptions import PermissionDenied as DjangoPermissionDenied
 from django.http import HttpResponse
 from drf_spectacular.types import OpenApiTypes
 from drf_spectacular.utils import OpenApiParameter, OpenApiResponse, extend_schema
@@ -41,6 +42,8 @@ class KnowledgeApi(APIView):
                              "current_revision": exc.current_number}, status=status.HTTP_409_CONFLICT)
         if isinstance(exc, InvalidInputError):
             return Response({"detail": str(exc), "field": exc.field}, status=status.HTTP_400_BAD_REQUEST)
+        if isinstance(exc, DjangoPermissionDenied):  # keep the services' message (DRF would replace it)
+            return Response({"detail": str(exc) or "permission denied"}, status=status.HTTP_403_FORBIDDEN)
         if isinstance(exc, (Document.DoesNotExist, RevisionNotFoundError)):
             return Response({"detail": str(exc) if isinstance(exc, RevisionNotFoundError) else "no such document"},
                             status=status.HTTP_404_NOT_FOUND)

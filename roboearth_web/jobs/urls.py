@@ -1,3 +1,11 @@
-from django.urls import path  # noqa: F401
+from django.urls import path
 
-urlpatterns: list = []
+from . import views
+
+app_name = "jobs"
+urlpatterns = [
+    path("", views.dashboard, name="dashboard"),
+    path("status.json", views.dashboard_json, name="dashboard-json"),
+    path("<int:pk>/", views.job_detail, name="detail"),
+    path("<int:pk>/cancel/", views.job_cancel, name="cancel"),
+]

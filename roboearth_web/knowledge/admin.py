@@ -30,15 +30,24 @@ class RevisionAdmin(admin.ModelAdmin):
     list_select_related = ("document", "author")
 
     def get_readonly_fields(self, request, obj=None):
-        return [f.name for f in self.model._meta.fields] if obj else []
+        return [f.name for f in self.model._meta.fields]
 
-    def save_model(self, request, obj, form, change):
-        if not change:
-            super().save_model(request, obj, form, change)
+    def has_add_permission(self, request):
+        return False  # revisions are made by the services (validated, diffed), never by hand
+
+
+class DerivedDataAdmin(admin.ModelAdmin):
+    """Rows computed from a revision's source: shown, searchable, never edited by hand."""
+
+    def get_readonly_fields(self, request, obj=None):
+        return [f.name for f in self.model._meta.fields]
+
+    def has_add_permission(self, request):
+        return False
 
 
 @admin.register(DefinedEntity)
-class DefinedEntityAdmin(admin.ModelAdmin):
+class DefinedEntityAdmin(DerivedDataAdmin):
     list_display = ("iri", "entity_kind", "label", "document", "revision")
     list_filter = ("entity_kind",)
     search_fields = ("iri", "label")
@@ -46,7 +55,7 @@ class DefinedEntityAdmin(admin.ModelAdmin):
 
 
 @admin.register(OntologyImport)
-class OntologyImportAdmin(admin.ModelAdmin):
+class OntologyImportAdmin(DerivedDataAdmin):
     list_display = ("iri", "revision", "resolved_document", "resolved_by")
     search_fields = ("iri",)
     raw_id_fields = ("revision", "resolved_document")

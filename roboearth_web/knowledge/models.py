@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from django.conf import settings
 from django.db import models
+from django.urls import reverse
 
 from planner.owl.formats import FORMATS
 
@@ -54,7 +55,7 @@ class Document(models.Model):
         return f"{self.title} ({self.slug})"
 
     def get_absolute_url(self) -> str:
-        return f"/documents/{self.slug}/"
+        return reverse("pages:document-detail", args=[self.slug])
 
 
 class Revision(models.Model):

@@ -6,13 +6,13 @@ import functools
 from django.db.models import Exists, OuterRef, Q, QuerySet
 
 from planner.owl.diff import GraphDiff, graph_diff
-from planner.owl.formats import RdfFormat, format_named
+from planner.owl.formats import RdfFormat, SerializationError, format_named, serialize_graph
 from planner.owl.imports import resolve_import
 from planner.owl.summary import OntologySummary, summarize
 
 from .exceptions import InvalidInputError, RevisionNotFoundError
 from .models import DefinedEntity, DiscussionThread, Document, DocumentRole, Revision
-from .services import import_targets, revision_graph
+from .services import import_targets, revision_graph, source_parse
 
 
 def document_list(*, user, kind: str | None = None, q: str | None = None) -> QuerySet[Document]:
@@ -91,6 +91,14 @@ def revision_diff(*, document: Document, from_number: int, to_number: int) -> Gr
                       old_name=f"{document.slug}@{from_number}", new_name=f"{document.slug}@{to_number}")
 
 
+def revision_diff_with_source(*, revision: Revision, source: bytes | str, format: str | None = None) -> GraphDiff:
+    """What an unsaved text changes against a stored revision (the conflict page: "your text vs
+    the newer revision"). Raises DocumentParseError when the text does not parse."""
+    parsed = source_parse(source=source, format=format, name="your edit", slug=revision.document.slug)
+    return graph_diff(revision_graph(revision), parsed.graph, old_text=revision.source, new_text=parsed.text,
+                      old_name=f"{revision.document.slug}@{revision.number}", new_name="your edit")
+
+
 def revision_serialize(*, revision: Revision, format: str | RdfFormat) -> tuple[bytes, str]:
     """The revision in ``format``: its source exactly as uploaded when that is the format asked
     for, otherwise rdflib's serialisation of the same graph."""
@@ -101,7 +109,10 @@ def revision_serialize(*, revision: Revision, format: str | RdfFormat) -> tuple[
     if fmt.name == revision.format:
         data = revision.source_bytes
     else:
-        data = revision_graph(revision).serialize(format=fmt.serializer, encoding="utf-8")
+        try:
+            data = serialize_graph(revision_graph(revision), fmt)
+        except SerializationError as exc:
+            raise InvalidInputError(str(exc), field="format") from None
     return data, fmt.content_type
 
 

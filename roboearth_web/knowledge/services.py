@@ -5,6 +5,7 @@ so a parse error leaves the database untouched.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import re
 from dataclasses import dataclass
@@ -13,7 +14,7 @@ from pathlib import PurePath
 import rdflib
 from django.conf import settings
 from django.core.exceptions import PermissionDenied
-from django.db import transaction
+from django.db import IntegrityError, transaction
 from django.db.models import Q
 from django.utils.text import slugify
 
@@ -82,23 +83,33 @@ def source_parse(*, source: bytes | str, format: str | None = None, name: str = 
     text, encoding, raw = _decode(source)
     if format:
         try:
-            format = format_named(format).name
+            fmt = format_named(format).name
         except ValueError as exc:
             raise InvalidInputError(str(exc), field="format") from None
+    else:
+        fmt = guess_format(raw, name)
     try:
-        graph = parse_rdf(raw, format=format, source=name, base_iri=document_base_iri(slug),
+        graph = parse_rdf(raw, format=fmt, source=name, base_iri=document_base_iri(slug),
                           max_bytes=getattr(settings, "KB_MAX_UPLOAD_BYTES", None))
     except OwlParseError as exc:
         raise DocumentParseError(exc) from None
-    fmt = format or guess_format(raw, name if name != "<upload>" else None)
     return ParsedSource(text=text, encoding=encoding, format=fmt, sha256=hashlib.sha256(raw).hexdigest(),
                         graph=graph, summary=summarize(graph))
 
 
 def revision_graph(revision: Revision) -> rdflib.Graph:
-    """A stored revision's graph (its source was validated when stored)."""
-    return parse_rdf(revision.source_bytes, format=revision.format, source=str(revision),
-                     base_iri=document_base_iri(revision.document.slug))
+    """A stored revision's graph (its source was validated when stored).
+
+    Revisions are immutable, so graphs are cached by content; callers must not modify them.
+    """
+    return _cached_graph(revision.sha256, revision.format, revision.document.slug, revision.pk)
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_graph(sha256: str, format: str, slug: str, revision_pk: int) -> rdflib.Graph:
+    revision = Revision.objects.get(pk=revision_pk)
+    return parse_rdf(revision.source_bytes, format=format, source=f"{slug}@{revision.number}",
+                     base_iri=document_base_iri(slug))
 
 
 # --------------------------------------------------------------------------------------------
@@ -127,13 +138,24 @@ def document_create(*, owner, kind: str | None, slug: str, title: str, source: b
     if Document.objects.filter(slug=slug).exists():
         raise SlugTakenError(slug)
     parsed = source_parse(source=source, format=format, name=source_name or slug, slug=slug)
-    with transaction.atomic():
-        document = Document.objects.create(
-            slug=slug, kind=kind or guess_kind(parsed.graph), title=title.strip(), description=description,
-            owner=owner, is_public=is_public)
-        DocumentRole.objects.create(document=document, user=owner, role="owner", granted_by=owner)
-        _revision_store(document=document, author=owner, parsed=parsed, message=message, parent=None,
-                        parent_graph=None)
+    return _document_store(owner=owner, kind=kind, slug=slug, title=title, parsed=parsed, description=description,
+                           message=message, is_public=is_public)
+
+
+def _document_store(*, owner, kind: str | None, slug: str, title: str, parsed: ParsedSource, description: str,
+                    message: str, is_public: bool) -> Document:
+    try:
+        with transaction.atomic():
+            document = Document.objects.create(
+                slug=slug, kind=kind or guess_kind(parsed.graph), title=title.strip(), description=description,
+                owner=owner, is_public=is_public)
+            DocumentRole.objects.create(document=document, user=owner, role="owner", granted_by=owner)
+            _revision_store(document=document, author=owner, parsed=parsed, message=message, parent=None,
+                            parent_graph=None)
+    except IntegrityError:
+        if Document.objects.filter(slug=slug).exists():  # someone took the slug meanwhile
+            raise SlugTakenError(slug) from None
+        raise
     return document
 
 
@@ -146,7 +168,13 @@ def revision_create(*, document: Document, author, source: bytes | str, format: 
     "whatever is current" (for robots and imports that replace a document wholesale).
     """
     check_can_edit(author, document)
-    parsed = source_parse(source=source, format=format, name=f"{document.slug}", slug=document.slug)
+    parsed = source_parse(source=source, format=format, name=document.slug, slug=document.slug)
+    return _revision_create(document=document, author=author, parsed=parsed, message=message,
+                            base_revision_number=base_revision_number)
+
+
+def _revision_create(*, document: Document, author, parsed: ParsedSource, message: str,
+                     base_revision_number: int | None) -> Revision:
     with transaction.atomic():
         locked = Document.objects.select_for_update().get(pk=document.pk)
         current = locked.current_revision
@@ -275,10 +303,13 @@ def document_import(*, owner, source: bytes, file_name: str, kind: str | None = 
     parsed = source_parse(source=source, name=file_name, slug=slug)
     existing = Document.objects.filter(slug=slug).select_related("current_revision").first()
     if existing is None:
-        document = document_create(
-            owner=owner, kind=kind or guess_kind(parsed.graph), slug=slug,
-            title=_title_for(parsed.summary, parsed.graph, stem), source=source, format=parsed.format,
-            message=message or f"Imported from {file_name}", is_public=is_public, source_name=file_name)
+        if owner is None or not owner.is_authenticated:
+            raise InvalidInputError("importing needs an owner", field="owner")
+        if kind is not None:
+            _check_kind(kind)
+        document = _document_store(
+            owner=owner, kind=kind, slug=slug, title=_title_for(parsed.summary, parsed.graph, stem), parsed=parsed,
+            description="", message=message or f"Imported from {file_name}", is_public=is_public)
         return ImportResult(document, document.current_revision, created=True, changed=True)
     current = existing.current_revision
     if current is not None and current.sha256 == parsed.sha256:
@@ -286,9 +317,10 @@ def document_import(*, owner, source: bytes, file_name: str, kind: str | None = 
             existing.kind = kind
             existing.save(update_fields=["kind", "updated_at"])
         return ImportResult(existing, current, created=False, changed=False)
-    revision = revision_create(document=existing, author=owner, source=source, format=parsed.format,
-                               message=message or f"Re-imported from {file_name}",
-                               base_revision_number=current.number if current else None)
+    check_can_edit(owner, existing)
+    revision = _revision_create(document=existing, author=owner, parsed=parsed,
+                                message=message or f"Re-imported from {file_name}",
+                                base_revision_number=current.number if current else None)
     existing.refresh_from_db()
     return ImportResult(existing, revision, created=False, changed=True)
 

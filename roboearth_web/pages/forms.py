@@ -129,9 +129,10 @@ class RevisionEditForm(forms.Form):
     format = forms.ChoiceField(choices=FORMAT_CHOICES, required=False)
     base_revision = forms.IntegerField(widget=forms.HiddenInput, min_value=1)
 
-    def __init__(self, *args, newline: str = "\n", **kwargs):
+    def __init__(self, *args, newline: str = "\n", current=None, **kwargs):
         super().__init__(*args, **kwargs)
         self.newline = newline
+        self.current = current  # the current revision, to recognise a save that changes nothing
 
     def clean_source(self):
         source = with_newlines(self.cleaned_data["source"], self.newline)
@@ -142,6 +143,30 @@ class RevisionEditForm(forms.Form):
 
     def clean_format(self):
         return self.cleaned_data.get("format") or None
+
+    def clean(self):
+        data = super().clean()
+        current = self.current
+        if (current is not None and data.get("base_revision") == current.number
+                and data.get("source") == current.source and data.get("format") in (None, current.format)):
+            raise forms.ValidationError(
+                f"Your text is identical to revision {current.number}; there is nothing to save.")
+        return data
+
+
+class DocumentSettingsForm(forms.Form):
+    """What a document is called and who may read it; its content changes only through revisions."""
+
+    title = forms.CharField(max_length=300)
+    kind = forms.ChoiceField(choices=KIND_CHOICES)
+    description = forms.CharField(required=False, widget=forms.Textarea(attrs={"rows": 4}))
+    is_public = forms.BooleanField(required=False, label="Public (anyone may read it)")
+
+    def __init__(self, *args, may_change_visibility: bool = False, **kwargs):
+        super().__init__(*args, **kwargs)
+        if not may_change_visibility:
+            self.fields["is_public"].disabled = True
+            self.fields["is_public"].help_text = "Only the owner may change who can read the document."
 
 
 class RevertForm(forms.Form):
@@ -163,11 +188,17 @@ class RoleGrantForm(forms.Form):
     username = forms.CharField(max_length=150, label="User name")
     role = forms.ChoiceField(choices=ROLE_CHOICES)
 
+    def __init__(self, *args, document=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.document = document
+
     def clean_username(self):
         username = self.cleaned_data["username"].strip()
         user = get_user_model().objects.filter(**{get_user_model().USERNAME_FIELD: username}).first()
         if user is None:
             raise forms.ValidationError(f"There is no account named {username!r}.")
+        if self.document is not None and user.pk == self.document.owner_id:
+            raise forms.ValidationError(f"{username} owns this document; owners already may do everything.")
         self.cleaned_data["user"] = user
         return username
 

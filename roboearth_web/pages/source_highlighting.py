@@ -3,16 +3,15 @@
 Highlighting happens on the server with Pygments so the site needs no JavaScript library and works
 offline. Pygments handles the 400 KB KnowRob file in well under 0.1 s, but the resulting markup is
 several times the source's size; above ``KB_HIGHLIGHT_MAX_BYTES`` (settings, default 512 KiB) the
-source is shown as numbered plain text instead. Revisions are immutable, so the markup is cached by
-the source's sha256.
+source is shown as numbered plain text instead. Revisions are immutable, so the markup of the last
+few sources shown is kept per process (a small LRU: a few megabytes each at most).
 """
 from __future__ import annotations
 
-import hashlib
+import functools
 from dataclasses import dataclass
 
 from django.conf import settings
-from django.core.cache import cache
 from django.utils.html import escape
 from django.utils.safestring import SafeString, mark_safe
 from pygments import highlight
@@ -46,24 +45,21 @@ def highlight_max_bytes() -> int:
     return int(getattr(settings, "KB_HIGHLIGHT_MAX_BYTES", DEFAULT_HIGHLIGHT_MAX_BYTES))
 
 
-def source_highlight(source: str, format: str | None, *, digest: str | None = None) -> HighlightedSource:
-    """Return the source as HTML: coloured by Pygments when small enough, numbered plain text otherwise.
-
-    ``digest`` (the revision's sha256) is the cache key; it is computed when not given.
-    """
+def source_highlight(source: str, format: str | None) -> HighlightedSource:
+    """Return the source as HTML: coloured by Pygments when small enough, numbered plain text otherwise."""
     byte_count = len(source.encode("utf-8"))
     line_count = source.count("\n") + (0 if source.endswith("\n") or not source else 1)
-    lexer_class = _LEXERS.get((format or "").lower())
-    do_highlight = lexer_class is not None and byte_count <= highlight_max_bytes()
-    key_digest = digest or hashlib.sha256(source.encode("utf-8")).hexdigest()
-    key = f"pages:highlight:v1:{key_digest}:{format}:{int(do_highlight)}"
-    html = cache.get(key)
-    if html is None:
-        html = _pygments_html(source, lexer_class) if do_highlight else _plain_html(source)
-        cache.set(key, html, timeout=None)
+    lexer_format = (format or "").lower()
+    do_highlight = lexer_format in _LEXERS and byte_count <= highlight_max_bytes()
+    html = _cached_html(source, lexer_format if do_highlight else None)
     return HighlightedSource(
         html=mark_safe(html), highlighted=do_highlight, line_count=line_count, byte_count=byte_count
     )
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_html(source: str, lexer_format: str | None) -> str:
+    return _pygments_html(source, _LEXERS[lexer_format]) if lexer_format else _plain_html(source)
 
 
 def _pygments_html(source: str, lexer_class: type[Lexer]) -> str:

@@ -1,7 +1,7 @@
 """Browser pages of the knowledge base (included at the site root)."""
 from django.urls import path
 
-from .views import discussions, documents, revisions, roles
+from .views import discussions, document_settings, documents, revisions, roles
 
 app_name = "pages"
 
@@ -17,6 +17,7 @@ urlpatterns = [
     path("documents/<slug:slug>/revisions/<int:number>/download/", documents.document_download,
          name="revision-download"),
     path("documents/<slug:slug>/revisions/<int:number>/revert/", revisions.revision_revert, name="revision-revert"),
+    path("documents/<slug:slug>/settings/", document_settings.document_settings, name="document-settings"),
     path("documents/<slug:slug>/roles/", roles.document_roles, name="document-roles"),
     path("documents/<slug:slug>/roles/revoke/", roles.document_role_revoke, name="document-role-revoke"),
     path("documents/<slug:slug>/discussions/", discussions.thread_list, name="thread-list"),

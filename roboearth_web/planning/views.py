@@ -8,6 +8,7 @@ from django.views.decorators.http import require_POST
 from planner.deliberation.capabilities import robots_in
 from planner.deliberation.namespaces import KNOWROB
 from planner.deliberation.pipeline import DEFAULT as DELIBERATION
+from roboearth_web.jobs.services import job_create
 from roboearth_web.knowledge.models import Document
 from roboearth_web.knowledge.selectors import document_get
 from roboearth_web.knowledge.permissions import check_can_view
@@ -47,6 +48,12 @@ def recipe_page(request, slug: str):
 def run_create(request):
     form = PlanRequestForm(request.POST)
     error = ""
+    if form.is_valid() and "background" in request.POST:
+        job = job_create(kind="plan", user=request.user, params={
+            "task": form.cleaned_data["task"], "robot": form.cleaned_data["robot"],
+            "environment": form.cleaned_data["environment"], "params": form.cleaned_data["params"],
+        })
+        return redirect("jobs:detail", pk=job.pk)
     if form.is_valid():
         try:
             run = plan_run_create(

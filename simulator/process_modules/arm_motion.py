@@ -150,10 +150,6 @@ def symbolic_target(ctx: ExecutionContext, arm: ArmSpec, pose_symbol: str):
         raise StepFailure(f"{pose_symbol!r} is not a symbolic pose of the map {m.source} "
                           f"(known: {', '.join(sorted(m.symbolic_poses)) or 'none'})")
     held = ctx.holding.get(arm.symbol)
-    if sp.pose is not None and sp.relation != "in-center-of":
-        base = np.array(sp.pose.position)
-    else:
-        base = None
     if sp.relation == "in-center-of":
         pos, _ = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(sp.of))
         # Fingers around the upper part: the hand stays clear of the surface the object stands on.
@@ -165,8 +161,9 @@ def symbolic_target(ctx: ExecutionContext, arm: ArmSpec, pose_symbol: str):
     if held is not None:
         obj = m.object(held.object)
         lift = obj.size[2] / 2 + 0.012
-    if base is None:
-        base = nearest_top_point(ctx, furniture, inset=0.1)
+    # Any point of the top will do; the map's pose for it (often the top's centre) may be out of reach
+    # from the region in reach of the furniture, so the arm takes the point nearest the robot.
+    base = nearest_top_point(ctx, furniture, inset=0.1)
     target = np.array([base[0], base[1], top + lift])
     if held is not None:
         target = held.tool_for(target)

@@ -67,6 +67,20 @@ def test_anonymous_cannot_write_and_strangers_cannot_revise(db):
     response = stranger.post(f"/api/documents/{document.slug}/revisions/create/",
                              {"source": ROBOT_TTL, "message": "mine", "base_revision": 1}, format="json")
     assert response.status_code == 403
+    assert "ask its owner for an editor role" in response.json()["detail"]
+
+
+def test_malformed_corpus_file_upload_is_400_naming_line_and_column(robot_client, shared_dir):
+    from django.core.files.uploadedfile import SimpleUploadedFile
+
+    path = shared_dir / "corpus" / "owl" / "flavoi_roboearth__re_ontology_owl_cabinet_model.owl"
+    upload = SimpleUploadedFile(path.name, path.read_bytes(), content_type="application/rdf+xml")
+    response = robot_client.post("/api/documents/create/", {"slug": "cabinet", "title": "Cabinet", "file": upload},
+                                 format="multipart")
+    assert response.status_code == 400
+    body = response.json()
+    assert (body["line"], body["column"]) == (38, 7)
+    assert "expected </roboearth:roboearthObjID>" in body["detail"]
 
 
 def test_revision_with_stale_base_is_409_with_the_current_number(robot_client):

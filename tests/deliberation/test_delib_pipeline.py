@@ -90,7 +90,10 @@ def test_a_map_without_a_path_gives_no_plan_with_the_planners_explanation(delibe
     assert result.report.executable  # the robot could, the map does not let it
     assert result.plans == () and result.chosen is None and not result.executable
     assert result.explanation is not None
-    assert "carry-while-moving" in result.explanation_text or "pick-up-object" in result.explanation_text
+    # picking the drink up is still possible; carrying it to the other area is what the map blocks
+    assert result.explanation["failing_task"] == "(carry-while-moving amigo-robot1 coke1 bed1-top)"
+    assert result.explanation_text.startswith("no plan: after (pick-up-object amigo-robot1 coke1)")
+    assert "reach-free-arm-grasp" in result.explanation_text  # and the planner's own explanation follows
     assert result.to_dict()["explanation_text"] == result.explanation_text
 
 
@@ -141,3 +144,13 @@ def test_the_cpl_of_both_robots_runs_in_sbcl_with_every_designator_bound(deliber
     run = sbcl_run_plan(result.cpl)
     assert run.returncode == 0, run.stdout + run.stderr
     assert len([line for line in run.stdout.splitlines() if line.startswith("STEP ")]) == result.chosen_plan.actions
+
+
+def test_the_decomposition_tree_starts_from_the_recipes_three_tasks(deliberation, paper_sources):
+    result = deliberation.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=PARAMS)
+    roots = result.tree["roots"]
+    assert [r["task"][0] for r in roots] == ["pick-up-object", "carry-while-moving", "put-down-object"]
+    assert roots[2]["branch"] == "from-tray"  # Care-O-bot's own put-down method, tray branch
+    assert result.to_dict()["tasks"] == ["(pick-up-object cob3-4-robot1 coke1)",
+                                         "(carry-while-moving cob3-4-robot1 coke1 bed1-top)",
+                                         "(put-down-object cob3-4-robot1 coke1 bed1-top)"]

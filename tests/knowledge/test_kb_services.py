@@ -197,3 +197,27 @@ def test_non_utf8_xml_with_declared_encoding_is_kept_byte_for_byte():
     revision = document.current_revision
     assert revision.source_bytes == raw and revision.source_encoding == "ISO-8859-1"
     assert DefinedEntity.objects.get(revision=revision).label == "K\u00fchlschrank"
+
+
+def test_conflict_diff_of_an_unsaved_edit_against_the_newer_revision():
+    document = make_document()
+    services.revision_create(document=document, author=document.owner, source=ARM_TTL, message="arm",
+                             base_revision_number=1)
+    document.refresh_from_db()
+    mine = ROBOT_TTL.replace('"tiago 1"', '"tiago one"')
+    diff = selectors.revision_diff_with_source(revision=document.current_revision, source=mine)
+    assert 'tiago:tiago-robot1 label "tiago one"' in diff.added
+    assert "tiago:Tiago subClassOf (srdl2-cap:hasCapability some srdl2-cap:move_base)" in diff.added
+    assert "+++ your edit" in diff.text_diff
+    with pytest.raises(DocumentParseError):
+        selectors.revision_diff_with_source(revision=document.current_revision, source=mine + " garbage")
+
+
+def test_parse_errors_survive_pickling_for_job_results():
+    import pickle
+
+    from planner.owl.parsing import OwlParseError
+
+    error = OwlParseError("mismatched tag", source="cabinet.owl", line=38, column=7)
+    again = pickle.loads(pickle.dumps(error))
+    assert (again.line, again.column, str(again)) == (38, 7, "cabinet.owl:38:7: mismatched tag")

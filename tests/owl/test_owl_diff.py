@@ -73,3 +73,18 @@ k:NotCup owl:complementOf k:Cup ."""
     diff = graph_diff(None, parse_rdf(text, format="turtle"))
     assert 'k:TwoArmedRobot subClassOf (k:hasArm min 2)' in diff.added
     assert "k:Utensil equivalentClass (k:Fork or k:Knife)" in diff.added
+
+
+def test_rdfxml_download_never_loses_list_assertions():
+    from planner.owl.formats import RDF_XML, serialize_graph
+
+    text = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .
+@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
+k:Utensil owl:equivalentClass [ owl:unionOf _:l1 ] .
+_:l1 a rdf:List ; rdf:first k:Fork ; rdf:rest _:l2 .
+_:l2 a rdf:List ; rdf:first k:Knife ; rdf:rest rdf:nil ."""
+    graph = parse_rdf(text, format="turtle")
+    again = parse_rdf(serialize_graph(graph, RDF_XML), format="xml")
+    assert len(again) == len(graph) == 8
+    assert graph_diff(graph, again).is_empty

@@ -152,6 +152,15 @@ def test_knowrob_style_internal_entities_are_expanded():
     assert graph.value(cup, rdflib.RDFS.label) == rdflib.Literal("http://ias.cs.tum.edu/kb/knowrob.owl#Cup")
 
 
+def test_entity_values_may_use_predefined_and_character_references():
+    text = ('<?xml version="1.0"?>\n<!DOCTYPE rdf:RDF [<!ENTITY q "http://example.org/find?kind=cup&amp;n=1#">]>\n'
+            + RDF_HEAD + '<rdf:Description rdf:about="&q;x"><rdfs:label>&#x41;&q;</rdfs:label>'
+            '</rdf:Description></rdf:RDF>')
+    graph = parse_rdf(text)
+    subject = rdflib.URIRef("http://example.org/find?kind=cup&n=1#x")
+    assert graph.value(subject, rdflib.RDFS.label) == rdflib.Literal("Ahttp://example.org/find?kind=cup&n=1#")
+
+
 def test_a_long_multiline_literal_parses_in_linear_time():
     # rdflib alone accumulates literals chunk by chunk (one chunk per line): 80k lines cost 0.35 s,
     # a few MB of lines minutes. Buffered character data makes this cheap.

@@ -94,3 +94,33 @@ def test_unknown_document_is_a_friendly_404(client, db):
     response = client.get(reverse("pages:document-detail", args=["no-such-robot"]))
     assert response.status_code == 404
     assert b"no-such-robot" in response.content and b"search the knowledge base" in response.content
+
+
+def test_owner_cannot_be_granted_a_lesser_role(client, owner, test_bot):
+    client.force_login(owner)
+    response = client.post(reverse("pages:document-roles", args=["test-bot"]), {"username": "ada", "role": "viewer"})
+    assert response.status_code == 400
+    assert b"owns this document" in response.content
+
+
+def test_editor_renames_but_only_the_owner_changes_visibility(client, owner, editor, test_bot):
+    services.role_grant(document=test_bot, user=editor, role="editor", granted_by=owner)
+    url = reverse("pages:document-settings", args=["test-bot"])
+    client.force_login(editor)
+    response = client.post(url, {"title": "Test bot (SRDL)", "kind": "robot", "description": "A small robot."})
+    assert response.status_code == 302
+    test_bot.refresh_from_db()
+    assert (test_bot.title, test_bot.description, test_bot.is_public) == ("Test bot (SRDL)", "A small robot.", True)
+
+    client.force_login(owner)
+    client.post(url, {"title": "Test bot (SRDL)", "kind": "robot", "description": ""})  # public unticked
+    test_bot.refresh_from_db()
+    assert test_bot.is_public is False
+    client.logout()
+    assert client.get(reverse("pages:document-detail", args=["test-bot"])).status_code == 302
+
+
+def test_unknown_revision_and_discussion_are_404(client, test_bot):
+    assert client.get(reverse("pages:revision-detail", args=["test-bot", 7])).status_code == 404
+    assert client.get(reverse("pages:thread-detail", args=["test-bot", 999])).status_code == 404
+    assert client.get(reverse("pages:revision-download", args=["test-bot", 7])).status_code == 404

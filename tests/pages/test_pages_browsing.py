@@ -77,6 +77,14 @@ class TestDownload:
         assert response["Vary"] == "Accept"
         assert isinstance(json.loads(response.content), (list, dict))
 
+    def test_rdf_clients_asking_the_page_are_sent_to_the_download(self, client, test_bot):
+        page = reverse("pages:document-detail", args=["test-bot"])
+        response = client.get(page, HTTP_ACCEPT="text/turtle")
+        assert response.status_code == 303
+        assert response["Location"] == self.url(format="turtle")
+        browser = "text/html,application/xhtml+xml,application/xml;q=0.9,*/*;q=0.8"
+        assert client.get(page, HTTP_ACCEPT=browser).status_code == 200
+
     def test_unservable_accept_is_406_with_the_offer(self, client, test_bot):
         response = client.get(self.url(), HTTP_ACCEPT="image/png")
         assert response.status_code == 406
@@ -112,6 +120,13 @@ class TestDiscussions:
         listing = client.get(reverse("pages:thread-list", args=["test-bot"]), {"entity": f"{BOT}TestBot"}).content.decode()
         assert "Is move_base right?" in listing
         assert "closed" in listing
+
+    def test_open_discussions_are_listed_before_closed_ones(self, client, owner, test_bot):
+        settled = services.thread_create(document=test_bot, author=owner, title="Units", body="Metres?")
+        services.thread_set_status(thread=settled, user=owner, status="closed")
+        services.thread_create(document=test_bot, author=owner, title="Gripper force", body="How much?")
+        page = client.get(reverse("pages:thread-list", args=["test-bot"])).content.decode()
+        assert page.index("Gripper force") < page.index("Units")
 
     def test_anonymous_reads_threads_but_must_log_in_to_post(self, client, owner, test_bot):
         services.thread_create(document=test_bot, author=owner, title="Units", body="Metres everywhere.")

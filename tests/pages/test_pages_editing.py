@@ -98,6 +98,20 @@ class TestEdit:
         assert test_bot.current_revision.source == changed
         assert test_bot.current_revision.message == "arm instead of base"
 
+    def test_saving_unchanged_text_makes_no_revision(self, client, owner, test_bot):
+        client.force_login(owner)
+        response = self.edit(client, test_bot, TEST_BOT_TTL, base=1)
+        assert response.status_code == 400
+        assert b"identical to revision 1" in response.content
+        assert revision_count("test-bot") == 1
+
+    def test_old_revision_page_shows_its_source_and_offers_revert(self, client, owner, test_bot):
+        client.force_login(owner)
+        self.edit(client, test_bot, TEST_BOT_TTL.replace("move_base", "move_arm"), base=1)
+        page = unescape(client.get(reverse("pages:revision-detail", args=["test-bot", 1])).content.decode())
+        assert "move_base" in page and "move_arm" not in page
+        assert reverse("pages:revision-revert", args=["test-bot", 1]) in page
+
     def test_browser_crlf_keeps_the_documents_line_endings(self, client, owner, test_bot):
         """Browsers send textarea lines ended by CRLF; a one-line edit must stay a one-line change."""
         client.force_login(owner)

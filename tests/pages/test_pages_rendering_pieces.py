@@ -66,7 +66,7 @@ class TestSourceHighlighting:
     def test_knowrob_highlighting_is_fast(self, knowrob_source):
         source = knowrob_source
         started = time.perf_counter()
-        shown = source_highlight(source, "xml", digest="test-knowrob-uncached")
+        shown = source_highlight(source + "\n<!-- not cached -->\n", "xml")
         elapsed = time.perf_counter() - started
         assert shown.highlighted
         assert shown.line_count == source.count("\n")
@@ -75,7 +75,7 @@ class TestSourceHighlighting:
     @override_settings(KB_HIGHLIGHT_MAX_BYTES=1000)
     def test_large_sources_fall_back_to_numbered_plain_text(self, knowrob_source):
         source = knowrob_source
-        shown = source_highlight(source, "xml", digest="test-knowrob-plain")
+        shown = source_highlight(source, "xml")
         assert not shown.highlighted
         assert f'id="L-{shown.line_count}"' in shown.html
         assert "&lt;owl:Ontology" in shown.html

@@ -42,7 +42,7 @@ def thread_list(request, document):
     return render(request, "pages/thread_list.html", {
         "document": document, "form": form, "entity_iri": entity_iri,
         "threads": selectors.document_threads(document=document, entity_iri=entity_iri or None)
-                   .annotate(comment_count=Count("comments")).order_by("status", "-created_at"),
+                   .annotate(comment_count=Count("comments")).order_by("-status", "-created_at"),  # open before closed
         "entities": selectors.revision_summary(revision=document.current_revision).entities,
         "tab": "discussions",
     }, status=status)

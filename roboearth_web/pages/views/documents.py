@@ -4,15 +4,16 @@ from __future__ import annotations
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
 from django.core.paginator import Paginator
-from django.http import HttpResponse
+from django.http import HttpResponse, HttpResponseRedirect
 from django.shortcuts import redirect, render
+from django.urls import reverse
 from django.views.decorators.http import require_http_methods
 
 from planner.owl.formats import format_named
 from roboearth_web.knowledge import exceptions, selectors, services
 
 from ..document_access import document_page, revision_or_404, user_may
-from ..download_formats import RDF_FORMATS, UnknownFormatError, requested_format
+from ..download_formats import RDF_FORMATS, UnknownFormatError, format_from_accept, requested_format
 from ..forms import DocumentUploadForm, SearchForm, max_upload_bytes
 from ..source_highlighting import source_highlight
 
@@ -35,13 +36,20 @@ def document_list(request):
 
 @document_page(needs="view")
 def document_detail(request, document):
+    rdf_wanted = _rdf_asked_for(request)
+    if rdf_wanted:
+        # A robot or an RDF client asking the document's page for RDF gets the download (linked-data style).
+        download = reverse("pages:document-download", args=[document.slug])
+        response = HttpResponseRedirect(f"{download}?format={rdf_wanted}", status=303)
+        response["Vary"] = "Accept"
+        return response
     revision = document.current_revision
     return render(request, "pages/document_detail.html", {
         "document": document,
         "revision": revision,
         "summary": selectors.revision_summary(revision=revision),
         "imports": selectors.document_imports(revision=revision),
-        "source": source_highlight(revision.source, revision.format, digest=revision.sha256),
+        "source": source_highlight(revision.source, revision.format),
         "formats": RDF_FORMATS,
         "can_edit": user_may("edit", request.user, document),
         "tab": "document",
@@ -96,6 +104,13 @@ def document_download(request, document, number: int | None = None):
     response["Content-Disposition"] = f'inline; filename="{document.slug}-r{revision.number}{fmt.extension}"'
     response["Vary"] = "Accept"
     return response
+
+
+def _rdf_asked_for(request) -> str | None:
+    try:
+        return format_from_accept(request.headers.get("Accept", ""))
+    except UnknownFormatError:
+        return None  # nothing RDF in it: the page is the best answer
 
 
 def _with_charset(content_type: str) -> str:

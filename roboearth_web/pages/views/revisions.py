@@ -37,7 +37,7 @@ def revision_detail(request, document, number: int):
     return render(request, "pages/revision_detail.html", {
         "document": document,
         "revision": revision,
-        "source": source_highlight(revision.source, revision.format, digest=revision.sha256),
+        "source": source_highlight(revision.source, revision.format),
         "formats": RDF_FORMATS,
         "can_edit": user_may("edit", request.user, document),
         "tab": "history",
@@ -54,7 +54,7 @@ def revision_edit(request, document):
         })
         return render(request, "pages/revision_edit.html", {"document": document, "form": form, "tab": "edit"})
 
-    form = RevisionEditForm(request.POST, newline=newline_of(current.source))
+    form = RevisionEditForm(request.POST, newline=newline_of(current.source), current=current)
     if not form.is_valid():
         return render(request, "pages/revision_edit.html",
                       {"document": document, "form": form, "tab": "edit"}, status=400)
@@ -90,7 +90,7 @@ def _conflict(request, document, form, error):
     })
     return render(request, "pages/revision_conflict.html", {
         "document": document, "base_number": base_number, "newer": newer,
-        "newer_source": source_highlight(newer.source, newer.format, digest=newer.sha256),
+        "newer_source": source_highlight(newer.source, newer.format),
         "diff": theirs, "yours_vs_newer": yours_vs_newer, "form": retry, "tab": "edit",
     }, status=409)
 

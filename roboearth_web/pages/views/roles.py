@@ -14,7 +14,7 @@ from ..forms import RoleGrantForm, RoleRevokeForm
 @document_page(needs="admin")
 @require_http_methods(["GET", "POST"])
 def document_roles(request, document):
-    form = RoleGrantForm(request.POST or None)
+    form = RoleGrantForm(request.POST or None, document=document)
     status = 200
     if request.method == "POST":
         if form.is_valid():

@@ -1,0 +1,185 @@
+"""Finds a robot's arms, grippers, tray and mobile base in its URDF: from a groups file (a MoveIt SRDF's
+``<group>`` chains and ``<end_effector>``s) when there is one, otherwise inferred from the tree.
+
+Inference: an arm is a serial chain of at least six rotational joints with no movable side branch,
+ending at a link where two or more movable branches (fingers) start, or at a leaf; its gripper is that
+link with those branches. A tray is a link named like one (``tray``) hanging off a movable joint. A mobile
+base shows as planar/floating or x/y prismatic joints at the root, wheel or caster joints, or a Gazebo
+base-controller plugin."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from defusedxml import ElementTree as SafeET
+
+from .errors import RobotModelError
+from .urdf_model import UrdfModel
+
+MIN_ARM_JOINTS = 6
+
+
+@dataclass(frozen=True)
+class ArmChain:
+    name: str | None  # from the groups file; None when inferred
+    base_link: str
+    tip_link: str
+    joints: tuple[str, ...]  # movable joints from base to tip
+    finger_links: tuple[str, ...]  # first link of each finger branch below the tip
+    gripper_name: str | None = None
+
+    @property
+    def side(self) -> str | None:
+        for word in ("left", "right"):
+            if re.search(rf"(^|[_\-]){word}([_\-]|$)", self.tip_link) or word in self.tip_link.split("_"):
+                return word
+        return None
+
+
+@dataclass(frozen=True)
+class TrayPart:
+    name: str | None
+    link: str
+    parent_link: str
+    joint: str | None
+
+
+@dataclass(frozen=True)
+class RobotStructure:
+    arms: tuple[ArmChain, ...]
+    trays: tuple[TrayPart, ...]
+    mobile_base: bool
+    base_link: str
+
+
+def _movable_below(model: UrdfModel, link: str, memo: dict) -> bool:
+    if link not in memo:
+        memo[link] = any(j.movable or _movable_below(model, j.child, memo) for j in model.children(link))
+    return memo[link]
+
+
+def _branches(model: UrdfModel, link: str, memo) -> list:
+    """Child joints of ``link`` whose subtree moves (the joint itself or anything below it)."""
+    return [j for j in model.children(link) if j.movable or _movable_below(model, j.child, memo)]
+
+
+def _first_moving_link(model: UrdfModel, joint, memo) -> str:
+    """Down a finger branch to the child of its first movable joint."""
+    while not joint.movable:
+        nxt = _branches(model, joint.child, memo)
+        if not nxt:
+            return joint.child
+        joint = nxt[0]
+    return joint.child
+
+
+def infer_arms(model: UrdfModel) -> list[ArmChain]:
+    memo: dict = {}
+    arms = []
+    for start in model.joints:
+        if not start.rotational:
+            continue
+        # A chain starts where the link above branches, or right after a non-rotational movable joint.
+        above = model.joint_into(start.parent)
+        link = start.parent
+        starts_here = len(_branches(model, start.parent, memo)) != 1
+        while not starts_here and above is not None and not above.movable:
+            link = above.parent
+            starts_here = len(_branches(model, link, memo)) != 1
+            above = model.joint_into(link)
+        if not starts_here and above is not None and above.rotational:
+            continue
+        joints, j = [start.name], start
+        tip = start.child
+        while True:
+            nxt = _branches(model, tip, memo)
+            if len(nxt) != 1:
+                break
+            j = nxt[0]
+            if j.movable and not j.rotational:
+                break
+            if j.movable:
+                joints.append(j.name)
+            tip = j.child
+        if len(joints) >= MIN_ARM_JOINTS:
+            fingers = tuple(_first_moving_link(model, b, memo) for b in _branches(model, tip, memo))
+            if len(fingers) < 2:
+                fingers = ()
+            arms.append(ArmChain(None, start.parent, tip, tuple(joints), fingers))
+    return arms
+
+
+def infer_trays(model: UrdfModel) -> list[TrayPart]:
+    """Links named like a tray; a movable one (it can be raised and stowed) is preferred."""
+    trays = []
+    for link in model.links:
+        joint = model.joint_into(link)
+        if "tray" in link.lower() and joint is not None:
+            trays.append(TrayPart(None, link, joint.parent, joint.name if joint.movable else None))
+    movable = [t for t in trays if t.joint is not None]
+    return movable or trays[:1]
+
+
+def has_mobile_base(model: UrdfModel) -> bool:
+    if any(j.type in ("planar", "floating") for j in model.joints):
+        return True
+    if any(re.search(r"wheel|caster", j.name) for j in model.joints):
+        return True
+    if any(re.search(r"base.*controller|planar_move|diff_drive|omni", p, re.I) for p in model.plugins):
+        return True
+    near_root = [j for j in model.joints if j.type == "prismatic" and j.parent in (model.root,) + tuple(
+        c.child for c in model.children(model.root))]
+    return len(near_root) >= 2
+
+
+def read_groups(path: str | Path, model: UrdfModel) -> tuple[list[ArmChain], list[TrayPart]]:
+    """Arms and trays from a MoveIt SRDF: ``<group name><chain base_link tip_link/></group>`` per arm,
+    ``<end_effector name parent_link group/>`` for grippers, a group with ``tray`` in its name for a tray."""
+    p = Path(path)
+    if not p.is_file():
+        raise RobotModelError(f"{p}: groups file not found")
+    try:
+        root = SafeET.parse(str(p)).getroot()
+    except SafeET.ParseError as exc:
+        raise RobotModelError(f"{p}, line {exc.position[0]}: not well-formed XML ({exc})") from None
+    memo: dict = {}
+    end_effectors = {ee.get("parent_link"): ee.get("name") for ee in root.findall("end_effector")}
+    arms, trays = [], []
+    for group in root.findall("group"):
+        name = group.get("name")
+        chain = group.find("chain")
+        if "tray" in name.lower():
+            joint_el = group.find("joint")
+            link_el = group.find("link")
+            if joint_el is not None:
+                j = model.joint(joint_el.get("name"))
+                trays.append(TrayPart(name, j.child, j.parent, j.name))
+            elif link_el is not None:
+                j = model.joint_into(link_el.get("name"))
+                trays.append(TrayPart(name, link_el.get("name"), j.parent if j else model.root, j.name if j else None))
+            continue
+        if chain is None:
+            continue
+        base, tip = chain.get("base_link"), chain.get("tip_link")
+        for link in (base, tip):
+            if link not in model.links:
+                raise RobotModelError(f"{p}: group {name!r} names link {link!r}, which {model.source} lacks")
+        joints = tuple(j.name for j in model.path(base, tip) if j.movable)
+        fingers = tuple(_first_moving_link(model, b, memo) for b in _branches(model, tip, memo))
+        arms.append(ArmChain(name, base, tip, joints, fingers if len(fingers) >= 2 else (),
+                             end_effectors.get(tip)))
+    if not arms:
+        raise RobotModelError(f"{p}: no <group> with a <chain base_link=... tip_link=...> (an arm)")
+    return arms, trays
+
+
+def robot_structure(model: UrdfModel, groups: str | Path | None = None) -> RobotStructure:
+    if groups is not None:
+        arms, trays = read_groups(groups, model)
+        if not trays:
+            trays = infer_trays(model)
+    else:
+        arms, trays = infer_arms(model), infer_trays(model)
+    return RobotStructure(tuple(arms), tuple(trays), has_mobile_base(model), model.root)

@@ -1,0 +1,79 @@
+"""``python -m planner instantiate`` on the fixture files: the --json shape of the issue, --shop-out
+text that ``python -m planner shop`` reads back to the same plans, --cpl-out, and exit codes."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from deliberation_data import AMIGO, COB, PIONEER, REPO, TASK, WORLD_MAP, knowledge_paths
+
+
+def planner(*args, cwd=REPO) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "planner", *args], capture_output=True, text=True, cwd=cwd, timeout=120)
+
+
+def instantiate(robot, *extra):
+    return planner("instantiate", "--task", TASK, "--robot", robot, "--environment", WORLD_MAP,
+                   "--kb", *map(str, knowledge_paths()), "--param", "objectActedOn=world:coke1",
+                   "--param", "knowrob:toLocation=world:bed1-top", *extra)
+
+
+@pytest.fixture(scope="module")
+def amigo_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("amigo")
+    proc = instantiate(AMIGO, "--json", "--shop-out", str(out / "shop"), "--cpl-out", str(out / "plan.lisp"))
+    return proc, out
+
+
+def test_json_has_the_shape_the_issue_gives(amigo_run):
+    proc, _ = amigo_run
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert {"executable", "missing", "plans", "chosen", "cpl", "timings"} <= set(data)
+    assert data["executable"] is True and data["missing"] == [] and data["chosen"] == 0
+    assert len(data["plans"]) == 2
+    first = data["plans"][0]
+    assert first["cost"] == 14.0
+    assert ["!move-to", "amigo-robot1", "start-region", "cabinet1-reachable-space"] in first["steps"]
+    assert data["cpl"].startswith(";;; CRAM plan") and "(def-cram-function generated-plan ()" in data["cpl"]
+    assert {"parse", "match", "compile", "plan", "cpl", "total"} <= set(data["timings"])
+
+
+def test_shop_out_is_read_back_by_the_planners_cli_with_the_same_plans(amigo_run):
+    proc, out = amigo_run
+    data = json.loads(proc.stdout)
+    shop = planner("shop", str(out / "shop" / "domain.lisp"), str(out / "shop" / "problem.lisp"), "--which", "all", "--json")
+    assert shop.returncode == 0, shop.stderr
+    again = json.loads(shop.stdout)
+    assert [p["steps"] for p in again["plans"]] == [p["steps"] for p in data["plans"]]
+
+
+def test_cpl_out_holds_the_chosen_plan(amigo_run):
+    proc, out = amigo_run
+    assert (out / "plan.lisp").read_text() == json.loads(proc.stdout)["cpl"]
+
+
+def test_text_output_names_the_chosen_plan_and_the_tray_for_care_o_bot():
+    proc = instantiate(COB)
+    assert proc.returncode == 0, proc.stderr
+    assert "cob3-4-robot1 can execute TransportADrink" in proc.stdout
+    assert "plan 1 (17 actions, cost 17) chosen" in proc.stdout
+    assert "(!put-on-tray cobarm coke1 cobtray)" in proc.stdout
+
+
+def test_a_robot_that_cannot_is_exit_1_with_the_missing_capabilities():
+    proc = instantiate(PIONEER, "--json")
+    assert proc.returncode == 1
+    data = json.loads(proc.stdout)
+    assert data["executable"] is False and len(data["missing"]) == 3
+
+
+def test_bad_input_is_exit_3_with_a_message():
+    proc = instantiate("http://roboearth-deliberation.org/kb/amigo.owl#no-such-robot")
+    assert proc.returncode == 3
+    assert "robot http://roboearth-deliberation.org/kb/amigo.owl#no-such-robot is not described" in proc.stderr
+    proc = instantiate(AMIGO, "--param", "objectActedOn")
+    assert proc.returncode == 3 and "expected PROPERTY=IRI" in proc.stderr

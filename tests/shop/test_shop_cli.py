@@ -1,0 +1,90 @@
+"""``python -m planner shop``: output forms and exit statuses on good and bad input."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from planner.shop import parse_plan
+
+import shop_cases
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "planner", "shop", *map(str, args)], cwd=cwd or REPO,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_prints_plan_in_shop_syntax_and_exit_0():
+    f = shop_cases.BENCH / "toy" / "basic-example.lisp"
+    r = cli(f, f)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[:2] == ["(!drop banjo) 1.0", "(!pickup kiwi) 1.0"]
+    assert parse_plan(r.stdout).steps[1].call() == ("!pickup", "kiwi")
+
+
+def test_json_all_plans_with_tree():
+    f = shop_cases.BENCH / "toy" / "ordering-example.lisp"
+    r = cli(f, f, "--problem", "P3", "--which", "all", "--json", "--tree")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert len(out["plans"]) == 9 and out["plans"][0]["steps"][0] == ["!a1", "smurf"]
+    assert out["plans"][0]["cost"] == 4.0 and out["stats"]["plans_found"] == 9
+    assert out["plans"][0]["tree"]["roots"][0]["method"] == "a-and-b"
+
+
+def test_logistics_problem_from_a_file_of_ten():
+    d = shop_cases.BENCH / "logistic" / "logistic.lisp"
+    p = shop_cases.BENCH / "logistic" / "Log_ran_problems_15.lisp"
+    r = cli(d, p, "--problem", "log-ran-15-4", "--timeout", "60")
+    assert r.returncode == 0, r.stderr
+    assert len(parse_plan(r.stdout).steps) == 108
+
+
+def test_no_plan_exits_1_with_explanation():
+    f = shop_cases.BENCH / "features" / "axiom-else-bug.lisp"
+    r = cli(f, f, "--problem", "testing-check-constraint")
+    assert r.returncode == 1
+    assert "no plan exists" in r.stderr and "fails at (:unbound 12)" in r.stderr
+
+
+def test_limit_exits_2(tmp_path):
+    dom = tmp_path / "loop.lisp"
+    dom.write_text("(defdomain loop ((:operator (!tick) () () ()) (:method (spin) () ((!tick) (spin)))))")
+    prob = tmp_path / "p.lisp"
+    prob.write_text("(defproblem p loop () ((spin)))")
+    r = cli(dom, prob, "--timeout", "0.5")
+    assert r.returncode == 2 and "time limit" in r.stderr
+    r = cli(dom, prob, "--max-depth", "50")
+    assert r.returncode == 2 and "depth limit" in r.stderr
+
+
+@pytest.mark.parametrize("domain_text, fragment, line", [
+    ("(defdomain d ((:method (m) () ((!a)))\n (:operator (!a) () () ())", "never closed", 1),
+    ("(defdomain d ((:method (m) () ((!nope)))))", "unknown operator !nope", 1),
+    ("(defdomain d (\n (:method (m) () ((!a)))\n (:operator (!a) () () ((at ?where))))))",
+     "unbound variable ?where", 3),
+    ("(defdomain d (\n (:method (m) ((eval (shell \"ls\"))) ((!a)))\n (:operator (!a) () () ())))",
+     "'shell' is not in the planner's safe set", 2),
+    ("(defdomain d ((:method (m) () ((!a))) (:operator (!a) () () ()))) )", "unbalanced ')'", 1),
+])
+def test_bad_input_exits_3_with_file_and_line(tmp_path, domain_text, fragment, line):
+    dom = tmp_path / "bad.lisp"
+    dom.write_text(domain_text)
+    prob = tmp_path / "p.lisp"
+    prob.write_text("(defproblem p d () ((m)))")
+    r = cli(dom, prob)
+    assert r.returncode == 3
+    assert fragment in r.stderr
+    assert f"{dom}:{line}" in r.stderr
+
+
+def test_missing_file_and_unknown_problem_exit_3(tmp_path):
+    f = shop_cases.BENCH / "toy" / "basic-example.lisp"
+    r = cli(tmp_path / "nope.lisp", f)
+    assert r.returncode == 3 and "cannot read" in r.stderr
+    r = cli(f, f, "--problem", "missing")
+    assert r.returncode == 3 and "no problem named missing" in r.stderr and "problem1" in r.stderr

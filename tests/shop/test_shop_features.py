@@ -1,0 +1,275 @@
+"""Language features, each pinned to the SHOP2 manual case it implements, and SHOP3's own results
+for its toy and feature examples (expected/toy-and-features.sexp)."""
+import pytest
+
+from planner.shop import (ShopError, UnboundVariableError, UnknownTaskError, UnsupportedFunctionError,
+                          find_plans, parse_domain, parse_problems)
+
+import shop_cases
+
+
+def plans_of(result):
+    return [(p.cost, [s.call() for s in p.steps]) for p in result.plans]
+
+
+def _records():
+    out = []
+    for rec in shop_cases.expected_toy_results():
+        which, opt = rec["which"], rec["optimize"]
+        # SHOP3-only modes (:shallowest, :all-shallowest) and SHOP3's :all + :optimize-cost filtering
+        # are not part of this planner's API; first/all/cheapest/cost bound are.
+        if which in (":shallowest", ":all-shallowest") or (which == ":all" and opt is not None):
+            continue
+        out.append(pytest.param(rec, id=f"{rec['file'].rsplit('/', 1)[-1]}:{rec['problem']}:{which}:{opt}"))
+    return out
+
+
+@pytest.mark.parametrize("rec", _records())
+def test_shop3_toy_and_feature_results(rec):
+    """SHOP2 manual "find-plans": :which :first / :all, :optimize-cost t (cheapest) and N (bound)."""
+    rel = shop_cases.file_for(rec["file"])
+    domain = shop_cases.domain(rel)
+    problem = shop_cases.problems(rel)[rec["problem"]]
+    kwargs = {"which": "all" if rec["which"] == ":all" else "first"}
+    if rec["optimize"] == "t":
+        kwargs["which"] = "cheapest"
+    elif isinstance(rec["optimize"], (int, float)):
+        kwargs["cost_bound"] = rec["optimize"]
+    if rec["error"]:
+        # p4: an unquoted symbol reaches a Lisp function; SHOP3 fails with an unbound variable, we
+        # refuse the user-defined comparison function #'test-compare first.  Both are errors.
+        with pytest.raises(ShopError):
+            find_plans(domain, problem, **kwargs)
+        return
+    if rec["file"].endswith("sort-example.lisp") and rec["problem"] == "p5":
+        with pytest.raises(UnsupportedFunctionError, match="test-compare"):
+            find_plans(domain, problem, **kwargs)
+        return
+    result = find_plans(domain, problem, **kwargs)
+    assert plans_of(result) == rec["plans"]
+    assert len(result.plans) == rec["n"]
+
+
+def test_if_then_else_method_branches():
+    """SHOP2 manual, methods: branches are if-then-else; only the first applicable one is used."""
+    d = shop_cases.domain("toy/basic-example.lisp")
+    (p1,) = parse_problems("(defproblem p basic-example ((have kiwi)) ((swap banjo kiwi)))")
+    result = find_plans(d, p1, which="all")
+    assert plans_of(result) == [(2.0, [("!drop", "kiwi"), ("!pickup", "banjo")])]
+    tree = result.plans[0].tree.roots[0]
+    assert tree.method == "swap" and tree.branch == "branch-2"
+
+
+DOMAIN = """
+(defdomain feats (
+  (:operator (!visit ?x) () () ((visited ?x)))
+  (:operator (!!mark ?x) () () ((marked ?x)) 0)
+  (:operator (!noop) () () () 0)
+  (:method (first-only) (:first (item ?x)) ((!visit ?x)))
+  (:method (all-items) ((item ?x)) ((!visit ?x)))
+  (:method (forall-test) ((forall (?x) ((item ?x)) ((ok ?x)))) ((!noop)))
+  (:method (exists-test) ((exists (?x) ((item ?x)) ((ok ?x)))) ((!noop)))
+  (:method (imply-test ?y) ((imply (item ?y) (ok ?y))) ((!visit ?y)))
+  (:method (or-test) ((or (missing ?x) (item ?x))) ((!visit ?x)))
+  (:method (not-test) ((item ?x) (not (ok ?x))) ((!visit ?x)))
+  (:method (setof-test) ((setof ?x (item ?x) ?all) (assign ?n (length '?all))) ((!visit ?n)))
+  (:method (arith ?a ?b) ((assign ?s (+ ?a ?b)) (call < ?s 10) (eval (member '?a '(1 2 3))))
+           ((!visit ?s)))
+  (:method (above-test ?x ?y) ((above ?x ?y)) ((!visit ?x)))
+  (:method (internal) () ((!!mark a) (!visit a)))
+  (:operator (!check ?x) ((ok ?x)) () ())
+  (:method (deep) ((item ?x)) ((!check ?x)))
+  (:- (above ?x ?y) direct ((on ?x ?y)))
+  (:- (above ?x ?y) indirect ((on ?x ?z) (above ?z ?y)))))
+"""
+STATE = "((item a) (item b) (item c) (ok a) (ok b) (on a b) (on b c) (on c d))"
+
+
+def run(tasks, which="first", state=STATE, **kw):
+    d = parse_domain(DOMAIN, "feats.lisp")
+    (p,) = parse_problems(f"(defproblem p feats {state} {tasks})", "p.lisp")
+    return find_plans(d, p, which=which, **kw)
+
+
+def test_first_takes_only_the_first_satisfier():
+    """SHOP2 manual, logical precondition (:first ...): only the first satisfier is used."""
+    assert plans_of(run("((first-only))", "all")) == [(1.0, [("!visit", "c")])]   # newest fact first
+    # method preconditions otherwise give every satisfier, in SHOP3's order (as written here)
+    assert [p[1][0][1] for p in plans_of(run("((all-items))", "all"))] == ["a", "b", "c"]
+
+
+def test_forall_exists_imply_or_not():
+    """SHOP2 manual, logical expressions: forall, exists, imply, or, not (negation as failure)."""
+    assert not run("((forall-test))").plans           # (ok c) is missing
+    assert run("((forall-test))", state="((item a) (ok a))").plans
+    assert run("((exists-test))").plans
+    assert plans_of(run("((imply-test c))")) == []    # (item c) holds, (ok c) does not
+    assert run("((imply-test z))").plans              # antecedent false: implication holds
+    assert plans_of(run("((or-test))")) == [(1.0, [("!visit", "a")])]
+    assert plans_of(run("((not-test))", "all")) == [(1.0, [("!visit", "c")])]
+
+
+def test_setof_assign_call_eval():
+    """SHOP2 manual: (assign ?v expr), (call f args), (eval expr); SHOP3's setof."""
+    assert plans_of(run("((setof-test))")) == [(1.0, [("!visit", 3)])]
+    assert plans_of(run("((arith 2 3))")) == [(1.0, [("!visit", 5)])]
+    assert not run("((arith 4 3))").plans               # 4 is not a member of (1 2 3)
+    assert not run("((arith 2 9))").plans               # 11 is not < 10
+
+
+def test_recursive_axioms():
+    """SHOP2 manual, axioms: recursive axioms with named branches (SHOP's if-then-else cut)."""
+    assert plans_of(run("((above-test a d))")) == [(1.0, [("!visit", "a")])]
+    assert not run("((above-test d a))").plans
+
+
+def test_axiom_branches_cut_like_if_then_else():
+    """SHOP3 features/axiom-else-bug.lisp: once an axiom branch holds, later branches are not tried."""
+    d = shop_cases.domain("features/axiom-else-bug.lisp")
+    ps = shop_cases.problems("features/axiom-else-bug.lisp")
+    assert plans_of(find_plans(d, ps["is-domain-ok"])) == [(1.0, [("!operator",)])]
+    assert plans_of(find_plans(d, ps["testing-labeled-axioms"])) == [(1.0, [("!operator",)])]
+    assert find_plans(d, ps["testing-check-constraint"]).plans == ()
+    assert plans_of(find_plans(d, ps["this-should-work-if-patch-is-ok"])) == [
+        (2.0, [("!establish-bad-axiom",), ("!check-bad-axiom",)])]
+
+
+def test_internal_operators_are_not_actions():
+    """SHOP2 manual, internal operators: !!name steps are in the plan but are not actions."""
+    plan = run("((internal))").plans[0]
+    assert [s.name for s in plan.steps] == ["!!mark", "!visit"]
+    assert [s.name for s in plan.actions] == ["!visit"] and plan.cost == 1.0
+
+
+PROTECTIONS = shop_cases.BENCH / "features" / "protection-test.lisp"
+
+
+@pytest.mark.parametrize("tasks, plannable", [
+    ("((!positive-op) (!add-protect) (!negative-op))", False),                   # item three
+    ("((!add-neg-protect) (!positive-op))", False),
+    ("((!positive-op) (!add-protect) (!remove-protect) (!negative-op))", True),  # items four, five
+    ("((!add-neg-protect) (!remove-neg-protect) (!positive-op))", True),
+    ("((!positive-op) (!add-protect) (!add-protect) (!remove-protect) (!negative-op))", False),  # six
+    ("((!positive-op) (!add-protect) (!add-protect) (!remove-protect) (!remove-protect) (!negative-op))", True),
+    ("((!remove-protect) (!positive-op) (!negative-op))", True),  # removing an absent protection is a no-op
+])
+def test_protections_and_protection_arithmetic(tasks, plannable):
+    """SHOP2 manual, protections: (:protection a) in add/delete lists; counts add up (protection-test.lisp)."""
+    d = parse_domain(PROTECTIONS.read_text(), str(PROTECTIONS))
+    (p,) = parse_problems(f"(defproblem p protection-test-domain () {tasks})")
+    assert bool(find_plans(d, p).plans) == plannable
+
+
+def test_adding_a_violated_protection_is_an_error():
+    """SHOP3 signals an error when an operator protects a condition that does not hold."""
+    d = parse_domain(PROTECTIONS.read_text(), str(PROTECTIONS))
+    (p,) = parse_problems("(defproblem p protection-test-domain () ((!add-protect)))")
+    with pytest.raises(ShopError, match="does not hold"):
+        find_plans(d, p)
+
+
+SEARCH_DOMAIN = """
+(defdomain modes (
+  (:operator (!step ?x) () () () 1)
+  (:operator (!pricey ?x) () () () 10)
+  (:method (go) long () ((!step a) (!step b) (!step c)))
+  (:method (go) () ((!step x) (!step y)))
+  (:method (go) () ((!pricey z)))
+  (:method (go) () ((!step p) (!step q)))
+  (:method (forever) () ((!step r) (forever)))))
+"""
+
+
+def _modes(tasks):
+    d = parse_domain(SEARCH_DOMAIN, "modes.lisp")
+    (p,) = parse_problems(f"(defproblem p modes () {tasks})")
+    return d, p
+
+
+def test_search_modes_first_all_shortest_cheapest():
+    """SHOP2 manual find-plans :which; shortest = fewest actions, ties to the first found."""
+    d, p = _modes("((go))")
+    assert plans_of(find_plans(d, p)) == [(3.0, [("!step", "a"), ("!step", "b"), ("!step", "c")])]
+    assert len(find_plans(d, p, which="all").plans) == 4
+    assert plans_of(find_plans(d, p, which="shortest")) == [(10.0, [("!pricey", "z")])]
+    assert plans_of(find_plans(d, p, which="cheapest")) == [(2.0, [("!step", "x"), ("!step", "y")])]
+
+
+def test_limits_return_what_was_found_and_never_hang():
+    """Unbounded recursion hits the depth limit; node and time limits stop the search too."""
+    d, p = _modes("((forever))")
+    r = find_plans(d, p, max_depth=200)
+    assert r.limit == "depth" and r.plans == () and r.stats.nodes_expanded < 1000
+    r = find_plans(d, p, max_nodes=500)
+    assert r.limit == "nodes" and r.stats.nodes_expanded == 500
+    r = find_plans(d, p, time_limit=0.2, max_depth=10**9)
+    assert r.limit == "time" and r.stats.seconds < 2.0
+    d, p = _modes("((go))")
+    r = find_plans(d, p, which="all", max_nodes=5)
+    assert r.limit == "nodes" and len(r.plans) == 1   # the plan found before the limit is kept
+
+
+def test_progress_reports_nodes_expanded():
+    d, p = _modes("((forever))")
+    seen = []
+    find_plans(d, p, max_depth=5000, progress=seen.append)
+    assert seen and seen == sorted(seen) and seen[-1] >= 4000
+
+
+def test_plan_tree_and_stats():
+    """Every plan carries its decomposition tree: task -> method + branch -> subtasks -> steps."""
+    d = shop_cases.domain("logistic/logistic.lisp")
+    p = shop_cases.problems("logistic/Log_ran_problems_15.lisp")["log-ran-15-1"]
+    r = find_plans(d, p)
+    plan = r.plans[0]
+    roots = plan.tree.roots
+    assert len(roots) == 15 and roots[0].task == ("obj-at", "package1", "loc8-1")
+    assert roots[0].method == "obj-at" and roots[0].branch == "same-city-deliver"
+    step_indexes = []
+
+    def walk(n):
+        if n.step is not None:
+            step_indexes.append(n.step)
+            assert plan.steps[n.step].call() == n.task
+        for c in n.children:
+            walk(c)
+    for root in roots:
+        walk(root)
+    assert sorted(step_indexes) == list(range(len(plan.steps)))
+    assert r.stats.nodes_expanded > len(plan.steps) and r.stats.seconds > 0
+    assert plan.tree.to_dict()["roots"][0]["children"][0]["task"][0] == "in-city-delivery"
+
+
+def test_explanation_names_the_first_failing_literal():
+    """A failed search says, per top task, which method branches were tried and where they failed."""
+    d = parse_domain(DOMAIN, "feats.lisp")
+    (p,) = parse_problems("(defproblem p feats ((item a)) ((deep) (!visit b)))")
+    r = find_plans(d, p)
+    assert r.plans == ()
+    report = r.explanation.to_dict()["tasks"][0]
+    assert report["task"] == "(deep)"
+    assert report["branches"] == [{"method": "deep", "branch": "branch-1", "outcome": "applicable",
+                                   "failed_literal": None, "line": report["branches"][0]["line"]}]
+    (p,) = parse_problems("(defproblem p feats ((item a) (ok a)) ((not-test)))")
+    text = find_plans(d, p).explanation.to_text()
+    assert "not-test / branch-1" in text and "fails at (not (ok ?x))" in text
+
+
+def test_unknown_task_unbound_effect_and_unsupported_function_errors():
+    """Domain author errors are typed, located and name the culprit."""
+    with pytest.raises(UnknownTaskError, match="unknown task fly") as e:
+        d = parse_domain(DOMAIN, "feats.lisp")
+        (p,) = parse_problems("(defproblem p feats () ((fly)))", "p.lisp")
+        find_plans(d, p)
+    assert e.value.source == "p.lisp"
+    bad = parse_domain("(defdomain b ((:operator (!put ?x) () () ((on ?x ?y)))))", "b.lisp")
+    (p,) = parse_problems("(defproblem p b () ((!put a)))")
+    with pytest.raises(UnboundVariableError, match=r"\?y") as e:
+        find_plans(bad, p)
+    assert e.value.source == "b.lisp" and e.value.line == 1
+    evil = parse_domain("(defdomain e (\n(:method (m) ((eval (run-program \"rm\"))) ((!a)))\n"
+                        "(:operator (!a) () () ())))", "e.lisp")
+    (p,) = parse_problems("(defproblem p e () ((m)))")
+    with pytest.raises(UnsupportedFunctionError, match="run-program") as e:
+        find_plans(evil, p)
+    assert e.value.line == 2

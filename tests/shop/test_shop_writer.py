@@ -1,0 +1,38 @@
+"""The writer prints SHOP2 syntax that reads back to an equal domain/problem (issue 3: "reading,
+writing and reading again gives the same domain")."""
+import pytest
+
+from planner.shop import find_plans, parse_domain, parse_problems, write_domain, write_problem
+
+import shop_cases
+
+FILES = ["blocks/block2.lisp", "logistic/logistic.lisp", "toy/basic-example.lisp", "toy/optimize-example.lisp",
+         "toy/ordering-example.lisp", "toy/sort-example.lisp", "toy/unbound-example.lisp",
+         "toy/test-immediate.lisp", "toy/test-force-immediate.lisp", "features/axiom-else-bug.lisp",
+         "features/test-assign-star.lisp", "features/apply-operator-bug.lisp"]
+
+
+@pytest.mark.parametrize("rel", FILES)
+def test_domain_round_trip(rel):
+    d = shop_cases.domain(rel)
+    text = write_domain(d)
+    again = parse_domain(text, "written.lisp")
+    assert again == d
+    assert write_domain(again) == text
+
+
+@pytest.mark.parametrize("rel", ["logistic/Log_ran_problems_15.lisp", "blocks/problem100.lisp",
+                                 "toy/ordering-example.lisp", "toy/test-immediate.lisp",
+                                 "features/test-assign-star.lisp"])
+def test_problem_round_trip(rel):
+    for p in shop_cases.problems(rel).values():
+        (again,) = parse_problems(write_problem(p), "written.lisp")
+        assert again == p
+
+
+def test_written_domain_plans_the_same():
+    d = shop_cases.domain("logistic/logistic.lisp")
+    p = shop_cases.problems("logistic/Log_ran_problems_15.lisp")["log-ran-15-3"]
+    d2 = parse_domain(write_domain(d), "w.lisp")
+    (p2,) = parse_problems(write_problem(p), "w.lisp")
+    assert find_plans(d2, p2).plans[0].steps == find_plans(d, p).plans[0].steps
