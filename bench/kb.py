@@ -112,15 +112,24 @@ def main() -> int:
         document.delete()
     document = services.document_create(owner=owner, kind=None, slug="bench-largest", title=largest.stem,
                                         source=text.encode())
+    services._cached_graph.cache_clear()
     start = time.perf_counter()
     services.revision_create(document=document, author=owner, source=edited.encode(), message="edit",
                              base_revision_number=1)
     revise_time = time.perf_counter() - start
     diff = selectors.revision_diff(document=document, from_number=1, to_number=2)
-    diff_time = best(lambda: selectors.revision_diff(document=document, from_number=1, to_number=2), args.repeat)
+
+    def cold_diff():
+        services._cached_graph.cache_clear()  # measure the parses too, as on a fresh worker
+        selectors.revision_diff(document=document, from_number=1, to_number=2)
+
+    cold = best(cold_diff, args.repeat)
+    selectors.revision_diff(document=document, from_number=1, to_number=2)
+    warm = best(lambda: selectors.revision_diff(document=document, from_number=1, to_number=2), args.repeat)
     print(f"\ndiff between two revisions of the largest file ({largest.name}, {largest.stat().st_size:,} bytes): "
-          f"{diff_time * 1e3:.1f} ms (two parses, triple diff, text diff); {len(diff.added)} statements added, "
-          f"{len(diff.removed)} removed, {diff.added_count} + {diff.removed_count} triples")
+          f"{cold * 1e3:.1f} ms cold (two safe parses, triple diff, text diff), {warm * 1e3:.1f} ms with both graphs "
+          f"cached; {len(diff.added)} statements added, {len(diff.removed)} removed, "
+          f"{diff.added_count} + {diff.removed_count} triples")
     print(f"storing that second revision (parse, diff against revision 1, rows): {revise_time * 1e3:.1f} ms")
     return 0
 

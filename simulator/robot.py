@@ -17,6 +17,7 @@ import numpy as np
 from defusedxml import ElementTree as SafeET
 
 from .errors import RobotModelError
+from .native_output import native_stdout_to_stderr
 from .geometry import rotation_from_quaternion
 from .platforms import ArmSpec, Platform
 
@@ -37,6 +38,16 @@ class MeshWarning(UserWarning):
     """A URDF references a mesh that is not on disk; the link loads without that shape."""
 
 
+def _mesh_candidates(urdf: Path, name: str) -> list[Path]:
+    rel = name[len("package://"):] if name.startswith("package://") else name
+    candidates = [urdf.parent / rel]
+    if name.startswith("package://"):
+        candidates.append(urdf.parent / rel.split("/", 1)[-1])
+    elif name.startswith("file://"):
+        candidates = [Path(name[len("file://"):])]
+    return candidates
+
+
 def missing_meshes(urdf: Path) -> list[str]:
     """The mesh files a URDF's ``<mesh>`` elements name (``package://NAME/...`` resolved against the
     URDF's folder, as the corpus lays packages out) that do not exist. Commented-out meshes don't count."""
@@ -44,33 +55,58 @@ def missing_meshes(urdf: Path) -> list[str]:
         root = SafeET.parse(str(urdf)).getroot()
     except Exception:  # unreadable XML: PyBullet's loader will report it
         return []
-    missing = []
-    for name in sorted({m.get("filename", "") for m in root.iter("mesh")}):
-        if not name:
-            continue
-        rel = name[len("package://"):] if name.startswith("package://") else name
-        candidates = [urdf.parent / rel]
-        if name.startswith("package://"):
-            candidates.append(urdf.parent / rel.split("/", 1)[-1])
-        if not any(c.exists() for c in candidates):
-            missing.append(name)
-    return missing
+    names = sorted({m.get("filename", "") for m in root.iter("mesh")} - {""})
+    return [n for n in names if not any(c.exists() for c in _mesh_candidates(urdf, n))]
+
+
+def _without_missing_meshes(urdf: Path, missing: set[str]) -> str:
+    """The URDF's text with each visual/collision whose mesh is missing removed (PyBullet refuses the
+    whole robot otherwise) and relative mesh paths made absolute, so the copy loads from anywhere."""
+    import xml.etree.ElementTree as ET
+
+    tree = SafeET.parse(str(urdf))
+    for link in tree.getroot().iter("link"):
+        for part in list(link):
+            if part.tag not in ("visual", "collision"):
+                continue
+            mesh = part.find("./geometry/mesh")
+            if mesh is None:
+                continue
+            name = mesh.get("filename", "")
+            if name in missing:
+                link.remove(part)
+            elif not name.startswith(("package://", "file://", "/")):
+                mesh.set("filename", str((urdf.parent / name).resolve()))
+    return ET.tostring(tree.getroot(), encoding="unicode")
 
 
 def load_urdf(bullet, urdf: str | Path, *, base_position=(0, 0, 0), fixed_base=True) -> int:
-    """Load any URDF; warns (``MeshWarning``) for each missing mesh and goes on, as the real Amigo needs."""
+    """Load any URDF; warns (``MeshWarning``) for each missing mesh and loads the robot without it."""
+    import tempfile
+
     path = Path(urdf)
     if not path.is_file():
         raise RobotModelError(f"{path}: URDF file not found")
-    for name in missing_meshes(path):
+    missing = missing_meshes(path)
+    for name in missing:
         warnings.warn(f"{path}: mesh {name} is missing; the link loads without it", MeshWarning, stacklevel=2)
     bullet.setAdditionalSearchPath(str(path.parent))
+    target, temporary = str(path), None
+    if missing:
+        temporary = tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False)
+        temporary.write(_without_missing_meshes(path, set(missing)))
+        temporary.close()
+        target = temporary.name
     try:
-        return bullet.loadURDF(str(path), base_position, useFixedBase=fixed_base,
-                               flags=bullet.URDF_USE_INERTIA_FROM_FILE)
+        with native_stdout_to_stderr():
+            return bullet.loadURDF(target, base_position, useFixedBase=fixed_base,
+                                   flags=bullet.URDF_USE_INERTIA_FROM_FILE)
     except Exception as exc:  # pybullet raises bare `error` with "Cannot load URDF file."
         raise RobotModelError(f"{path}: PyBullet cannot load this URDF ({exc}); check that it is valid XML "
                               "with one root link") from exc
+    finally:
+        if temporary is not None:
+            Path(temporary.name).unlink(missing_ok=True)
 
 
 class Robot:
@@ -175,6 +211,7 @@ class Robot:
             q[:len(chain)] = seed
         best = None
         clash = None
+        stalled = 0
         try:
             for _ in range(iterations):
                 for j, v in zip(dofs, q):
@@ -183,9 +220,12 @@ class Robot:
                 e_p = target_p - p
                 e_r = np.zeros(3) if target_r is None else _rotation_error(r, target_r)
                 err = (float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r)))
-                if best is None or err[0] + 0.2 * err[1] < best[1][0] + 0.2 * best[1][1]:
-                    best = (q.copy(), err)
-                if err[0] < 0.002 and err[1] < 0.01:
+                score = err[0] + 0.2 * err[1]
+                if best is None or score < best[2] - 1e-5:
+                    best, stalled = (q.copy(), err, score), 0
+                else:
+                    stalled += 1
+                if (err[0] < 0.002 and err[1] < 0.01) or stalled > 20:
                     break
                 q_all = self.all_positions()
                 zero = [0.0] * len(q_all)
@@ -211,7 +251,7 @@ class Robot:
                         break
                     free[pushing] = 0.0
                 q = np.clip(q + np.clip(dq, -0.3, 0.3), lower, upper)
-            q, _ = best
+            q = best[0]
             if collision_bodies is not None:
                 for j, v in zip(dofs, q):
                     self.bullet.resetJointState(self.body, j, float(v))
@@ -220,7 +260,7 @@ class Robot:
         finally:
             for j, v in saved.items():
                 self.bullet.resetJointState(self.body, j, v)
-        q, (pe, oe) = best
+        q, (pe, oe), _ = best
         return IkResult(tuple(float(v) for v in q[:len(chain)]), lift_value, pe, oe, clash)
 
     def collisions(self, links: set[int], bodies, margin: float = 0.005) -> int | None:
@@ -233,5 +273,7 @@ class Robot:
 
 
 def _rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """Axis-angle of target * current^T in the world frame (small-angle form via cross products)."""
-    return 0.5 * sum(np.cross(current[:, i], target[:, i]) for i in range(3))
+    """Small-angle axis-angle (world frame) that turns ``current`` towards ``target``: vee of the
+    skew part of target * current^T."""
+    m = target @ current.T
+    return 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])

@@ -93,7 +93,7 @@ class World:
         b = self.bullet
         b.setGravity(0, 0, -9.81)
         b.setTimeStep(time_step)
-        b.setPhysicsEngineParameter(numSolverIterations=30)
+        b.setPhysicsEngineParameter(numSolverIterations=10)
         self.bodies: dict[str, int] = {}
         self.info: dict[int, BodyInfo] = {}
         self.doors: dict[str, DoorMechanism] = {}

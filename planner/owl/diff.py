@@ -131,7 +131,7 @@ class _Renderer:
         self._readable: dict[BNode, str] = {}
         self._labels: dict[BNode, str] = {}
         self._label_uses: dict[str, int] = {}
-        self._cyclic: set[BNode] = set()
+        self._covered: set[BNode] = set()  # blank nodes whose triples some statement carries
 
     # -- statements ------------------------------------------------------------------------
 
@@ -149,10 +149,13 @@ class _Renderer:
             if isinstance(root, BNode) and root not in referenced:
                 key = self._key(root)
                 result.setdefault(key, []).append(Statement(key, self._name(root), tuple(self._closure_of(root))))
-        for node in self._cyclic:  # cycles: keep their triples visible, never drop them
-            key = f"cycle {self._label(node)}"
-            result.setdefault(key, [Statement(key, f"(blank-node cycle at {self._label(node)})",
-                                              tuple(self._closure_of(node)))])
+        # Blank nodes reachable from no statement (cycles of blank nodes only): keep their triples
+        # visible rather than drop them; their labels are per parse, so they always show as changed.
+        for node in graph.subjects(unique=True):
+            if isinstance(node, BNode) and node not in self._covered:
+                key = f"cycle {self._label(node)}"
+                result[key] = [Statement(key, f"(blank-node cycle at _:{self._label(node)})",
+                                         tuple(self._closure_of(node)))]
         return result
 
     def _closure(self, triple) -> list[str]:
@@ -167,6 +170,7 @@ class _Renderer:
         if node in seen:
             return []
         seen.add(node)
+        self._covered.add(node)
         lines = []
         for p, o in self.graph.predicate_objects(node):
             lines.append(f"{self._nt(node)} {self._nt(p)} {self._nt(o)} .")
@@ -223,8 +227,7 @@ class _Renderer:
         if cached is not None:
             return cached
         if node in stack:
-            self._cyclic.add(node)
-            return "(cycle)" if not canonical else f"(cycle {id(node)})"
+            return "(cycle)" if not canonical else f"(cycle {node})"
         stack = stack + (node,)
 
         def sub(value: Node) -> str:

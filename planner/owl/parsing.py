@@ -108,7 +108,8 @@ def parse_rdf(data: bytes | str, *, format: str | None = None, source: str = "<s
 
     ``format`` is a name from :data:`planner.owl.formats.FORMATS` (or an alias); when None it is
     guessed from ``source`` (as a file name) and the content. ``base_iri`` resolves relative IRIs
-    (``rdf:about=""``). ``max_bytes`` bounds the encoded size.
+    (``rdf:about=""``). ``max_bytes`` bounds the encoded size. A ``str`` is encoded as UTF-8:
+    pass the uploaded bytes when an XML declaration names another encoding.
     """
     raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
     if max_bytes is not None and len(raw) > max_bytes:
@@ -257,8 +258,13 @@ def _describe_expat_error(exc: expat.ExpatError, raw: bytes, open_elements: list
     if message == expat.errors.XML_ERROR_TAG_MISMATCH and open_elements:
         name, line = open_elements[-1]
         hint = f"; expected </{name}> to close <{name}> opened at line {line}"
+    elif message == expat.errors.XML_ERROR_NO_ELEMENTS and open_elements:
+        name, line = open_elements[-1]
+        hint = f"; the file ends early: expected </{name}> to close <{name}> opened at line {line}"
     elif message == expat.errors.XML_ERROR_NO_ELEMENTS:
         hint = "; expected a root element such as <rdf:RDF>"
+    elif message == expat.errors.XML_ERROR_JUNK_AFTER_DOC_ELEMENT:
+        hint = "; expected nothing but comments after the root element's end tag"
     elif message == expat.errors.XML_ERROR_UNCLOSED_TOKEN and open_elements:
         hint = f"; expected the end of <{open_elements[-1][0]}>"
     elif message == expat.errors.XML_ERROR_UNDEFINED_ENTITY:

@@ -21,6 +21,7 @@ import functools
 
 from .errors import ShopError, UnboundVariableError
 from .lisp import UNBOUND, LispCompiler, strip, truthy
+from .state import _DEEP
 from .terms import DottedList, Var, format_term
 
 FIRST = "first"
@@ -653,6 +654,24 @@ def _compile_atom(goal, scope, mode, ctx, where):
                         return False
                     if len(b) < len(cands):
                         cands = b
+                elif pats[i][0] == "l":
+                    # a partly bound list argument, e.g. (goal (on ?x ?y)) with ?x known: use the
+                    # element index for every element that has a value
+                    deep = pi.deep
+                    for j, q in enumerate(pats[i][1]):
+                        sub = build(q, env)
+                        if sub is UNBOUND:
+                            continue
+                        d = deep.get((i, j))
+                        b = d.get(sub) if d is not None else None
+                        if not b:
+                            # no list of this shape with this element; lists longer than the
+                            # index limit are not in the element index, so fall back to a scan
+                            if len(pats[i][1]) <= _DEEP:
+                                return False
+                            continue
+                        if len(b) < len(cands):
+                            cands = b
             for atom in reversed(cands):
                 trail: list = []
                 ok = True

@@ -61,6 +61,11 @@ def _first_failing(pre, head_pats, args, ctx) -> tuple[str, str | None]:
     """Try ever longer prefixes of the precondition's conjunction; report the first that fails."""
     from .search import _unify_head
     goal = normalize(pre)
+    wrap = ("and",)
+    if isinstance(goal, tuple) and goal and goal[0] == ":first":
+        goal, wrap = normalize(tuple(goal[1:])), (":first",)
+    elif isinstance(goal, tuple) and goal and goal[0] == ":sort-by":
+        goal = normalize(goal[-1])
     conjuncts = list(goal[1:]) if isinstance(goal, tuple) and goal and goal[0] == "and" else [goal]
     for i in range(1, len(conjuncts) + 1):
         scope = Scope()
@@ -68,7 +73,7 @@ def _first_failing(pre, head_pats, args, ctx) -> tuple[str, str | None]:
         from .lisp import strip
         pats = [compile_pattern(strip(a), scope) for a in head_pats]
         try:
-            cond = Condition(("and",) + tuple(conjuncts[:i]), scope, ctx, "")
+            cond = Condition(wrap + tuple(conjuncts[:i]), scope, ctx, "")
         except Exception as exc:  # an unsupported construct: report it rather than hide the rest
             return "precondition-failed", f"{format_term(conjuncts[i - 1])} ({exc})"
         env = [UNBOUND] * len(scope)

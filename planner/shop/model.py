@@ -108,6 +108,13 @@ class Domain:
     axioms: tuple = ()
     source: str | None = field(default=None, compare=False)
 
+    def __getstate__(self):
+        # compiled planners and lookup tables are caches: rebuilt on demand, never pickled
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+
     def operator(self, name: str) -> Operator | None:
         return self._operators_by_name().get(name)
 

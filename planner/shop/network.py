@@ -18,16 +18,16 @@ class Leaf:
 
     __slots__ = ("name", "args", "immediate", "primitive", "ground", "k")
 
-    def __init__(self, name: str, args: tuple, immediate: bool = False):
+    def __init__(self, name: str, args: tuple, immediate: bool = False, ground: bool | None = None):
         self.name = name
         self.args = args
         self.immediate = immediate
         self.primitive = name.startswith("!")
-        self.ground = is_ground(args)
+        self.ground = is_ground(args) if ground is None else ground
         self.k = (name, args, immediate)
 
     def as_immediate(self) -> "Leaf":
-        return Leaf(self.name, self.args, True)
+        return Leaf(self.name, self.args, True, self.ground)
 
     def key(self):
         return self.k
@@ -39,11 +39,12 @@ class Leaf:
 
 
 class Seq:
-    __slots__ = ("ordered", "children")
+    __slots__ = ("ordered", "children", "_tk")
 
     def __init__(self, ordered: bool, children: tuple):
         self.ordered = ordered
         self.children = children
+        self._tk = None   # keys of the top tasks below, computed on demand (the Seq is immutable)
 
     def key(self):
         return (self.ordered, tuple(c.key() for c in self.children))
@@ -157,18 +158,112 @@ def _replace(net, task, reduction):
     return net, False
 
 
+def _top_keys(net) -> frozenset:
+    """The values of the tasks SHOP's search order can reach in ``net`` (its top tasks)."""
+    if net.__class__ is Leaf:
+        return frozenset((net.k,))
+    cached = net._tk
+    if cached is None:
+        if net.ordered:
+            cached = _top_keys(net.children[0])
+        else:
+            keys = set()
+            for c in net.children:
+                if c.__class__ is Leaf:
+                    keys.add(c.k)
+                else:
+                    keys |= c._tk if c._tk is not None else _top_keys(c)
+            cached = frozenset(keys)
+        net._tk = cached
+    return cached
+
+
+def _path(net, tk):
+    """Child indexes from ``net`` down to the first leaf equal to ``tk``, in SHOP's search order
+    (every child of an unordered list, only the first of an ordered one), reversed; or None."""
+    if net.__class__ is Leaf:
+        return [] if net.k == tk else None
+    children = net.children
+    if net.ordered:
+        first = children[0]
+        if first.__class__ is Leaf:
+            return [0] if first.k == tk else None
+        p = _path(first, tk)
+        if p is not None:
+            p.append(0)
+        return p
+    for i, sub in enumerate(children):
+        if sub.__class__ is Leaf:
+            if sub.k == tk:
+                return [i]
+        else:
+            keys = sub._tk
+            if keys is None:
+                keys = _top_keys(sub)
+            if tk in keys:
+                p = _path(sub, tk)
+                p.append(i)
+                return p
+    return None
+
+
+def _nodes_on(net, path):
+    nodes = [net]
+    for idx in reversed(path):
+        nodes.append(nodes[-1].children[idx])
+    return nodes
+
+
 def complete(net, top: tuple, task):
-    """Remove a finished task: (new network, new top tasks)."""
-    released, _, _ = _find_next(task, net)
-    new_net, _ = _delete(net, task)
-    new_top = _without(top, task) + tuple(released)
-    return new_net, new_top
+    """Remove a finished task: (new network, new top tasks).
+
+    One walk finds the task; what it releases is then read off the path exactly as SHOP's
+    ``find-next-main-list`` computes it, and the path is rebuilt without the task."""
+    path = _path(net, task.k)
+    if path is None:
+        return net, _without(top, task)
+    nodes = _nodes_on(net, path)          # nodes[-1] is the leaf
+    indexes = path[::-1]                  # indexes[d] is the child index taken at nodes[d]
+    released: list = []
+    go_next = True
+    for d in range(len(indexes) - 1, -1, -1):
+        parent = nodes[d]
+        n = len(parent.children)
+        if not go_next:
+            break
+        if parent.ordered:
+            if n > 1:
+                released = top_tasks(parent.children[1])
+                go_next = False
+        else:
+            go_next = n <= 1
+    new = None
+    for d in range(len(indexes) - 1, -1, -1):
+        parent = nodes[d]
+        i = indexes[d]
+        children = parent.children
+        if new is None:
+            new = seq(parent.ordered, children[:i] + children[i + 1:])
+        else:
+            new = Seq(parent.ordered, children[:i] + (new,) + children[i + 1:])
+    return new, _without(top, task) + tuple(released)
 
 
 def reduce(net, top: tuple, task, reduction):
     """Replace ``task`` by ``reduction`` (a non-empty Seq or Leaf): (new network, new top tasks)."""
-    new_net, _ = _replace(net, task, reduction)
-    return new_net, _without(top, task) + tuple(top_tasks(reduction))
+    path = _path(net, task.k)
+    new_top = _without(top, task) + tuple(top_tasks(reduction))
+    if path is None:
+        return net, new_top
+    nodes = _nodes_on(net, path)
+    indexes = path[::-1]
+    new = reduction
+    for d in range(len(indexes) - 1, -1, -1):
+        parent = nodes[d]
+        i = indexes[d]
+        children = parent.children
+        new = Seq(parent.ordered, children[:i] + (new,) + children[i + 1:])
+    return new, new_top
 
 
 def _without(top: tuple, task) -> tuple:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import sys
+import threading
 import time
 
 from .conditions import ALL, Condition, Context, Scope, _collect_all, build, compile_goal, \
@@ -69,6 +70,10 @@ class _Effects:
         else:
             self.var = None
             self.items = [self._compile_item(e) for e in (form or ())]
+        # no forall, no list variable: build the items directly, last written first
+        self.plain = None
+        if self.items is not None and all(i[0] != 2 for i in self.items):
+            self.plain = [(kind, pat, form) for kind, pat, form in reversed(self.items)]
 
     def _compile_item(self, e):
         e = strip(e)
@@ -86,6 +91,21 @@ class _Effects:
 
     def expand(self, env) -> list:
         """SHOP's process-*-list + shop-union: last written first, each atom once."""
+        plain = self.plain
+        if plain is not None:
+            out = []
+            for kind, pat, form in plain:
+                value = build(pat, env)
+                if value is UNBOUND:
+                    names = ", ".join(_unbound_names(pat, env, self.scope))
+                    raise UnboundVariableError(
+                        f"unbound variable {names} in the {self.what} effect {format_term(form)}"
+                        f"{self.where}: bind it in the precondition or the operator's head")
+                item = (kind, value)
+                if len(out) and item in out:
+                    continue
+                out.append(item)
+            return out
         seq: list = []
         if self.var is not None:
             value = build(self.var, env)
@@ -164,6 +184,7 @@ class CompiledOperator:
         self.where = _where("operator", op)
         scope = self.scope = Scope()
         self.head = [compile_pattern(strip(a), scope) for a in op.head[1:]]
+        self.head_slots = _head_slots(self.head)
         self.has_pre = normalize(op.precondition) != ("and",)
         self.pre = Condition(op.precondition, scope, ctx, self.where) if self.has_pre else None
         self.dels = _Effects(op.delete, scope, ctx, self.where, "delete")
@@ -184,6 +205,7 @@ class CompiledMethod:
         self.where = _where("method", method)
         scope = self.scope = Scope()
         self.head = [compile_pattern(strip(a), scope) for a in method.head[1:]]
+        self.head_slots = _head_slots(self.head)
         self.branches = []
         for i, br in enumerate(method.branches):
             cond = Condition(br.precondition, scope, ctx, self.where + f", branch {br.name or i + 1}")
@@ -199,7 +221,9 @@ def _compile_tasks(tl: TaskList, scope: Scope):
     return comp(tl)
 
 
-def _build_fresh(p, env, fresh):
+def _build_fresh(p, env, fresh, made_var=None):
+    """The value of pattern ``p``; unbound variables become fresh task variables (one per slot),
+    and ``made_var[0]`` is set when the value contains a variable."""
     kind = p[0]
     if kind == "c":
         return p[1]
@@ -209,20 +233,30 @@ def _build_fresh(p, env, fresh):
             v = fresh.get(p[1])
             if v is None:
                 v = fresh[p[1]] = Var(f"?v{next(_fresh_counter)}")
+            if made_var is not None:
+                made_var[0] = True
+        elif v.__class__ is Var and made_var is not None:
+            made_var[0] = True
         return v
     if kind == "l":
-        return tuple(_build_fresh(q, env, fresh) for q in p[1])
-    items = tuple(_build_fresh(q, env, fresh) for q in p[1])
-    tail = _build_fresh(p[2], env, fresh)
+        return tuple(_build_fresh(q, env, fresh, made_var) for q in p[1])
+    items = tuple(_build_fresh(q, env, fresh, made_var) for q in p[1])
+    tail = _build_fresh(p[2], env, fresh, made_var)
     if isinstance(tail, tuple):
         return items + tail
     return DottedList(items, tail)
 
 
-def _instantiate(tmpl, env, fresh):
+def _instantiate(tmpl, env, fresh, ground_env):
+    """A method's task list under one satisfier.  ``ground_env`` says the values in ``env`` hold no
+    task variables (true when the reduced task was ground), so only fresh variables can make a
+    subtask non-ground and no subtask needs a full groundness scan."""
     if tmpl[0] == "t":
-        return Leaf(tmpl[1], tuple(_build_fresh(p, env, fresh) for p in tmpl[2]), tmpl[3])
-    return seq(tmpl[1], tuple(c for c in (_instantiate(x, env, fresh) for x in tmpl[2]) if c is not None))
+        made = [False]
+        args = tuple(_build_fresh(p, env, fresh, made) for p in tmpl[2])
+        return Leaf(tmpl[1], args, tmpl[3], (not made[0]) if ground_env else None)
+    return seq(tmpl[1], tuple(c for c in (_instantiate(x, env, fresh, ground_env) for x in tmpl[2])
+                              if c is not None))
 
 
 def network_of(tl: TaskList):
@@ -233,8 +267,26 @@ def network_of(tl: TaskList):
     return conv(tl)
 
 
-def _unify_head(head, args, env):
+def _head_slots(head):
+    """The slots of a head made only of distinct variables (the common case), else None."""
+    slots = [p[1] for p in head if p[0] == "v"]
+    if len(slots) == len(head) and len(set(slots)) == len(slots):
+        return slots
+    return None
+
+
+def _unify_head(head, args, env, slots=None):
     """Bind the clause's head slots to the task's arguments; free task variables become aliases."""
+    if slots is not None and len(slots) == len(args):
+        aliases = None
+        for slot, a in zip(slots, args):
+            if a.__class__ is Var:
+                if aliases is None:
+                    aliases = []
+                aliases.append((("v", slot), a))
+            else:
+                env[slot] = a
+        return aliases or []
     aliases = []
     trail: list = []
     if len(head) != len(args):
@@ -297,6 +349,7 @@ class Planner:
         self._ops: dict = {}
         self._methods: dict = {}
         self._checkers: dict = {}
+        self.busy = False
 
     def operator(self, name):
         cop = self._ops.get(name)
@@ -358,16 +411,18 @@ class Planner:
             self._checkers[literal] = fn
         return fn()
 
-    def _protections_ok(self, state: State) -> bool:
-        for literal in state.protections:
-            if not self._holds(literal):
-                return False
-        return True
+    def _simple_literal(self, literal) -> bool:
+        """A stored atom, or ``(not atom)``, of a predicate no axiom defines."""
+        if isinstance(literal, tuple) and len(literal) == 2 and literal[0] == "not":
+            literal = literal[1]
+        return (isinstance(literal, tuple) and bool(literal) and isinstance(literal[0], str)
+                and literal[0] not in ("not", "and", "or", "imply", "forall", "exists", "eval", "call")
+                and not self.domain.axioms_for(literal[0]))
 
     # -- one operator application ----------------------------------------------------------------
     def apply(self, cop: CompiledOperator, args, bindings, state: State):
         env = [UNBOUND] * cop.nslots
-        aliases = _unify_head(cop.head, args, env)
+        aliases = _unify_head(cop.head, args, env, cop.head_slots)
         if aliases is None:
             return None
         if cop.has_pre:
@@ -385,6 +440,10 @@ class Planner:
             cost = cop.cost(env)
         if isinstance(cost, bool) or not isinstance(cost, (int, float)):
             cost = 1
+        # Apply, then check, then undo on failure -- never check first: SHOP3 applies the effects
+        # before it tests protections and its undo puts deleted atoms back in front of their
+        # predicate's list, which changes the satisfier order from then on; doing the same keeps our
+        # plans identical to SHOP3's.
         mark = state.mark()
         for kind, x in dels:
             if kind == _PROT:
@@ -394,30 +453,42 @@ class Planner:
         for kind, x in adds:
             if kind == _ATOM:
                 state.add(x)
-        if state.protections and not self._protections_ok(state):
-            state.undo_to(mark)
-            return None
+        prots = state.protections
+        if prots:
+            for kind, x in dels:
+                if kind == _ATOM and x in prots and x not in state:
+                    state.undo_to(mark)
+                    return None
+            for kind, x in adds:
+                if kind == _ATOM and ("not", x) in prots:
+                    state.undo_to(mark)
+                    return None
+            for literal in state.complex_protections:
+                if not self._holds(literal):
+                    state.undo_to(mark)
+                    return None
         for kind, x in adds:
             if kind == _PROT:
                 if not self._holds(x):
                     state.undo_to(mark)
                     raise ShopError(f"operator {cop.name} adds the protection {format_term(x)}, which "
                                     f"does not hold in the state{cop.where}")
-                state.protect(x)
+                state.protect(x, self._simple_literal(x))
         step_args = tuple(_build_fresh(p, env, {}) for p in cop.head)
         return Step(cop.name, step_args, float(cost)), bindings
 
-    def reductions(self, cm: CompiledMethod, args, bindings):
+    def reductions(self, cm: CompiledMethod, args, bindings, ground_env=False):
+        """SHOP's apply-method, lazily: the first branch whose precondition holds gives one reduction
+        per satisfier (made immediate, repeats dropped); later branches are not tried."""
         env0 = [UNBOUND] * cm.nslots
-        aliases = _unify_head(cm.head, args, env0)
+        aliases = _unify_head(cm.head, args, env0, cm.head_slots)
         if aliases is None:
-            return []
+            return
         for name, cond, tmpl in cm.branches:
             with _located(self.domain.source, cm.method.line):
                 sols = cond.all(env0)
             if not sols:
                 continue
-            out = []
             seen = set()
             fresh: dict = {}
             for snap in sols:
@@ -425,16 +496,19 @@ class Planner:
                 nb = _bind_aliases(aliases, env, bindings)
                 if nb is None:
                     continue
-                red = _instantiate(tmpl, env, fresh)
-                alts = force_immediate(red) if red is not None else [None]
-                for alt in alts:
-                    key = alt.key() if alt is not None else None
+                red = _instantiate(tmpl, env, fresh, ground_env and not aliases)
+                if red is None:
+                    if None not in seen:
+                        seen.add(None)
+                        yield name, None, nb
+                    continue
+                for alt in force_immediate(red):
+                    key = alt.key()
                     if key in seen:
                         continue
                     seen.add(key)
-                    out.append((name, alt, nb))
-            return out
-        return []
+                    yield name, alt, nb
+            return
 
     # -- the search --------------------------------------------------------------------------------
     def search(self, problem: Problem, which="first", time_limit=None, max_nodes=None, max_depth=None,
@@ -550,7 +624,7 @@ class Planner:
             raise UnknownTaskError(f"unknown task {leaf.name}: the domain defines no method for it",
                                    source=self.domain.source)
         for cm in cms:
-            for name, alt, nb in self.reductions(cm, args, bindings):
+            for name, alt, nb in self.reductions(cm, args, bindings, leaf.ground):
                 if alt is None:
                     new_net, new_top = complete(net, top, leaf)
                 else:
@@ -583,7 +657,7 @@ class Planner:
                 info[id(ev[1])] = ("r", ev[2], ev[3], tuple(leaves(ev[4])))
 
         def node_of(leaf):
-            task = (leaf.name,) + tuple(resolve(leaf.args, bindings))
+            task = (leaf.name,) + (leaf.args if leaf.ground else tuple(resolve(leaf.args, bindings)))
             rec = info.get(id(leaf))
             if rec is None:
                 return TreeNode(task=task)
@@ -600,6 +674,24 @@ class Planner:
         return Plan(steps=tuple(steps), cost=float(node[3]), tree=PlanTree(roots))
 
 
+_CACHE_LOCK = threading.Lock()
+
+
+def planner_for(domain: Domain) -> "Planner":
+    """The compiled planner of ``domain``, kept on the (immutable) domain object for reuse; a
+    planner in use by another thread is not shared, a new one is compiled instead."""
+    with _CACHE_LOCK:
+        cached = domain.__dict__.get("_planner")
+        if cached is not None and not cached.busy:
+            cached.busy = True
+            return cached
+        planner = Planner(domain)
+        planner.busy = True
+        if cached is None:
+            object.__setattr__(domain, "_planner", planner)
+        return planner
+
+
 def find_plans(domain: Domain, problem: Problem, which: str = "first", time_limit=None, max_nodes=None,
                max_depth=None, progress=None, cost_bound=None) -> SearchResult:
     """Search for plans of ``problem`` in ``domain`` (SHOP2 semantics).
@@ -608,5 +700,9 @@ def find_plans(domain: Domain, problem: Problem, which: str = "first", time_limi
     (lowest cost, branch and bound, ties: first found).  ``cost_bound`` prunes partial plans costing
     more (SHOP's ``:optimize-cost N``).  Limits never hang: the result says which one was hit and
     carries the plans found so far."""
-    return Planner(domain).search(problem, which=which, time_limit=time_limit, max_nodes=max_nodes,
-                                  max_depth=max_depth, progress=progress, cost_bound=cost_bound)
+    planner = planner_for(domain)
+    try:
+        return planner.search(problem, which=which, time_limit=time_limit, max_nodes=max_nodes,
+                              max_depth=max_depth, progress=progress, cost_bound=cost_bound)
+    finally:
+        planner.busy = False

@@ -12,14 +12,19 @@ comes first.
 from __future__ import annotations
 
 
-class PredicateIndex:
-    """All atoms of one predicate and arity, plus one value -> atoms map per argument position."""
+_DEEP = 8   # list arguments up to this length are indexed element by element
 
-    __slots__ = ("all", "args")
+
+class PredicateIndex:
+    """All atoms of one predicate and arity, one value -> atoms map per argument position, and, for
+    arguments that are short lists such as ``(goal (on ?x ?y))``, one map per element of the list."""
+
+    __slots__ = ("all", "args", "deep")
 
     def __init__(self, arity: int):
         self.all: dict = {}
         self.args: list[dict] = [{} for _ in range(arity)]
+        self.deep: dict = {}
 
 
 class State:
@@ -28,6 +33,7 @@ class State:
     def __init__(self, atoms=()):
         self.index: dict[tuple, PredicateIndex] = {}
         self.protections: dict = {}
+        self.complex_protections: dict = {}
         self._log: list = []
         for atom in atoms:
             self._insert(atom)
@@ -56,19 +62,36 @@ class State:
         pi.all[atom] = None
         args = pi.args
         for pos in range(1, len(atom)):
+            value = atom[pos]
             d = args[pos - 1]
-            bucket = d.get(atom[pos])
+            bucket = d.get(value)
             if bucket is None:
-                d[atom[pos]] = {atom: None}
+                d[value] = {atom: None}
             else:
                 bucket[atom] = None
+            if value.__class__ is tuple and len(value) <= _DEEP:
+                deep = pi.deep
+                for j, sub in enumerate(value):
+                    d = deep.get((pos - 1, j))
+                    if d is None:
+                        d = deep[(pos - 1, j)] = {}
+                    bucket = d.get(sub)
+                    if bucket is None:
+                        d[sub] = {atom: None}
+                    else:
+                        bucket[atom] = None
 
     def _remove(self, atom) -> None:
         pi = self.index[(atom[0], len(atom) - 1)]
         del pi.all[atom]
         args = pi.args
         for pos in range(1, len(atom)):
-            del args[pos - 1][atom[pos]][atom]
+            value = atom[pos]
+            del args[pos - 1][value][atom]
+            if value.__class__ is tuple and len(value) <= _DEEP:
+                deep = pi.deep
+                for j, sub in enumerate(value):
+                    del deep[(pos - 1, j)][sub][atom]
 
     def add(self, atom) -> None:
         if atom not in self:
@@ -80,20 +103,28 @@ class State:
             self._remove(atom)
             self._log.append((1, atom))
 
-    def protect(self, literal) -> None:
+    def protect(self, literal, simple: bool = True) -> None:
+        """Count one more protection of ``literal``.  ``simple`` literals (a stored atom, or the
+        negation of one) can only be violated by deleting (adding) that atom; others must be
+        re-proved after every operator, so they are also kept in ``complex_protections``."""
         old = self.protections.get(literal)
         self.protections[literal] = (old or 0) + 1
-        self._log.append((2, literal, old))
+        if not simple:
+            self.complex_protections[literal] = None
+        self._log.append((2, literal, old, simple))
 
     def unprotect(self, literal) -> None:
         old = self.protections.get(literal)
         if old is None:
             return          # SHOP: "protection count not decremented since it is already 0"
+        simple = literal not in self.complex_protections
         if old == 1:
             del self.protections[literal]
+            if not simple:
+                del self.complex_protections[literal]
         else:
             self.protections[literal] = old - 1
-        self._log.append((2, literal, old))
+        self._log.append((2, literal, old, simple))
 
     def mark(self) -> int:
         return len(self._log)
@@ -108,7 +139,11 @@ class State:
             elif kind == 1:
                 self._insert(entry[1])
             else:
+                literal = entry[1]
                 if entry[2] is None:
-                    self.protections.pop(entry[1], None)
+                    self.protections.pop(literal, None)
+                    self.complex_protections.pop(literal, None)
                 else:
-                    self.protections[entry[1]] = entry[2]
+                    self.protections[literal] = entry[2]
+                    if not entry[3]:
+                        self.complex_protections[literal] = None

@@ -265,7 +265,7 @@ def _reresolve_imports_for(document: Document, targets: list[ImportTarget]) -> N
     stem = normalize_iri(document.ontology_iri)
     candidates = OntologyImport.objects.filter(
         Q(iri__startswith=stem) | (Q(iri__iendswith=document.file_name) if document.file_name else Q(pk__in=[])),
-    ).exclude(revision__document=document)
+    ).exclude(revision__document=document).select_related("revision")
     for item in candidates:
         target, how = resolve_import(item.iri, [t for t in targets if t.key != item.revision.document_id])
         new_id = target.key if target else None

@@ -28,7 +28,7 @@ def text_for_display(data: bytes) -> str:
 
 
 def newline_of(text: str) -> str:
-    """The line ending a stored source uses ("\r\n" when most of its lines end so, else "\n")."""
+    r"""The line ending a stored source uses ("\r\n" when most of its lines end so, else "\n")."""
     crlf = text.count("\r\n")
     return "\r\n" if crlf and crlf * 2 > text.count("\n") else "\n"
 
@@ -51,8 +51,8 @@ def _check_size(text: str, *, name: str) -> None:
 
 
 class SearchForm(forms.Form):
-    q = forms.CharField(required=False, label="Search", max_length=500,
-                        widget=forms.TextInput(attrs={"type": "search", "placeholder": "Title, label or IRI, e.g. PuttingSomethingSomewhere"}))
+    q = forms.CharField(required=False, label="Search", max_length=500, widget=forms.TextInput(attrs={
+        "type": "search", "placeholder": "Title, label or IRI, e.g. PuttingSomethingSomewhere"}))
     kind = forms.ChoiceField(required=False, choices=[("", "All kinds")] + list(KIND_CHOICES))
 
 

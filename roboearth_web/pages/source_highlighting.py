@@ -80,6 +80,11 @@ def _plain_html(source: str) -> str:
     return f'<div class="{CSS_CLASS} plain"><pre>{rows}</pre></div>'
 
 
+REGENERATE = ('.venv/bin/python -c "from roboearth_web.pages.source_highlighting import pygments_stylesheet; '
+              'print(pygments_stylesheet(), end=\'\')" > static/css/pygments.css')
+
+
 def pygments_stylesheet() -> str:
-    """The colour rules for ``.source`` (written to static/css/pygments.css; see tests)."""
-    return HtmlFormatter(style="default", cssclass=CSS_CLASS).get_style_defs(f".{CSS_CLASS}")
+    """static/css/pygments.css: the colour rules for ``.source`` (a test checks the file is current)."""
+    rules = HtmlFormatter(style="default", cssclass=CSS_CLASS).get_style_defs(f".{CSS_CLASS}")
+    return f"/* Generated from Pygments' \"default\" style; regenerate with:\n   {REGENERATE} */\n{rules}\n"

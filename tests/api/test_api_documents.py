@@ -22,6 +22,20 @@ def robot_client(db):
     return client
 
 
+def test_a_robot_obtains_its_token_with_its_password(db):
+    UserFactory(username="cob3-4")
+    response = APIClient().post("/api/auth/token/", {"username": "cob3-4", "password": "correct horse battery"},
+                                format="json")
+    assert response.status_code == 200
+    client = APIClient()
+    client.credentials(HTTP_AUTHORIZATION=f"Token {response.json()['token']}")
+    created = client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL},
+                          format="json")
+    assert created.status_code == 201 and created.json()["owner"] == "cob3-4"
+    assert APIClient().post("/api/auth/token/", {"username": "cob3-4", "password": "wrong"},
+                            format="json").status_code == 400
+
+
 def test_create_then_fetch_and_list(robot_client):
     response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL},
                                  format="json")

@@ -88,3 +88,14 @@ _:l2 a rdf:List ; rdf:first k:Knife ; rdf:rest rdf:nil ."""
     again = parse_rdf(serialize_graph(graph, RDF_XML), format="xml")
     assert len(again) == len(graph) == 8
     assert graph_diff(graph, again).is_empty
+
+
+def test_blank_node_cycles_are_never_dropped():
+    text = """@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
+_:a k:next _:b . _:b k:next _:a .
+k:Cup k:related _:c . _:c k:next _:c ."""
+    graph = parse_rdf(text, format="turtle")
+    diff = graph_diff(None, graph)
+    assert diff.added_count == len(graph) == 4
+    assert len(rdflib.Graph().parse(data=diff.added_ntriples, format="nt")) == 4
+    assert any("cycle" in line for line in diff.added)

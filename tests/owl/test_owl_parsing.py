@@ -296,6 +296,14 @@ def test_format_is_guessed_from_content_when_no_name_is_given():
     assert guess_format(b"\xef\xbb\xbf" + RDF_HEAD.encode()) == "xml"
 
 
+def test_truncated_rdfxml_says_which_element_is_still_open():
+    truncated = KNOWROB_STYLE[: KNOWROB_STYLE.index("    </owl:Class>")]
+    with pytest.raises(OwlParseError) as info:
+        parse_rdf(truncated, source="knowrob-excerpt.owl")
+    assert "the file ends early: expected </owl:Class> to close <owl:Class> opened at line 9" in info.value.message
+    assert info.value.line == 12
+
+
 def test_empty_document_is_an_error():
     with pytest.raises(OwlParseError, match="empty"):
         parse_rdf("  \n", source="empty.owl")

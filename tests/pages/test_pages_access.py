@@ -17,9 +17,9 @@ def private_bot(owner):
                                     source=TEST_BOT_TTL, format="turtle", is_public=False)
 
 
-def edit_post(client, slug, base=1):
+def edit_post(client, slug, base=1, source=TEST_BOT_TTL.replace("move_base", "move_arm")):
     return client.post(reverse("pages:revision-edit", args=[slug]),
-                       {"source": TEST_BOT_TTL.replace("move_base", "move_arm"), "message": "m", "base_revision": base})
+                       {"source": source, "message": "m", "base_revision": base})
 
 
 def test_anonymous_reads_public_documents(client, test_bot):
@@ -124,3 +124,31 @@ def test_unknown_revision_and_discussion_are_404(client, test_bot):
     assert client.get(reverse("pages:revision-detail", args=["test-bot", 7])).status_code == 404
     assert client.get(reverse("pages:thread-detail", args=["test-bot", 999])).status_code == 404
     assert client.get(reverse("pages:revision-download", args=["test-bot", 7])).status_code == 404
+
+
+def test_expired_form_explains_itself(db, owner, test_bot):
+    from django.test import Client
+
+    client = Client(enforce_csrf_checks=True)
+    client.force_login(owner)
+    response = edit_post(client, "test-bot")
+    assert response.status_code == 403
+    assert b"This form has expired" in response.content and b"Nothing was saved" in response.content
+    assert Revision.objects.filter(document=test_bot).count() == 1
+
+
+def test_server_error_page_renders_without_a_request_context(rf):
+    from django.views.defaults import server_error
+
+    response = server_error(rf.get("/"))
+    assert response.status_code == 500
+    assert b"Something broke on our side" in response.content
+
+
+def test_oversized_post_gets_the_friendly_400(client, owner, test_bot, settings):
+    settings.DATA_UPLOAD_MAX_MEMORY_SIZE = 2048
+    client.force_login(owner)
+    response = edit_post(client, "test-bot", source=TEST_BOT_TTL * 10)
+    assert response.status_code == 400
+    assert b"too large" in response.content and b"KB_MAX_UPLOAD_BYTES" in response.content
+    assert Revision.objects.filter(document=test_bot).count() == 1

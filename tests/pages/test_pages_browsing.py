@@ -40,6 +40,18 @@ class TestDocumentPage:
         assert reverse("pages:document-detail", args=["srdl2-cap"]) in page
         assert "http://example.org/kb/not-uploaded.owl" in page
         assert "not in the knowledge base" in page
+        imported = client.get(reverse("pages:document-detail", args=["srdl2-cap"])).content.decode()
+        imported_by = imported[imported.index('id="imported-by"'):]
+        assert reverse("pages:document-detail", args=["test-bot"]) in imported_by
+
+    def test_private_imports_are_not_named_to_strangers(self, client, owner, stranger, corpus_path, test_bot):
+        services.document_create(owner=owner, kind="ontology", slug="srdl2-cap", title="Secret capabilities",
+                                 source=corpus_path(SRDL2_CAP).read_bytes(), format="xml", is_public=False)
+        client.force_login(stranger)
+        page = client.get(reverse("pages:document-detail", args=["test-bot"])).content.decode()
+        assert "Secret capabilities" not in page and "a private document you cannot read" in page
+        client.force_login(owner)
+        assert "Secret capabilities" in client.get(reverse("pages:document-detail", args=["test-bot"])).content.decode()
 
     def test_large_real_file_renders(self, client, owner, knowrob_source):
         services.document_create(owner=owner, kind="ontology", slug="knowrob", title="KnowRob",
@@ -133,3 +145,18 @@ class TestDiscussions:
         assert b"Units" in client.get(reverse("pages:thread-list", args=["test-bot"])).content
         response = client.post(reverse("pages:thread-list", args=["test-bot"]), {"title": "x", "body": "y"})
         assert response.status_code == 302 and response["Location"].startswith(reverse("login"))
+
+
+def test_only_the_author_or_editors_may_close_a_discussion(client, owner, editor, stranger, test_bot):
+    thread = services.thread_create(document=test_bot, author=editor, title="Wheel radius", body="0.1 m?")
+    url = reverse("pages:thread-detail", args=["test-bot", thread.pk])
+    client.force_login(stranger)
+    assert b"Close the discussion" not in client.get(url).content
+    assert client.post(url + "status/", {"status": "closed"}).status_code == 403
+    thread.refresh_from_db()
+    assert thread.status == "open"
+    client.force_login(owner)  # an editor of the document (its owner), not the thread's author
+    assert b"Close the discussion" in client.get(url).content
+    client.post(url + "status/", {"status": "closed"})
+    thread.refresh_from_db()
+    assert thread.status == "closed"

@@ -6,7 +6,7 @@ from html import unescape
 
 import pytest
 import rdflib
-from pages_sources import SRDL2_CAP, TEST_BOT_TTL
+from pages_sources import AMIGO, SRDL2_CAP, TEST_BOT_TTL
 from django.core.files.uploadedfile import SimpleUploadedFile
 from django.urls import reverse
 
@@ -47,6 +47,25 @@ class TestUpload:
         assert "GraspingCapability" in page  # a class the summary lists
         assert 'class="source"' in page  # highlighted source
 
+    def test_kind_is_detected_when_left_open(self, client, owner, corpus_path):
+        path = corpus_path(AMIGO)
+        client.force_login(owner)
+        response = client.post(reverse("pages:document-upload"), {
+            "kind": "", "is_public": "on", "file": SimpleUploadedFile("amigo.owl", path.read_bytes()),
+        })
+        assert response.status_code == 302
+        document = Document.objects.get(slug="amigo")
+        assert (document.kind, document.title) == ("robot", "amigo")
+
+    def test_taken_identifier_is_named_and_nothing_changes(self, client, owner, test_bot):
+        client.force_login(owner)
+        response = client.post(reverse("pages:document-upload"), {
+            "kind": "robot", "title": "Test bot", "source": TEST_BOT_TTL.replace("move_base", "move_arm"),
+        })
+        assert response.status_code == 400
+        assert b"already exists" in response.content
+        assert revision_count("test-bot") == 1
+
     def test_upload_by_paste(self, client, owner):
         client.force_login(owner)
         response = client.post(reverse("pages:document-upload"), {
@@ -69,6 +88,8 @@ class TestUpload:
         assert "nothing was saved" in page
         assert re.search(r"line \d+", page)
         assert textarea_text(page) == BROKEN_TTL  # the file's text moves into the paste box
+        assert 'name="slug" value="broken-bot"' in page and 'name="title" value="Broken bot"' in page
+        assert 'class="errorlist' not in page  # only the parse error, no complaint about the form
         assert not Document.objects.filter(slug="broken-bot").exists()
 
     def test_anonymous_upload_goes_to_login(self, client):

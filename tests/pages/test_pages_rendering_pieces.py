@@ -64,9 +64,9 @@ class TestSourceHighlighting:
         assert 'id="L-5"' in shown.html and 'id="L-6"' not in shown.html
 
     def test_knowrob_highlighting_is_fast(self, knowrob_source):
-        source = knowrob_source
+        source = knowrob_source + "<!-- not cached yet -->\n"
         started = time.perf_counter()
-        shown = source_highlight(source + "\n<!-- not cached -->\n", "xml")
+        shown = source_highlight(source, "xml")
         elapsed = time.perf_counter() - started
         assert shown.highlighted
         assert shown.line_count == source.count("\n")
@@ -104,3 +104,13 @@ class TestDisplayFilters:
         assert '<span class="del">-&lt;owl:Class/&gt;</span>' in html
         assert '<span class="add">+&lt;owl:Thing/&gt;</span>' in html
         assert '<span class="hunk">' in html and '<span class="file">--- a</span>' in html
+
+
+def test_static_pygments_stylesheet_matches_the_installed_pygments():
+    """static/css/pygments.css is generated; regenerate it (see its first line) after a Pygments upgrade."""
+    from pathlib import Path
+
+    from roboearth_web.pages.source_highlighting import pygments_stylesheet
+
+    stylesheet = Path(__file__).resolve().parents[2] / "static" / "css" / "pygments.css"
+    assert stylesheet.read_text(encoding="utf-8") == pygments_stylesheet()

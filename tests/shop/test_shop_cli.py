@@ -65,7 +65,7 @@ def test_limit_exits_2(tmp_path):
 @pytest.mark.parametrize("domain_text, fragment, line", [
     ("(defdomain d ((:method (m) () ((!a)))\n (:operator (!a) () () ())", "never closed", 1),
     ("(defdomain d ((:method (m) () ((!nope)))))", "unknown operator !nope", 1),
-    ("(defdomain d (\n (:method (m) () ((!a)))\n (:operator (!a) () () ((at ?where))))))",
+    ("(defdomain d (\n (:method (m) () ((!a)))\n (:operator (!a) () () ((at ?where)))))",
      "unbound variable ?where", 3),
     ("(defdomain d (\n (:method (m) ((eval (shell \"ls\"))) ((!a)))\n (:operator (!a) () () ())))",
      "'shell' is not in the planner's safe set", 2),

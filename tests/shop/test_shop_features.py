@@ -273,3 +273,28 @@ def test_unknown_task_unbound_effect_and_unsupported_function_errors():
     with pytest.raises(UnsupportedFunctionError, match="run-program") as e:
         find_plans(evil, p)
     assert e.value.line == 2
+
+
+def test_explanation_looks_inside_first():
+    """The blocks domain's (:first ...) preconditions: the failing literal is named, not the form."""
+    d = parse_domain(DOMAIN.replace("(:method (first-only) (:first (item ?x))",
+                                    "(:method (first-only) (:first (item ?x) (ok ?x) (on ?x ?y))"), "f.lisp")
+    (p,) = parse_problems("(defproblem p feats ((item a) (ok a)) ((first-only)))")
+    text = find_plans(d, p).explanation.to_text()
+    assert "fails at (on ?x ?y)" in text
+
+
+def test_results_and_domains_serialise():
+    """Plans go to JSON (API, jobs) and domains survive pickling (worker processes) with no caches."""
+    import json
+    import pickle
+    d = shop_cases.domain("toy/basic-example.lisp")
+    p = shop_cases.problems("toy/basic-example.lisp")["problem1"]
+    result = find_plans(d, p)
+    out = json.loads(json.dumps(result.to_dict(tree=True)))
+    assert out["plans"][0]["steps"] == [["!drop", "banjo"], ["!pickup", "kiwi"]]
+    assert out["plans"][0]["tree"]["roots"][0]["task"] == ["swap", "banjo", "kiwi"]
+    assert out["stats"]["plans_found"] == 1 and out["limit"] is None
+    again = pickle.loads(pickle.dumps(d))
+    assert again == d and "_planner" not in again.__dict__
+    assert find_plans(again, p).plans[0].steps == result.plans[0].steps

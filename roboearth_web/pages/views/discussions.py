@@ -39,10 +39,11 @@ def thread_list(request, document):
             else:
                 return redirect("pages:thread-detail", slug=document.slug, thread_id=thread.pk)
         status = 400
+    threads = (selectors.document_threads(document=document, entity_iri=entity_iri or None)
+               .annotate(comment_count=Count("comments"))
+               .order_by("-status", "-created_at"))  # "open" sorts after "closed": open ones first
     return render(request, "pages/thread_list.html", {
-        "document": document, "form": form, "entity_iri": entity_iri,
-        "threads": selectors.document_threads(document=document, entity_iri=entity_iri or None)
-                   .annotate(comment_count=Count("comments")).order_by("-status", "-created_at"),  # open before closed
+        "document": document, "form": form, "entity_iri": entity_iri, "threads": threads,
         "entities": selectors.revision_summary(revision=document.current_revision).entities,
         "tab": "discussions",
     }, status=status)
@@ -65,9 +66,9 @@ def thread_detail(request, document, thread_id: int):
             else:
                 return redirect("pages:thread-detail", slug=document.slug, thread_id=thread.pk)
         status = 400
+    comments = thread.comments.select_related("author").order_by("created_at", "pk")
     return render(request, "pages/thread_detail.html", {
-        "document": document, "thread": thread, "comments": thread.comments.select_related("author").order_by("created_at", "pk"),
-        "form": form, "tab": "discussions",
+        "document": document, "thread": thread, "comments": comments, "form": form, "tab": "discussions",
     }, status=status)
 
 

@@ -44,11 +44,17 @@ def document_detail(request, document):
         response["Vary"] = "Accept"
         return response
     revision = document.current_revision
+    # Private documents on either side of an import are named only to those who may read them.
+    imports = [(iri, target, target is not None and user_may("view", request.user, target))
+               for iri, target in selectors.document_imports(revision=revision)]
+    imported_by = [other for other in selectors.document_imported_by(document=document).order_by("title")
+                   if user_may("view", request.user, other)]
     return render(request, "pages/document_detail.html", {
         "document": document,
         "revision": revision,
         "summary": selectors.revision_summary(revision=revision),
-        "imports": selectors.document_imports(revision=revision),
+        "imports": imports,
+        "imported_by": imported_by,
         "source": source_highlight(revision.source, revision.format),
         "formats": RDF_FORMATS,
         "can_edit": user_may("edit", request.user, document),
@@ -74,7 +80,7 @@ def document_upload(request):
             parse_error = error
             status = 400
             # The file input cannot be refilled, so the file's text moves into the paste box.
-            form = _form_keeping_text(form, data["source_text"])
+            form = _form_keeping_text(form, data)
         except exceptions.InvalidInputError as error:  # slug taken or invalid, unknown kind or format
             form.add_error(error.field if error.field in form.fields else None, str(error))
             status = 400
@@ -117,9 +123,13 @@ def _with_charset(content_type: str) -> str:
     return content_type if "charset=" in content_type else f"{content_type}; charset=utf-8"
 
 
-def _form_keeping_text(form: DocumentUploadForm, text: str) -> DocumentUploadForm:
+def _form_keeping_text(form: DocumentUploadForm, cleaned: dict) -> DocumentUploadForm:
+    """The same form with the file's text in the paste box (a file input cannot be refilled), and the
+    title, identifier and format that were taken from the file name."""
     data = form.data.copy()
-    data["source"] = text
+    data["source"] = cleaned["source_text"]
+    for field in ("title", "slug", "format"):
+        data[field] = cleaned[field] or ""
     kept = DocumentUploadForm(data)
     kept.is_valid()
     return kept

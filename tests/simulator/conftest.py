@@ -1,0 +1,66 @@
+"""Shared fixtures of the simulator tests: where the repo's fixtures and the shared corpus are, and the
+paper's plans run once per session (each run is seconds of physics; several tests read one report)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+DATA = Path(__file__).resolve().parent / "data"
+PAPER_WORLD = REPO / "fixtures" / "environment" / "paper-world.owl"
+
+
+def shared_dir() -> Path:
+    """``$ROBOEARTH_SHARED`` if set, else ``../shared`` beside the repository (as CI lays it out)."""
+    env = os.environ.get("ROBOEARTH_SHARED")
+    return Path(env) if env else REPO.parent / "shared"
+
+
+@pytest.fixture(scope="session")
+def corpus() -> Path:
+    path = shared_dir() / "corpus"
+    assert path.is_dir(), f"the shared corpus is missing at {path}; set ROBOEARTH_SHARED"
+    return path
+
+
+@pytest.fixture(scope="session")
+def repo() -> Path:
+    return REPO
+
+
+@pytest.fixture(scope="session")
+def paper_world() -> Path:
+    assert PAPER_WORLD.is_file(), f"{PAPER_WORLD} is missing"
+    return PAPER_WORLD
+
+
+class PlanRuns:
+    """Runs a plan file once per session and keeps its report (and the frames a callback saw)."""
+
+    def __init__(self, world: Path):
+        self.world = world
+        self.reports = {}
+        self.frames = {}
+        self.progress = {}
+        self.detections = {}
+
+    def run(self, robot: str, plan: str):
+        key = (robot, plan)
+        if key not in self.reports:
+            from simulator.execution import run_plan
+            from simulator.plan_input import read_plan
+            frames, progress, detections = [], [], []
+            self.reports[key] = run_plan(self.world, robot, read_plan(DATA / plan),
+                                         frame_callback=frames.append, frame_rate=5.0,
+                                         progress=lambda k, n, s: progress.append((k, n, s)),
+                                         detection_callback=detections.append)
+            self.frames[key], self.progress[key], self.detections[key] = frames, progress, detections
+        return self.reports[key]
+
+
+@pytest.fixture(scope="session")
+def plan_runs(paper_world) -> PlanRuns:
+    return PlanRuns(paper_world)

@@ -1,0 +1,119 @@
+"""The world builder: the paper's map becomes walls, furniture, a door that a touch of its button opens
+for 45 s of simulated time, and a drink that physics moves; the real IAS kitchen map becomes a plausible
+world of boxes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from simulator.errors import SemanticMapError
+from simulator.platforms import AMIGO
+from simulator.robot import Robot
+from simulator.semantic_map import read_semantic_map
+from simulator.world import World
+
+
+@pytest.fixture
+def paper_map(paper_world):
+    return read_semantic_map(paper_world)
+
+
+def test_paper_map_is_read_as_the_fixture_contract_says(paper_map):
+    m = paper_map
+    assert {"wall1", "wall2", "door1", "button1", "cabinet1", "coke1", "bed1"} <= set(m.objects)
+    assert m.object("cabinet1").size == pytest.approx((0.6, 0.5, 0.9))
+    assert m.object("coke1").on == "cabinet1" and m.object("coke1").manipulable
+    assert m.regions["cabinet1-reachable-space"].pose.yaw == pytest.approx(-np.pi / 2, abs=1e-6)
+    assert m.doors["door1"].button == "button1" and m.doors["door1"].stays_open_for == 45.0
+    assert not m.doors["door1"].initially_open
+    assert m.passage_between("button1-reachable-space", "door1-east-space").door == "door1"
+    assert m.connected("start-region", "cabinet1-reachable-space")
+    assert not m.connected("start-region", "bed1-reachable-space")
+    assert m.start_region == "start-region"
+    assert m.symbolic_poses["bed1-top"].relation == "on-top-of"
+
+
+def test_world_has_static_furniture_a_door_and_a_dynamic_drink(paper_map):
+    world = World(paper_map)
+    try:
+        b = world.bullet
+        kinds = {world.info[body].name: world.info[body].kind for body in world.info}
+        assert kinds["coke1"] == "dynamic" and kinds["door1"] == "door" and kinds["button1"] == "button"
+        assert kinds["cabinet1"] == "static" and kinds["wall1"] == "static"
+        lo, hi = b.getAABB(world.bodies["cabinet1"])
+        assert np.allclose(lo, (0.7, 0.75, 0.0)) and np.allclose(hi, (1.3, 1.25, 0.9))
+        world.step(120)
+        # The drink settles on the cabinet top, upright, and stays there.
+        z = world.object_pose("coke1").position[2]
+        assert z == pytest.approx(0.9 + 0.06, abs=0.01)
+        assert b.getBaseVelocity(world.bodies["coke1"])[0][2] == pytest.approx(0.0, abs=1e-2)
+    finally:
+        world.close()
+
+
+def test_door_opens_when_touched_and_closes_45_simulated_seconds_later(paper_map):
+    world = World(paper_map)
+    try:
+        robot = Robot(world.bullet, AMIGO)
+        world.attach_robot(robot, paper_map.regions["start-region"].pose)
+        door = world.doors["door1"]
+        closed_y = world.object_pose("door1").position[1]
+        # Bring the button to the left fingers for one step (the arm test is the executor's): the world
+        # must see an end effector touching it and open the door.
+        button = world.bodies["button1"]
+        before = world.time
+        pos, _ = world.bullet.getBasePositionAndOrientation(button)
+        finger = robot.link_pose(robot.link_index["finger1_left"])[0]
+        world.bullet.resetBasePositionAndOrientation(button, list(finger), [0, 0, 0, 1])
+        world.step(1)
+        assert door.pressed_at is not None and door.pressed_at - before < 0.05
+        world.bullet.resetBasePositionAndOrientation(button, list(pos), [0, 0, 0, 1])
+        world.step(int(4.0 / world.dt))
+        assert door.state == "open"
+        opened_y = world.object_pose("door1").position[1]
+        assert abs(opened_y - closed_y) == pytest.approx(1.5, abs=0.01)  # slid into wall1
+        world.step(int(40.0 / world.dt))
+        assert door.state == "open"  # 44 s after the touch: still open
+        world.step(int(5.0 / world.dt))
+        assert door.state == "closed"
+        assert [e for _, e in door.events] == ["pressed", "open", "closed"]
+    finally:
+        world.close()
+
+
+def test_ias_kitchen_map_builds_a_plausible_world_of_boxes(corpus):
+    m = read_semantic_map(corpus / "owl" / "knowrob_knowrob__ias_semantic_map_owl_ias_semantic_map.owl")
+    world = World(m)
+    try:
+        statics = [i for i in world.info.values() if i.kind == "static"]
+        assert len(statics) >= 20
+        assert any("Cupboard" in i.types for i in statics) and any("Oven" in i.types for i in statics)
+        # Everything stands in a kitchen-sized region, nothing below the floor.
+        for body, info in world.info.items():
+            if info.kind == "static":
+                lo, hi = world.bullet.getAABB(body)
+                assert lo[2] > -0.05 and hi[2] < 3.5
+                assert -1 < lo[0] < 12 and -1 < lo[1] < 12
+        world.step(10)
+    finally:
+        world.close()
+
+
+def test_missing_map_and_unparsable_map_are_reported(tmp_path):
+    with pytest.raises(SemanticMapError, match="not found"):
+        read_semantic_map(tmp_path / "nope.owl")
+    bad = tmp_path / "bad.owl"
+    bad.write_text("<rdf:RDF xmlns:rdf='http://www.w3.org/1999/02/22-rdf-syntax-ns#'><unclosed></rdf:RDF>")
+    with pytest.raises(SemanticMapError, match="bad.owl: cannot parse"):
+        read_semantic_map(bad)
+
+
+def test_a_region_without_a_pose_is_an_error_that_names_it(tmp_path):
+    ttl = tmp_path / "map.ttl"
+    ttl.write_text("""@prefix core: <http://roboearth-deliberation.org/kb/core.owl#> .
+@prefix w: <http://example.org/w#> .
+w:hall a core:Region ; core:adjacentTo w:kitchen .
+""")
+    with pytest.raises(SemanticMapError, match="region hall .* has no pose"):
+        read_semantic_map(ttl)
