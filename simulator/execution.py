@@ -11,15 +11,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
 
-from .errors import RobotModelError, SemanticMapError, UnknownOperatorError
+from .errors import RobotModelError, SemanticMapError, UnknownOperatorError, UnknownSymbolError
 from .native_output import native_stdout_to_stderr
 from .perception import Detection, PassivePerception
 from .platforms import Platform, platform_named
-from .plan_input import Step, steps_from_data
-from .process_modules import ARITY, CONTRACT, operators_for
+from .plan_input import Step, plan_symbol, steps_from_data
+from .process_modules import ARITY, CONTRACT, SIGNATURES, operators_for
 from .process_modules.context import ExecutionContext, StepFailure
 from .process_modules.gripper import resting_on
-from .recording import FrameStreamer, Recorder, Recording
+from .recording import FrameStreamer, Recorder, Recording, snapshot
 from .robot import Robot
 from .semantic_map import SemanticMap, read_semantic_map
 from .srdl_reader import platform_from_srdl
@@ -87,8 +87,28 @@ def resolve_platform(robot: str | Path | Platform) -> Platform:
     return platform_named(text)
 
 
-def validate(steps: list[Step], platform: Platform):
+def _article(word: str) -> str:
+    return "an" if word[0] in "aeiou" else "a"
+
+
+def known_symbols(platform: Platform, semantic_map: SemanticMap) -> dict[str, set[str]]:
+    """The symbols each kind of operator argument may take in this world with this robot."""
+    objects = set(semantic_map.objects)
+    return {
+        "robot": {platform.robot_symbol}, "region": set(semantic_map.regions),
+        "arm": {a.symbol for a in platform.arms}, "pose": set(semantic_map.symbolic_poses),
+        "object": objects, "location": set(semantic_map.symbolic_poses) | objects,
+        "gripper-state": {"object-state-open", "object-state-closed"},
+        "tray": {platform.tray.symbol} if platform.tray else set(),
+        "tray-configuration": set(platform.tray.configurations) if platform.tray else set(),
+    }
+
+
+def validate(steps: list[Step], platform: Platform, semantic_map: SemanticMap | None = None):
+    """Refuse, before anything moves, a plan the executor cannot run: an operator outside the contract or
+    the platform's process modules, the wrong number of arguments, a symbol the world or robot lacks."""
     ops = operators_for(platform)
+    symbols = known_symbols(platform, semantic_map) if semantic_map is not None else None
     for k, step in enumerate(steps, 1):
         name = step[0]
         if name.startswith("!!"):
@@ -103,6 +123,13 @@ def validate(steps: list[Step], platform: Platform):
         if len(step) - 1 != ARITY[name]:
             raise UnknownOperatorError(f"step {k} {' '.join(step)}: {name} takes {ARITY[name]} arguments, "
                                        f"got {len(step) - 1}")
+        if symbols is None:
+            continue
+        for kind, arg in zip(SIGNATURES[name], step[1:]):
+            if arg not in symbols[kind]:
+                known = ", ".join(sorted(symbols[kind])) or "none"
+                raise UnknownSymbolError(f"step {k} {' '.join(step)}: {arg!r} is not {_article(kind)} {kind} of "
+                                         f"{platform.name} in {semantic_map.source} (known: {known})")
 
 
 def run_plan(environment_source, robot_source_or_name, steps, *,
@@ -110,17 +137,24 @@ def run_plan(environment_source, robot_source_or_name, steps, *,
              progress: Callable[[int, int, Step], None] | None = None, record: bool = True,
              record_rate: float = 10.0, detection_callback: Callable[[Detection], None] | None = None,
              time_limit: float | None = None, start_region: str | None = None,
-             goal: tuple[str, str] | None = None) -> ExecutionReport:
+             goal: tuple[str, str] | None = None,
+             scene_callback: Callable[[list[bytes]], None] | None = None,
+             symbols: dict[str, str] | None = None) -> ExecutionReport:
     """Execute ``steps`` (tuples, or the planner's plan data) by ``robot`` in ``environment``.
 
     ``time_limit`` bounds wall-clock seconds; ``goal`` is (object, symbolic location) for the final check,
-    by default the object and location of the plan's last ``!release``."""
+    by default the object and location of the plan's last ``!release``. ``symbols`` maps plan symbols to
+    the identifiers (IRIs) of what they stand for, when those differ from the symbols themselves. ``scene_callback`` receives,
+    once the world is built, the meshcat commands of the scene (``replay.scene_commands``); the frames
+    that ``frame_callback`` then gets turn into viewer updates with ``replay.frame_commands``."""
     semantic_map = (environment_source if isinstance(environment_source, SemanticMap)
                     else read_semantic_map(environment_source))
     platform = resolve_platform(robot_source_or_name)
     steps = steps_from_data(steps) if not (isinstance(steps, list) and all(isinstance(s, tuple) for s in steps)) \
         else steps
-    validate(steps, platform)
+    if symbols:
+        steps = [(s[0], *(plan_symbol(symbols.get(a, a)) for a in s[1:])) for s in steps]
+    validate(steps, platform, semantic_map)
     start_name = start_region or semantic_map.start_region
     if start_name is None or start_name not in semantic_map.regions:
         raise SemanticMapError(f"{semantic_map.source}: no start region for the robot (core:robotStartRegion), "
@@ -130,19 +164,20 @@ def run_plan(environment_source, robot_source_or_name, steps, *,
         world = World(semantic_map)
         try:
             return _execute(world, platform, semantic_map, steps, start_name, frame_callback, frame_rate,
-                            progress, record, record_rate, detection_callback, time_limit, goal, wall0)
+                            progress, record, record_rate, detection_callback, time_limit, goal, wall0,
+                            scene_callback)
         finally:
             world.close()
 
 
 def _execute(world, platform, semantic_map, steps, start_name, frame_callback, frame_rate, progress, record,
-             record_rate, detection_callback, time_limit, goal, wall0) -> ExecutionReport:
+             record_rate, detection_callback, time_limit, goal, wall0, scene_callback=None) -> ExecutionReport:
     robot = Robot(world.bullet, platform)
     world.attach_robot(robot, semantic_map.regions[start_name].pose)
     world.step(int(0.5 / world.dt))  # let the drink settle on the cabinet before anything moves
     world.time = 0.0
     ctx = ExecutionContext(world, robot, region=start_name,
-                           deadline_wall=time.monotonic() + time_limit if time_limit else None)
+                           deadline_wall=time.monotonic() + time_limit if time_limit is not None else None)
     perception = PassivePerception(robot, detection_callback)
     world.observers.append(perception)
     recorder = Recorder(world, record_rate) if record else None
@@ -150,6 +185,9 @@ def _execute(world, platform, semantic_map, steps, start_name, frame_callback, f
         world.observers.append(recorder)
     if frame_callback is not None:
         world.observers.append(FrameStreamer(world, frame_callback, frame_rate))
+    if scene_callback is not None:
+        from .replay import scene_commands
+        scene_callback(scene_commands(snapshot(world), animate=False))
     ops = operators_for(platform)
     reports: list[StepReport] = []
     for k, step in enumerate(steps, 1):

@@ -75,21 +75,25 @@ def _first_moving_link(model: UrdfModel, joint, memo) -> str:
     return joint.child
 
 
+def _starts_chain(model: UrdfModel, joint, memo) -> bool:
+    """Whether a serial chain of rotational joints begins at ``joint``: going up through fixed joints,
+    the tree branches (a torso carrying two arms and a head) before another rotational joint comes."""
+    link = joint.parent
+    while len(_branches(model, link, memo)) == 1:
+        above = model.joint_into(link)
+        if above is None or (above.movable and not above.rotational):
+            return True  # the root, or a prismatic/planar joint (a lift, a mobile base)
+        if above.movable:
+            return False  # the middle of a chain
+        link = above.parent
+    return True
+
+
 def infer_arms(model: UrdfModel) -> list[ArmChain]:
     memo: dict = {}
     arms = []
     for start in model.joints:
-        if not start.rotational:
-            continue
-        # A chain starts where the link above branches, or right after a non-rotational movable joint.
-        above = model.joint_into(start.parent)
-        link = start.parent
-        starts_here = len(_branches(model, start.parent, memo)) != 1
-        while not starts_here and above is not None and not above.movable:
-            link = above.parent
-            starts_here = len(_branches(model, link, memo)) != 1
-            above = model.joint_into(link)
-        if not starts_here and above is not None and above.rotational:
+        if not start.rotational or not _starts_chain(model, start, memo):
             continue
         joints, j = [start.name], start
         tip = start.child

@@ -35,8 +35,16 @@ def steps_from_data(data, where: str = "<plan>") -> list[Step]:
             raw = raw.strip("() ").split()
         if not isinstance(raw, (list, tuple)) or not raw or not all(isinstance(x, (str, int, float)) for x in raw):
             raise PlanFormatError(f"{where}: step {k} is {raw!r}; write it as [\"!op\", \"arg\", ...]")
-        steps.append(tuple(str(x).lower() for x in raw))
+        steps.append(tuple(plan_symbol(x) for x in raw))
     return steps
+
+
+def plan_symbol(term) -> str:
+    """A plan argument as the planner's symbol: an IRI becomes its local name; all lower case."""
+    text = str(term)
+    if "#" in text:
+        text = text.rsplit("#", 1)[1]
+    return text.lower()
 
 
 def steps_from_text(text: str, where: str = "<plan>") -> list[Step]:
@@ -58,7 +66,7 @@ def steps_from_shop(text: str, where: str = "<plan>") -> list[Step]:
     if parse_plan is not None:
         try:
             plan = parse_plan(text)
-            return [tuple(str(x).lower() for x in (s.name, *s.args)) for s in plan.steps]
+            return [tuple(plan_symbol(x) for x in (s.name, *s.args)) for s in plan.steps]
         except Exception as exc:  # noqa: BLE001 - fall back to the plain reader below, then report
             first_error = exc
     else:
@@ -106,7 +114,7 @@ def _read_shop_plan(text: str) -> list[Step]:
         if isinstance(item, list):
             if not item or not all(isinstance(x, str) for x in item):
                 raise PlanFormatError(f"a step must be (!op arg ...), found {item!r}")
-            steps.append(tuple(x.lower() for x in item))
+            steps.append(tuple(plan_symbol(x) for x in item))
     return steps
 
 

@@ -50,6 +50,7 @@ class Platform:
     max_speed: float = 0.4  # m/s
     max_yaw_rate: float = 0.8  # rad/s
     acceleration: float = 0.5  # m/s^2: below mu*g for an unsecured drink on the tray
+    head_posture: tuple[tuple[str, float], ...] = ()  # joint values set at start (a camera looking down)
     namespace: str = ""
 
     def arm(self, symbol: str) -> ArmSpec:
@@ -78,6 +79,7 @@ def _amigo_arm(side: str) -> ArmSpec:
 AMIGO = Platform(
     name="amigo", robot_symbol="amigo-robot1", robot_class="Amigo", urdf=str(MODELS_DIR / "amigo.urdf"),
     base_link="base", arms=(_amigo_arm("left"), _amigo_arm("right")), camera_link="top_kinect",
+    head_posture=(("neck_tilt_joint", 0.35),),
     namespace="http://roboearth-deliberation.org/kb/amigo.owl#")
 
 COB = Platform(

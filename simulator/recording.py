@@ -102,6 +102,13 @@ class PoseSampler:
         self.sink(world.time, poses)
 
 
+def snapshot(world) -> Recording:
+    """The scene as it is now: its nodes and one frame of their poses (what a live viewer starts from)."""
+    recorder = Recorder(world)
+    recorder.sampler(world)
+    return recorder.recording
+
+
 class Recorder:
     def __init__(self, world, rate: float = 10.0):
         nodes, _ = scene_nodes(world)

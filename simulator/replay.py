@@ -9,10 +9,8 @@ from __future__ import annotations
 
 import base64
 import html
-import math
-from pathlib import Path
-
 import warnings
+from pathlib import Path
 
 import numpy as np
 import umsgpack
@@ -73,7 +71,10 @@ def _material(rgba) -> mg.MeshLambertMaterial:
     return mg.MeshLambertMaterial(color=colour, opacity=a, transparent=a < 1.0)
 
 
-def scene_commands(recording: Recording, *, camera_target=None, camera_offset=(0.0, -7.5, 8.0)) -> list[bytes]:
+def scene_commands(recording: Recording, *, animate: bool = True, camera_target=None,
+                   camera_offset=(0.0, -7.5, 8.0)) -> list[bytes]:
+    """meshcat commands that build the scene (objects, first poses, camera) and, if ``animate``, play the
+    recording. Without the animation it is the start of a live view that ``frame_commands`` then moves."""
     capture = CommandCapture()
     vis = meshcat.Visualizer(window=capture)
     root = vis["world"]
@@ -89,7 +90,8 @@ def scene_commands(recording: Recording, *, camera_target=None, camera_offset=(0
         first = recording.frames[0]
         for name, pose in first.items():
             root[name].set_transform(_matrix(pose[:3], pose[3:]))
-        vis.set_animation(animation(recording, root.path), play=True, repetitions=1)
+        if animate:
+            vis.set_animation(animation(recording, root.path), play=True, repetitions=1)
     # The viewer's orbit controls look at the origin: shift the scene so that its middle is there, and
     # look from the south and above, the whole experiment in view. The grid would sit mid-scene: hidden.
     if camera_target is None:
@@ -102,6 +104,16 @@ def scene_commands(recording: Recording, *, camera_target=None, camera_offset=(0
     vis["/Grid"].set_property("visible", False)
     ox, oy, oz = camera_offset
     vis["/Cameras/default/rotated/<object>"].set_property("position", [ox, oz, -oy])
+    return capture.commands
+
+
+def frame_commands(poses: dict) -> list[bytes]:
+    """One frame of a live run (``{node: [x, y, z, qx, qy, qz, qw]}``, as the frame callback delivers it)
+    as meshcat ``set_transform`` commands for a viewer whose scene came from ``scene_commands``."""
+    capture = CommandCapture()
+    root = meshcat.Visualizer(window=capture)["world"]
+    for name, pose in poses.items():
+        root[name].set_transform(_matrix(pose[:3], pose[3:]))
     return capture.commands
 
 

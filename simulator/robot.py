@@ -133,6 +133,7 @@ class Robot:
             self.set_joints({f: arm.finger_closed for f in arm.finger_joints}, reset=True)
         if platform.tray:
             self.set_joints({platform.tray.joint: platform.tray.configurations["tray-down"]}, reset=True)
+        self.set_joints(dict(platform.head_posture), reset=True)
         # Joints with no command hold still against gravity.
         for j in self.movable:
             self.bullet.setJointMotorControl2(self.body, j, bullet.POSITION_CONTROL,

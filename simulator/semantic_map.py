@@ -27,7 +27,8 @@ MANIPULABLE_TYPES = frozenset({
     "box-container", "plate", "bowl", "spatula", "pancakemaker", "food",
 })
 # Parts too small or too abstract to be worth a collision body in the simulator.
-IGNORED_TYPES = frozenset({"hinge", "handle", "controlknob", "semanticenvironmentmap"})
+IGNORED_TYPES = frozenset({"hinge", "hingedjoint", "handle", "controlknob", "semanticenvironmentmap"})
+FLOOR_TYPES = frozenset({"area", "room", "roominaconstruction", "floor"})
 
 
 @dataclass(frozen=True)
@@ -201,8 +202,8 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
             continue
         stamps[obj] = stamp
         poses[obj] = Pose.from_matrix(_matrix(t, at, f"{source}: pose {at} of {local_name(obj)}"))
-    # Poses given directly on the individual (a RotationMatrix3D as the object of eventOccursAt-like
-    # links is the norm; some hand-written maps put m03.. on a pose individual linked by 'pose').
+    # Everything with a pose or a box size is an object of the map (regions, passages and symbolic poses
+    # are taken out again below).
     objects: dict[str, MapObject] = {}
     for s in list(t.by_subject):
         if not isinstance(s, URIRef):

@@ -14,7 +14,7 @@ from pybullet_utils import bullet_client
 from .errors import SemanticMapError
 from .geometry import Pose
 from .native_output import native_stdout_to_stderr
-from .semantic_map import MapObject, SemanticMap
+from .semantic_map import FLOOR_TYPES, IGNORED_TYPES, MapObject, SemanticMap
 
 TIME_STEP = 1.0 / 120.0  # s: coarse but stable for boxes, a can and position-controlled arms
 DOOR_SPEED = 0.5  # m/s, a sliding door's leaf
@@ -98,6 +98,7 @@ class World:
         self.info: dict[int, BodyInfo] = {}
         self.doors: dict[str, DoorMechanism] = {}
         self.robot = None
+        self.gripper_links: set[int] = set()  # links whose touch presses a button
         self.observers: list[Callable[["World"], None]] = []
         self._build()
 
@@ -118,10 +119,10 @@ class World:
         for obj in self.map.objects.values():
             if obj.pose is None or obj.size is None:
                 continue
-            if obj.is_a("Area", "Room", "RoomInAConstruction", "Floor"):
+            if obj.is_a(*FLOOR_TYPES):
                 self._floor_patch(obj)
                 continue
-            if obj.is_a("Hinge", "HingedJoint", "Handle", "ControlKnob"):
+            if obj.is_a(*IGNORED_TYPES):
                 continue
             if any(s <= 0 for s in obj.size):
                 continue
@@ -209,6 +210,7 @@ class World:
     # --- running -------------------------------------------------------------------------------------
 
     def attach_robot(self, robot, start: Pose | None):
+        """Make ``robot`` part of the world, its base at ``start`` (a region's pose)."""
         self.robot = robot
         self._add(robot.platform.name, robot.body, "robot")
         if start is not None:

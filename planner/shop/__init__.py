@@ -12,6 +12,7 @@ from .model import Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, T
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
 from .planfile import parse_plan
 from .search import Planner, find_plans
+from .validate import Validation, validate_plan
 from .writer import write_domain, write_problem
 
 __all__ = [
@@ -19,5 +20,5 @@ __all__ = [
     "Domain", "Problem", "Plan", "Step", "SearchResult", "ShopError", "ShopSyntaxError",
     "UnknownTaskError", "UnboundVariableError", "UnsupportedFunctionError", "LispEvaluationError",
     "Operator", "Method", "Axiom", "Branch", "TaskAtom", "TaskList", "PlanTree", "TreeNode", "Stats",
-    "Planner",
+    "Planner", "validate_plan", "Validation",
 ]

@@ -18,7 +18,10 @@ def shared_dir() -> Path:
     env = os.environ.get("ROBOEARTH_SHARED")
     if env:
         return Path(env)
-    return (REPO_ROOT / ".." / "shared").resolve()
+    for candidate in (REPO_ROOT.parent / "shared", REPO_ROOT.parent.parent / "shared"):
+        if candidate.is_dir():
+            return candidate
+    return REPO_ROOT.parent / "shared"
 
 
 def shop_benchmarks_dir() -> Path:

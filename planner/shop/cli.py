@@ -55,16 +55,15 @@ def run(args: argparse.Namespace, out=None, err=None) -> int:
             problem = chosen[0]
         else:
             problem = problems[0]
+        if problem.domain_name and problem.domain_name != domain.name:
+            print(f"note: problem {problem.name} names domain {problem.domain_name}; planning with "
+                  f"{domain.name} from {args.domain}", file=err)
         result = find_plans(domain, problem, which=args.which, time_limit=args.timeout,
                             max_nodes=args.max_nodes, max_depth=args.max_depth)
     except ShopError as exc:
         if getattr(args, "json", False):
             print(json.dumps(exc.to_dict()), file=out)
         print(f"{exc}", file=err)
-        return EXIT_BAD_INPUT
-    except RecursionError:
-        print(f"{args.domain}: the domain recurses too deeply in a precondition (axiom recursion); "
-              f"check recursive axioms for a base case", file=err)
         return EXIT_BAD_INPUT
     if args.json:
         print(json.dumps(result.to_dict(tree=args.tree)), file=out)

@@ -18,6 +18,7 @@ Satisfier order follows SHOP3 exactly, because SHOP's plans depend on it:
 from __future__ import annotations
 
 import functools
+import operator
 
 from .errors import ShopError, UnboundVariableError
 from .lisp import UNBOUND, LispCompiler, strip, truthy
@@ -26,6 +27,7 @@ from .terms import DottedList, Var, format_term
 
 FIRST = "first"
 ALL = "all"
+_DYNAMIC_CACHE = 20_000
 
 
 def _true_k():
@@ -63,6 +65,34 @@ def compile_pattern(term, scope: Scope):
     if isinstance(term, DottedList):
         return ("d", tuple(compile_pattern(t, scope) for t in term.items), compile_pattern(term.tail, scope))
     return ("c", term)
+
+
+def tuple_builder(parts):
+    """``fn(env) -> tuple`` for a list of ('c' | 'v') patterns, built with C-level item access; the
+    tuple may contain UNBOUND (callers check with ``UNBOUND in t``).  None for other patterns."""
+    if not all(q[0] in ("c", "v") for q in parts):
+        return None
+    if not parts:
+        return lambda env: ()
+    if all(q[0] == "v" for q in parts):
+        slots = [q[1] for q in parts]
+        if len(slots) == 1:
+            s0 = slots[0]
+            return lambda env: (env[s0],)
+        getter = operator.itemgetter(*slots)
+        return getter
+    if parts[0][0] == "c" and all(q[0] == "v" for q in parts[1:]):
+        head = (parts[0][1],)
+        slots = [q[1] for q in parts[1:]]
+        if not slots:
+            return lambda env: head
+        if len(slots) == 1:
+            s0 = slots[0]
+            return lambda env: head + (env[s0],)
+        getter = operator.itemgetter(*slots)
+        return lambda env: head + getter(env)
+    spec = [(q[0] == "v", q[1]) for q in parts]
+    return lambda env: tuple(env[x] if is_var else x for is_var, x in spec)
 
 
 def build(p, env):
@@ -161,6 +191,8 @@ class Context:
         key = (value, mode)
         entry = self._dynamic.get(key)
         if entry is None:
+            if len(self._dynamic) >= _DYNAMIC_CACHE:
+                self._dynamic.clear()     # a compiled domain lives long; keep its caches bounded
             scope = Scope()
             solve = compile_goal(normalize(value), scope, mode, self, " in a goal bound at run time")
             entry = self._dynamic[key] = (solve, len(scope))
@@ -307,11 +339,15 @@ def _compile_and(goal, scope, mode, ctx, where):
 
 
 def _compile_or(goal, scope, mode, ctx, where):
-    parts = [compile_goal(g, scope, mode, ctx, where) for g in goal[1:]]
+    """SHOP3's ``or``: each disjunct's answers are gathered (in SHOP's order) and tried in turn, in
+    either mode -- so even a just-one query takes the disjunct's first answer in SHOP's all-answers
+    order, as SHOP3 does."""
+    parts = [compile_goal(g, scope, ALL, ctx, where) for g in goal[1:]]
 
     def solve(env, k):
         for p in parts:
-            if p(env, k):
+            snaps = _collect_all(p, env)
+            if snaps and _restore_each(snaps, env, k):
                 return True
         return False
     return solve
@@ -330,14 +366,30 @@ def _compile_not(goal, scope, mode, ctx, where):
 
 
 def _compile_imply(goal, scope, mode, ctx, where):
+    """SHOP3's ``(imply A B)`` is ``(or (not A) B)``."""
     if len(goal) != 3:
         raise ShopError(f"(imply A B) takes two formulas, got {format_term(goal)}{where}")
-    a = compile_goal(goal[1], scope, FIRST, ctx, where)
-    b = compile_goal(goal[2], scope, FIRST, ctx, where)
+    return _compile_or(("or", ("not", goal[1]), goal[2]), scope, mode, ctx, where)
+
+
+def _compile_enforce(goal, scope, mode, ctx, where):
+    """SHOP3's ``(enforce clause message args...)``: the clause must hold, else planning stops."""
+    if len(goal) < 2:
+        raise ShopError(f"(enforce clause [message args...]) needs a clause{where}")
+    inner = compile_goal(goal[1], scope, mode, ctx, where)
+    message = " ".join(str(a) if isinstance(a, str) else format_term(a) for a in goal[2:])
 
     def solve(env, k):
-        if not a(env, _true_k) or a(env, lambda: b(env, _true_k)):
+        held = []
+
+        def k1():
+            held.append(True)
             return k()
+        if inner(env, k1):
+            return True
+        if not held:
+            raise ShopError(f"enforce failed: {format_term(strip(goal[1]))} does not hold"
+                            + (f" ({message})" if message else "") + where)
         return False
     return solve
 
@@ -708,6 +760,7 @@ _CONNECTIVES = {
     "or": _compile_or,
     "not": _compile_not,
     "imply": _compile_imply,
+    "enforce": _compile_enforce,
     "forall": _compile_forall,
     "exists": _compile_exists,
     "eval": _compile_eval,

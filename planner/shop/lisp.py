@@ -139,6 +139,13 @@ def _error(*args):
         str(a) if isinstance(a, LispString) else format_term(a) for a in args))
 
 
+def _rem(a, b):
+    if b == 0:
+        raise LispEvaluationError("rem: division by zero")
+    r = math.fmod(a, b)
+    return int(r) if isinstance(a, int) and isinstance(b, int) else r
+
+
 def _round_half_even(x):
     return round(x)
 
@@ -160,7 +167,7 @@ FUNCTIONS = {
     "min": lambda *a: min(_num(x, "min") for x in a),
     "abs": lambda x: abs(_num(x, "abs")),
     "mod": lambda a, b: _num(a, "mod") % _num(b, "mod"),
-    "rem": lambda a, b: int(math.fmod(_num(a, "rem"), _num(b, "rem"))) if isinstance(a, int) and isinstance(b, int) else math.fmod(a, b),
+    "rem": lambda a, b: _rem(_num(a, "rem"), _num(b, "rem")),
     "floor": lambda a, b=1: math.floor(_div(_num(a, "floor"), b)),
     "ceiling": lambda a, b=1: math.ceil(_div(_num(a, "ceiling"), b)),
     "truncate": lambda a, b=1: math.trunc(_div(_num(a, "truncate"), b)),
@@ -234,8 +241,6 @@ class LispCompiler:
         if isinstance(form, str):
             if form == T or form.startswith(":"):
                 return lambda env, v=form: v
-            if form in FUNCTIONS:
-                pass
             sym = form
 
             def unbound(env):

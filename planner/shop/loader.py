@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from .errors import ShopSyntaxError
 from .model import EMPTY_TASKS, Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
-from .sexpr import SList, read_all
+from .sexpr import read_all
 from .terms import DottedList, Var
 
 _ARITHMETIC_HEADS = {"+", "-", "*", "/", "max", "min", "abs", "1+", "1-", "expt", "sqrt", "float",
@@ -233,8 +233,6 @@ def _is_task_list(form) -> bool:
 def problem_from_form(form, source) -> Problem:
     line = getattr(form, "line", None)
     args = [_unquote(a) for a in form[1:]]
-    if form[0] == "make-problem" or len(args) in (3, 4):
-        pass
     if len(args) == 4:
         name, domain_name, state, tasks = args
     elif len(args) == 3:

@@ -1,5 +1,6 @@
 """Reading plans as SHOP prints them, e.g. ``((!op a b) 1.0 (!op2 c) 1.0)``, or one call per line
-with or without its cost, or SHOP3's ``(:problem ... :plan (((!op a) 1.0) ...))`` records."""
+with or without its cost, or SHOP3's ``(:problem ... :plan (((!op a) 1.0) ...))`` records, or the
+list of plans ``find-plans`` returns (the first plan is read)."""
 from __future__ import annotations
 
 from .errors import ShopSyntaxError
@@ -44,6 +45,11 @@ def parse_plan(text: str, source: str = "<plan>") -> Plan:
                     break
     if len(forms) == 1 and isinstance(forms[0], tuple) and not _is_call(forms[0]):
         items = forms[0]
+        # find-plans returns a list of plans, ((plan1...) (plan2...)): read the first one
+        if items and isinstance(items[0], tuple) and not _is_call(items[0]) and items[0] \
+                and isinstance(items[0][0], tuple) and _is_call(items[0][0]) and not (
+                    len(items[0]) == 2 and isinstance(items[0][1], (int, float))):
+            items = items[0]
     else:
         items = forms
     steps = _steps_from(items, source)

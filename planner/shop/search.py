@@ -16,11 +16,11 @@ import threading
 import time
 
 from .conditions import ALL, Condition, Context, Scope, _collect_all, build, compile_goal, \
-    compile_pattern, match, normalize
+    compile_pattern, match, normalize, tuple_builder
 from .errors import ShopError, UnboundVariableError, UnknownTaskError
 from .lisp import UNBOUND, LispCompiler, strip
 from .model import Domain, Problem, TaskAtom, TaskList
-from .network import Leaf, Seq, complete, force_immediate, leaves, reduce, resolve, seq
+from .network import Leaf, complete, force_immediate, leaves, reduce, resolve, seq, top_tasks
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
 from .state import State
 from .terms import DottedList, Var, format_term
@@ -73,7 +73,8 @@ class _Effects:
         # no forall, no list variable: build the items directly, last written first
         self.plain = None
         if self.items is not None and all(i[0] != 2 for i in self.items):
-            self.plain = [(kind, pat, form) for kind, pat, form in reversed(self.items)]
+            self.plain = [(kind, pat, form, tuple_builder(pat[1]) if pat[0] == "l" else None)
+                          for kind, pat, form in reversed(self.items)]
 
     def _compile_item(self, e):
         e = strip(e)
@@ -85,7 +86,10 @@ class _Effects:
             if len(e) != 4:
                 raise ShopError(f"(forall (?vars) bounds effects) expected, got {format_term(e)}{self.where}")
             bounds = compile_goal(normalize(e[2]), self.scope, ALL, self.ctx, self.where)
-            subs = [self._compile_item(x) for x in (e[3] if isinstance(e[3], tuple) and e[3] and isinstance(e[3][0], tuple) else (e[3],))]
+            body = e[3]
+            if not (isinstance(body, tuple) and body and isinstance(body[0], tuple)):
+                body = (body,)          # a single effect written without its list
+            subs = [self._compile_item(x) for x in body]
             return (2, bounds, subs)
         return (_ATOM, compile_pattern(e, self.scope), e)
 
@@ -94,8 +98,13 @@ class _Effects:
         plain = self.plain
         if plain is not None:
             out = []
-            for kind, pat, form in plain:
-                value = build(pat, env)
+            for kind, pat, form, fast in plain:
+                if fast is not None:
+                    value = fast(env)
+                    if UNBOUND in value:
+                        value = UNBOUND
+                else:
+                    value = build(pat, env)
                 if value is UNBOUND:
                     names = ", ".join(_unbound_names(pat, env, self.scope))
                     raise UnboundVariableError(
@@ -165,8 +174,6 @@ def _check_effect_variables(op, where):
     (SHOP3 only notices when it tries to add a non-ground atom)."""
     from .terms import variables_of
     known = set(variables_of(op.head)) | set(variables_of(op.precondition))
-    if isinstance(op.cost, tuple):
-        pass
     found: dict = {}
     _effect_vars(op.delete, found)
     _effect_vars(op.add, found)
@@ -216,7 +223,8 @@ class CompiledMethod:
 def _compile_tasks(tl: TaskList, scope: Scope):
     def comp(item):
         if isinstance(item, TaskAtom):
-            return ("t", item.name, [compile_pattern(strip(a), scope) for a in item.args], item.immediate)
+            pats = [compile_pattern(strip(a), scope) for a in item.args]
+            return ("t", item.name, pats, item.immediate, tuple_builder(pats))
         return ("s", item.ordered, [comp(i) for i in item.items])
     return comp(tl)
 
@@ -252,6 +260,11 @@ def _instantiate(tmpl, env, fresh, ground_env):
     task variables (true when the reduced task was ground), so only fresh variables can make a
     subtask non-ground and no subtask needs a full groundness scan."""
     if tmpl[0] == "t":
+        fast = tmpl[4]
+        if fast is not None and ground_env:
+            args = fast(env)
+            if UNBOUND not in args:
+                return Leaf(tmpl[1], args, tmpl[3], True)
         made = [False]
         args = tuple(_build_fresh(p, env, fresh, made) for p in tmpl[2])
         return Leaf(tmpl[1], args, tmpl[3], (not made[0]) if ground_env else None)
@@ -396,6 +409,8 @@ class Planner:
     def _holds(self, literal) -> bool:
         fn = self._checkers.get(literal)
         if fn is None:
+            if len(self._checkers) >= 20_000:
+                self._checkers.clear()
             positive = literal
             negate = False
             if isinstance(literal, tuple) and literal and literal[0] == "not" and len(literal) == 2:
@@ -525,7 +540,7 @@ class Planner:
         started = time.perf_counter()
         deadline = started + time_limit if time_limit is not None else None
         net = network_of(problem.tasks)
-        from .network import top_tasks
+        self.ctx.inferences = 0
         root = (net, tuple(top_tasks(net)), None, 0.0, 0, 0, {}, None)
         plans: list = []
         best_len = None
@@ -533,17 +548,22 @@ class Planner:
         nodes = 0
         backtracks = 0
         limit = None
-        stack = [(self._expand(root, state), state.mark())]
+        depth_cut = False
+        stack = [[self._expand(root, state), state.mark(), root, False]]
+        dead_end = None      # the deepest node none of whose tasks could be done, for the explanation
         try:
             while stack:
-                gen, mark = stack[-1]
-                if state.mark() != mark:
-                    state.undo_to(mark)
-                child = next(gen, None)
+                entry = stack[-1]
+                if state.mark() != entry[1]:
+                    state.undo_to(entry[1])
+                child = next(entry[0], None)
                 if child is None:
                     stack.pop()
                     backtracks += 1
+                    if not entry[3] and (dead_end is None or entry[2][5] > dead_end[5]):
+                        dead_end = entry[2]
                     continue
+                entry[3] = True
                 nodes += 1
                 if nodes & 63 == 0:
                     if deadline is not None and time.perf_counter() > deadline:
@@ -551,11 +571,6 @@ class Planner:
                         break
                     if progress is not None and nodes & 1023 == 0:
                         progress(nodes)
-                if max_nodes is not None and nodes >= max_nodes:
-                    limit = "nodes"
-                    if not child[1]:
-                        plans.append(self._plan(child, net))
-                    break
                 if which == "shortest" and best_len is not None and child[4] >= best_len:
                     continue
                 if which == "cheapest" and best_cost is not None and child[3] >= best_cost:
@@ -575,14 +590,22 @@ class Planner:
                     else:
                         plans[:] = [plan]
                         best_cost = child[3]
-                    continue
-                if child[5] >= max_depth:
-                    limit = "depth"
-                    continue
-                stack.append((self._expand(child, state), state.mark()))
+                elif child[5] >= max_depth:
+                    depth_cut = True
+                else:
+                    stack.append([self._expand(child, state), state.mark(), child, False])
+                if max_nodes is not None and nodes >= max_nodes and stack:
+                    limit = "nodes"
+                    break
+        except RecursionError:
+            raise ShopError("a precondition recurses without end (more than 200000 nested proofs): a "
+                            "recursive axiom probably calls itself before any base case can stop it",
+                            source=self.domain.source) from None
         finally:
             sys.setrecursionlimit(old_limit)
             state.undo_to(0)
+        if limit is None and depth_cut and not (which == "first" and plans):
+            limit = "depth"     # branches were cut: the plans (if any) may not be all there are
         seconds = time.perf_counter() - started
         if progress is not None:
             progress(nodes)
@@ -591,7 +614,7 @@ class Planner:
         explanation = None
         if not plans:
             from .explain import explain_failure
-            explanation = explain_failure(self, problem)
+            explanation = explain_failure(self, problem, dead_end)
         return SearchResult(plans=tuple(plans), stats=stats, limit=limit, explanation=explanation)
 
     def _expand(self, node, state):
@@ -632,13 +655,17 @@ class Planner:
                 yield (new_net, new_top, plan, cost, nact, depth + 1, nb,
                        (("r", leaf, cm.name, name, alt), events))
 
-    def _plan(self, node, root_net) -> Plan:
+    def steps_of(self, node) -> list:
         steps = []
         p = node[2]
         while p is not None:
             steps.append(p[0])
             p = p[1]
         steps.reverse()
+        return steps
+
+    def _plan(self, node, root_net) -> Plan:
+        steps = self.steps_of(node)
         bindings = node[6]
         events = []
         e = node[7]

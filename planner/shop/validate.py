@@ -4,7 +4,8 @@ It shares nothing with the search (no compiled conditions, no undo log): a plain
 naive unifier and a small prover for conjunctions, ``not``, ``or`` and ground equality tests.  Each
 step must name an operator of the domain, its precondition must hold, its delete and add lists are
 applied (deletes first, as SHOP does), and no protected condition may be violated afterwards.  What
-it cannot check (Lisp calls, axioms) it refuses, rather than passing silently.
+it cannot check (Lisp calls, quantifiers) it refuses, rather than passing silently.  Axioms are proved
+naively, first branch that holds (SHOP's if-then-else).
 """
 from __future__ import annotations
 
@@ -92,13 +93,58 @@ def _prove(goals, state, b, axioms):
     if head in ("eval", "call", "assign", "assign*", "forall", "exists", "imply", ":first", ":sort-by",
                 "setof", "bagof"):
         raise NotValidatable(f"the checker does not evaluate ({head} ...)")
-    if head in axioms:
-        raise NotValidatable(f"the checker does not prove axioms ({head})")
     for atom in state:
         if atom[0] == head and len(atom) == len(g):
             b2 = _unify(g, atom, b)
             if b2 is not None:
                 yield from _prove(rest, state, b2, axioms)
+    for axiom in axioms.get(head, ()):
+        for b2 in _prove_axiom(axiom, _subst(g, b), state, axioms):
+            yield from _prove(rest, state, {**b, **b2}, axioms)
+
+
+_renames = iter(range(1, 1 << 62))
+
+
+def _rename(term, mapping):
+    if isinstance(term, Var):
+        if term not in mapping:
+            mapping[term] = Var(f"{term.name}~{next(_renames)}")
+        return mapping[term]
+    if isinstance(term, tuple):
+        return tuple(_rename(t, mapping) for t in term)
+    if isinstance(term, DottedList):
+        return DottedList(tuple(_rename(t, mapping) for t in term.items), _rename(term.tail, mapping))
+    return term
+
+
+def _prove_axiom(axiom, goal, state, axioms):
+    """Bindings of ``goal``'s variables by one axiom: the first branch that holds, all its answers."""
+    mapping: dict = {}
+    head = _rename(strip(axiom.head), mapping)
+    b = _unify(head, goal, {})
+    if b is None:
+        return
+    for branch in axiom.branches:
+        found = False
+        for b2 in _prove(_conj(_rename(strip(branch.precondition), mapping)), state, b, axioms):
+            found = True
+            out = {}
+            for v in _vars(goal):
+                value = _subst(v, b2)
+                if value != v:
+                    out[v] = value
+            yield out
+        if found:
+            return
+
+
+def _vars(term):
+    if isinstance(term, Var):
+        yield term
+    elif isinstance(term, tuple):
+        for t in term:
+            yield from _vars(t)
 
 
 def _conj(pre):
@@ -144,7 +190,9 @@ def validate_plan(domain, problem, steps) -> Validation:
     """Replay ``steps`` (Step objects or (name, *args) tuples) from the problem's initial state."""
     state = set(problem.state)
     protections: dict = {}
-    axioms = {a.name for a in domain.axioms}
+    axioms: dict = {}
+    for a in domain.axioms:
+        axioms.setdefault(a.name, []).append(a)
     ops = {}
     for op in domain.operators:
         ops.setdefault(op.name, op)

@@ -183,12 +183,12 @@ def cob3_4() -> UrdfBuilder:
     b.joint("head_axis_joint", "revolute", "torso_base_link", "head_axis_link", xyz=(0, 0, 0.72),
             lower=-1.5, upper=1.5, effort=20)
     b.link("head_cam_link", mass=0.0)
-    b.joint("head_cam_joint", "fixed", "head_axis_link", "head_cam_link", xyz=(0.11, 0, 0))
-    # The tray folds about a hinge at the torso's front: 0 is raised (carrying), -pi/2 stowed down.
+    b.joint("head_cam_joint", "fixed", "head_axis_link", "head_cam_link", xyz=(0.11, 0, 0), rpy=(0, 0.3, 0))
+    # The tray folds about a hinge at the torso's front: 0 is raised (carrying), +pi/2 hangs down (stowed).
     b.link("tray_link", mass=0.5, shape="box", size=(0.28, 0.3, 0.02), xyz=(0.14, 0, 0), color=BLUE)
     b.joint("tray_joint", "revolute", "torso_base_link", "tray_link", xyz=(0.36, 0, 0.48), axis=(0, 1, 0),
             lower=0.0, upper=1.6, effort=300, velocity=1.0)
-    # The KUKA arm stands on a mount at the robot's right-front corner, as the real cob3-4's LWR does.
+    # The KUKA arm stands on a shoulder mount at the torso's right side, as the real cob3-4's LWR does.
     b.link("arm_0_link", mass=2.0, shape="cylinder", size=(0.07, 0.1), xyz=(0, 0, 0.05), color=ORANGE)
     b.joint("arm_0_joint", "fixed", "base_link", "arm_0_link", xyz=(-0.05, -0.22, 0.75))
     parent = "arm_0_link"

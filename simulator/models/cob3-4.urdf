@@ -91,7 +91,7 @@
   </link>
   <joint name="head_cam_joint" type="fixed">
     <parent link="head_axis_link"/><child link="head_cam_link"/>
-    <origin xyz="0.11 0 0" rpy="0 0 0"/>
+    <origin xyz="0.11 0 0" rpy="0 0.3 0"/>
   </joint>
   <link name="tray_link">
     <inertial><origin xyz="0.14 0 0" rpy="0 0 0"/><mass value="0.5"/><inertia ixx="0.005" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.005"/></inertial>

@@ -22,8 +22,20 @@ CONTRACT: dict[str, tuple[str, Callable]] = {
     "!put-on-tray": ("tray", tray.put_on_tray),
     "!take-from-tray": ("tray", tray.take_from_tray),
 }
-ARITY = {"!move-to": 3, "!move-arm-to": 2, "!park-arm": 1, "!change-gripper-state": 2, "!grasp": 2,
-         "!release": 3, "!press-button": 2, "!move-tray": 2, "!put-on-tray": 3, "!take-from-tray": 3}
+# What each argument names, so that a plan with a symbol the world or robot lacks is refused up front.
+SIGNATURES = {
+    "!move-to": ("robot", "region", "region"),
+    "!move-arm-to": ("arm", "pose"),
+    "!park-arm": ("arm",),
+    "!change-gripper-state": ("arm", "gripper-state"),
+    "!grasp": ("arm", "object"),
+    "!release": ("arm", "object", "location"),
+    "!press-button": ("arm", "object"),
+    "!move-tray": ("tray", "tray-configuration"),
+    "!put-on-tray": ("arm", "object", "tray"),
+    "!take-from-tray": ("arm", "object", "tray"),
+}
+ARITY = {name: len(kinds) for name, kinds in SIGNATURES.items()}
 
 
 def operators_for(platform: Platform) -> dict[str, tuple[str, Callable]]:

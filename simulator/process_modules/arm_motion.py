@@ -107,20 +107,15 @@ def go_straight(ctx: ExecutionContext, arm: ArmSpec, start, end, rot, *, final, 
     go(ctx, arm, final, what=what, speed=0.5)
 
 
-def reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, approach=True, ignore=()):
-    """Move the grasp point to ``target`` through the pre-pose; returns the approach rotation."""
+def reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore=()):
+    """Move the grasp point to ``target``: to the pre-pose in joint space, then in a straight line."""
     rot, ik, pre = plan_reach(ctx, arm, target, what=what, ignore=ignore)
-    if approach:
-        go(ctx, arm, pre, what=what)
-        go_straight(ctx, arm, pre_pose(target, rot), np.asarray(target), rot,
-                    final=ik, what=what)
-    else:
-        go(ctx, arm, ik, what=what)
+    go(ctx, arm, pre, what=what)
+    go_straight(ctx, arm, pre_pose(target, rot), np.asarray(target), rot, final=ik, what=what)
     reached, _ = ctx.tool_frame(arm)
     miss = float(np.linalg.norm(reached - np.asarray(target)))
     if miss > 0.03:
         raise StepFailure(f"{arm.symbol} stopped {miss * 100:.0f} cm short of {what}")
-    return rot
 
 
 def retreat(ctx: ExecutionContext, arm: ArmSpec, distance=RETREAT_DISTANCE, up=0.03):
@@ -143,7 +138,8 @@ def park_arm(ctx: ExecutionContext, arm_symbol: str):
 
 
 def symbolic_target(ctx: ExecutionContext, arm: ArmSpec, pose_symbol: str):
-    """Where the grasp point goes for a symbolic pose, and a phrase for messages."""
+    """Where the grasp point goes for a symbolic pose, a phrase for messages, and the object to grasp
+    there (None for a place to put something down)."""
     m = ctx.world.map
     sp = m.symbolic_poses.get(pose_symbol)
     if sp is None:
@@ -186,4 +182,4 @@ def move_arm_to(ctx: ExecutionContext, arm_symbol: str, pose_symbol: str):
     target, what, obj = symbolic_target(ctx, arm, pose_symbol)
     if obj is not None and arm.symbol not in ctx.holding:
         ctx.set_fingers(arm, arm.finger_open, wait=0.3)  # pre-grasp posture: fingers open around it
-    reach(ctx, arm, target, what=what, approach=True, ignore=(obj,) if obj else ())
+    reach(ctx, arm, target, what=what, ignore=(obj,) if obj else ())

@@ -4,11 +4,12 @@
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..platforms import ArmSpec
+from ..platforms import ArmSpec, Platform
 from ..robot import Robot
 from ..world import World
 
@@ -37,10 +38,9 @@ class ExecutionContext:
     on_tray: set[str] = field(default_factory=set)
     region: str | None = None
     deadline_wall: float | None = None  # time.monotonic() after which a run gives up
-    notes: list[str] = field(default_factory=list)
 
     @property
-    def platform(self):
+    def platform(self) -> Platform:
         return self.robot.platform
 
     @property
@@ -74,7 +74,6 @@ class ExecutionContext:
         self.world.step(max(1, int(round(seconds / self.world.dt))))
 
     def check_wall_deadline(self):
-        import time
         if self.deadline_wall is not None and time.monotonic() > self.deadline_wall:
             raise StepFailure("the run exceeded its wall-clock time limit")
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .arm_motion import GRIP_ABOVE_CENTRE, reach
+from .arm_motion import GRIP_ABOVE_CENTRE, go, reach
 from .context import ExecutionContext, StepFailure
-from .gripper import attach, detach, resting_on
+from .gripper import attach, detach
 
 
 def _tray(ctx: ExecutionContext, symbol: str):
@@ -75,7 +75,6 @@ def take_from_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol
     reach(ctx, arm, grip, what=f"{obj} on {tray.symbol}", ignore=(obj,))
     attach(ctx, arm, obj)
     p, r = ctx.tool_frame(arm)
-    from .arm_motion import go
     ik = ctx.robot.solve_ik(arm, p + np.array([0, 0, 0.05]), r)
     if ik.ok(0.02, 0.15):
         go(ctx, arm, ik, what="a lift off the tray")

@@ -88,3 +88,21 @@ def test_missing_file_and_unknown_problem_exit_3(tmp_path):
     assert r.returncode == 3 and "cannot read" in r.stderr
     r = cli(f, f, "--problem", "missing")
     assert r.returncode == 3 and "no problem named missing" in r.stderr and "problem1" in r.stderr
+
+
+def test_planner_command_lists_its_subcommands():
+    r = subprocess.run([sys.executable, "-m", "planner", "--help"], cwd=REPO, capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0 and "shop" in r.stdout and "instantiate" in r.stdout
+    r = subprocess.run([sys.executable, "-m", "planner", "shop", "--help"], cwd=REPO, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0 and "--which" in r.stdout and "exit" in r.stdout.lower()
+
+
+def test_endless_recursion_exits_3(tmp_path):
+    dom = tmp_path / "rec.lisp"
+    dom.write_text("(defdomain r ((:- (p ?x) ((p ?x))) (:method (m) ((p 1)) ((!a))) (:operator (!a) () () ())))")
+    prob = tmp_path / "p.lisp"
+    prob.write_text("(defproblem pr r () ((m)))")
+    r = cli(dom, prob)
+    assert r.returncode == 3 and "recurses without end" in r.stderr

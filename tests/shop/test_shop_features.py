@@ -3,7 +3,7 @@ for its toy and feature examples (expected/toy-and-features.sexp)."""
 import pytest
 
 from planner.shop import (ShopError, UnboundVariableError, UnknownTaskError, UnsupportedFunctionError,
-                          find_plans, parse_domain, parse_problems)
+                          find_plans, parse_domain, parse_problems, validate_plan)
 
 import shop_cases
 
@@ -16,9 +16,12 @@ def _records():
     out = []
     for rec in shop_cases.expected_toy_results():
         which, opt = rec["which"], rec["optimize"]
-        # SHOP3-only modes (:shallowest, :all-shallowest) and SHOP3's :all + :optimize-cost filtering
-        # are not part of this planner's API; first/all/cheapest/cost bound are.
-        if which in (":shallowest", ":all-shallowest") or (which == ":all" and opt is not None):
+        # Not part of this planner's API: SHOP3's :all-shallowest, its :all + :optimize-cost filtering,
+        # and :shallowest + :optimize-cost t (shallowest, then cheapest).  :shallowest alone or with a
+        # cost bound is compared with our "shortest" (fewest actions): on these problems the
+        # shallowest decomposition is also the one with fewest actions.
+        if which == ":all-shallowest" or (which == ":all" and opt is not None) \
+                or (which == ":shallowest" and opt == "t"):
             continue
         out.append(pytest.param(rec, id=f"{rec['file'].rsplit('/', 1)[-1]}:{rec['problem']}:{which}:{opt}"))
     return out
@@ -30,7 +33,7 @@ def test_shop3_toy_and_feature_results(rec):
     rel = shop_cases.file_for(rec["file"])
     domain = shop_cases.domain(rel)
     problem = shop_cases.problems(rel)[rec["problem"]]
-    kwargs = {"which": "all" if rec["which"] == ":all" else "first"}
+    kwargs = {"which": {":all": "all", ":shallowest": "shortest"}.get(rec["which"], "first")}
     if rec["optimize"] == "t":
         kwargs["which"] = "cheapest"
     elif isinstance(rec["optimize"], (int, float)):
@@ -105,7 +108,9 @@ def test_forall_exists_imply_or_not():
     assert run("((exists-test))").plans
     assert plans_of(run("((imply-test c))")) == []    # (item c) holds, (ok c) does not
     assert run("((imply-test z))").plans              # antecedent false: implication holds
-    assert plans_of(run("((or-test))")) == [(1.0, [("!visit", "a")])]
+    # SHOP3's or gathers each disjunct's answers and then prepends each one's continuations, so a
+    # method sees (item ?x) answers newest fact first here -- unlike a plain (item ?x) precondition
+    assert [p[1][0][1] for p in plans_of(run("((or-test))", "all"))] == ["c", "b", "a"]
     assert plans_of(run("((not-test))", "all")) == [(1.0, [("!visit", "c")])]
 
 
@@ -298,3 +303,83 @@ def test_results_and_domains_serialise():
     again = pickle.loads(pickle.dumps(d))
     assert again == d and "_planner" not in again.__dict__
     assert find_plans(again, p).plans[0].steps == result.plans[0].steps
+
+
+def test_depth_cut_is_not_a_limit_when_a_first_plan_is_found():
+    """SHOP's depth cutoff prunes; a first plan found beside a cut branch is a plain success."""
+    d = parse_domain("""(defdomain dc ((:operator (!tick) () () ())
+        (:method (spin) deep () ((!tick) (spin)))
+        (:method (spin) () ((!tick)))))""", "dc.lisp")
+    (p,) = parse_problems("(defproblem p dc () ((spin)))")
+    r = find_plans(d, p, max_depth=20)
+    assert r.limit is None and len(r.plans[0].steps) == 10
+    r = find_plans(d, p, which="all", max_depth=20)
+    assert r.limit == "depth" and [len(pl.steps) for pl in r.plans] == list(range(10, 0, -1))
+
+
+def test_endless_axiom_recursion_is_a_shop_error():
+    d = parse_domain("(defdomain r ((:- (p ?x) ((p ?x))) (:method (m) ((p 1)) ((!a))) "
+                     "(:operator (!a) () () ())))", "r.lisp")
+    (p,) = parse_problems("(defproblem pr r () ((m)))")
+    with pytest.raises(ShopError, match="recurses without end"):
+        find_plans(d, p)
+
+
+def test_forall_in_delete_and_add_lists():
+    """SHOP2 manual, operators: (forall (?v) bounds effects) in delete and add lists, expanded in the
+    state before the operator applies."""
+    d = parse_domain("""(defdomain fe (
+        (:operator (!sweep ?room)
+                   ()
+                   ((forall (?x) ((in ?x ?room)) ((in ?x ?room))))
+                   ((forall (?x) ((in ?x ?room)) ((in ?x bin))) (swept ?room)))
+        (:operator (!check ?x) ((in ?x bin) (not (in ?x kitchen))) () ())
+        (:method (tidy ?r) () ((!sweep ?r) (!check cup) (!check fork)))))""", "fe.lisp")
+    (p,) = parse_problems("(defproblem p fe ((in cup kitchen) (in fork kitchen) (in sofa hall)) ((tidy kitchen)))")
+    r = find_plans(d, p)
+    assert [s.call() for s in r.plans[0].steps] == [("!sweep", "kitchen"), ("!check", "cup"), ("!check", "fork")]
+    (p,) = parse_problems("(defproblem p fe ((in cup kitchen) (in fork hall)) ((tidy kitchen)))")
+    assert find_plans(d, p).plans == ()
+
+
+NAVIGATION = """
+(defdomain nav (
+  (:operator (!move-to ?r ?from ?to) ((at ?r ?from) (adjacent ?from ?to) (not (door-between ?from ?to ?d)))
+             ((at ?r ?from)) ((at ?r ?to)))
+  (:operator (!pass-door ?r ?from ?to ?d) ((at ?r ?from) (door-between ?from ?to ?d) (open ?d))
+             ((at ?r ?from)) ((at ?r ?to)))
+  (:operator (!press-button ?r ?b ?d) ((at ?r ?where) (button-of ?d ?b ?where)) () ((open ?d)))
+  (:operator (!!visit ?x) () () ((visited ?x)) 0)
+  (:operator (!!unvisit ?x) () ((visited ?x)) () 0)
+  (:method (navigate ?r ?from ?to)
+    no-op ((same ?from ?to)) ()
+    through-open-door ((door-between ?from ?to ?d) (open ?d)) ((!pass-door ?r ?from ?to ?d))
+    through-closed-door ((door-between ?from ?to ?d) (button-of ?d ?b ?from))
+      ((!press-button ?r ?b ?d) (!pass-door ?r ?from ?to ?d))
+    adjacent ((adjacent ?from ?to)) ((!move-to ?r ?from ?to))
+    recurse ((adjacent ?from ?mid) (not (visited ?mid)))
+      ((!!visit ?mid) (navigate ?r ?from ?mid) (navigate ?r ?mid ?to) (!!unvisit ?mid)))
+  (:- (same ?x ?x) ())
+  (:- (adjacent ?x ?y) ((link ?x ?y)) ((link ?y ?x)))))
+"""
+
+
+def test_paper_like_navigation_with_recursion_and_a_door():
+    """The paper's navigate annotations in SHOP2 form: no-op, adjacent move, recursion with a visited
+    mark (!!internal operators), and a closed door opened by its button."""
+    d = parse_domain(NAVIGATION, "nav.lisp")
+    (p,) = parse_problems("""(defproblem go nav
+      ((at amigo start) (link start cabinet) (link start button-space) (link button-space east)
+       (door-between button-space east door1) (door-between east button-space door1)
+       (button-of door1 button1 button-space) (link east bed)
+       (visited start))
+      ((navigate amigo start bed)))""")
+    result = find_plans(d, p)
+    actions = [s.call() for s in result.plans[0].actions]
+    assert actions == [("!move-to", "amigo", "start", "button-space"),
+                       ("!press-button", "amigo", "button1", "door1"),
+                       ("!pass-door", "amigo", "button-space", "east", "door1"),
+                       ("!move-to", "amigo", "east", "bed")]
+    shortest = find_plans(d, p, which="shortest", max_depth=200)
+    assert [s.call() for s in shortest.plans[0].actions] == actions
+    assert all(validate_plan(d, p, pl.steps).ok for pl in find_plans(d, p, which="all", max_depth=200).plans)

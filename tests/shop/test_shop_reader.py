@@ -61,7 +61,8 @@ def test_shop1_style_operators_without_precondition():
     d = shop_cases.domain("logistic/logistic.lisp")
     load = d.operator("!load-truck")
     assert load.precondition == ()
-    assert load.delete == (("obj-at", Var("?obj"), Var("?loc")), (":protection", ("truck-at", Var("?truck"), Var("?loc"))))
+    assert load.delete == (("obj-at", Var("?obj"), Var("?loc")),
+                           (":protection", ("truck-at", Var("?truck"), Var("?loc"))))
     assert d.operator("!add-protection").cost == 0
     assert shop_cases.domain("blocks/block2.lisp").operator("!!assert").add == Var("?g")
 
@@ -73,7 +74,8 @@ def test_method_branch_names_and_if_then_else_branches():
     assert [b.name for b in m.branches] == ["package-already-there", "truck-across-town"]
     assert m.branches[0].tasks == TaskList(True, ())
     tasks = m.branches[1].tasks
-    assert tasks.ordered and tasks.items[1] == TaskAtom("!load-truck", (Var("?obj"), Var("?truck"), Var("?loc-from")), True)
+    assert tasks.ordered
+    assert tasks.items[1] == TaskAtom("!load-truck", (Var("?obj"), Var("?truck"), Var("?loc-from")), True)
     unnamed = shop_cases.domain("toy/basic-example.lisp").methods_for("swap")[0]
     assert [b.name for b in unnamed.branches] == [None, None]
 
@@ -119,6 +121,10 @@ def test_parse_plan_reads_shop_output_forms():
     a = parse_plan("((!drop banjo) 1.0 (!pickup kiwi) 2.5)")
     b = parse_plan("(!drop banjo) 1.0\n(!pickup kiwi) 2.5\n")
     assert a == b and a.cost == 3.5 and a.steps[1].args == ("kiwi",)
+    first_of_many = parse_plan("(((!DROP BANJO) 1.0 (!PICKUP KIWI) 2.5) ((!other) 1.0))")
+    assert first_of_many == a
+    pairs = parse_plan("(((!drop banjo) 1.0) ((!pickup kiwi) 2.5))")
+    assert pairs == a
     ref = parse_plan((shop_cases.BENCH / "expected/logistic/log-ran-15-1.plan.sexp").read_text())
     assert len(ref.steps) == 124 and ref.steps[10].args == (("truck-at", "truck6-1", "loc6-3"),)
     with pytest.raises(ShopSyntaxError):

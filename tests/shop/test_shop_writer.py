@@ -36,3 +36,23 @@ def test_written_domain_plans_the_same():
     d2 = parse_domain(write_domain(d), "w.lisp")
     (p2,) = parse_problems(write_problem(p), "w.lisp")
     assert find_plans(d2, p2).plans[0].steps == find_plans(d, p).plans[0].steps
+
+
+def test_written_text_is_read_by_common_lisp(tmp_path):
+    """SHOP3 reads the writer's output: at least SBCL's reader must accept every form of it."""
+    import shutil
+    import subprocess
+    sbcl = shutil.which("sbcl")
+    assert sbcl, "this test needs SBCL (apt-get install -y sbcl), the Lisp SHOP3 runs on"
+    parts = [write_domain(shop_cases.domain(rel)) for rel in FILES]
+    parts += [write_problem(p) for rel in ("toy/ordering-example.lisp", "blocks/problem100.lisp")
+              for p in shop_cases.problems(rel).values()]
+    path = tmp_path / "written.lisp"
+    path.write_text("\n".join(parts))
+    script = (f'(let ((*package* (make-package :shop-written :use (list :cl))) (n 0)) '
+              f'(with-open-file (s "{path}") (loop for f = (read s nil) while f do (incf n))) '
+              f'(format t "forms=~d~%" n))')
+    r = subprocess.run([sbcl, "--non-interactive", "--no-userinit", "--eval", script], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert f"forms={len(parts)}" in r.stdout

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from simulator.errors import PlanFormatError, UnknownOperatorError
+from simulator.errors import PlanFormatError, UnknownOperatorError, UnknownSymbolError
 from simulator.execution import run_plan
 
 
@@ -107,11 +107,25 @@ def test_wrong_number_of_arguments_is_refused(paper_world):
         run_plan(paper_world, "amigo", [("!move-to", "amigo-robot1", "cabinet1-reachable-space")], record=False)
 
 
-def test_internal_operators_are_skipped_and_unknown_symbols_fail_the_step(paper_world):
-    report = run_plan(paper_world, "amigo", [("!!assert-holding", "x"), ("!move-arm-to", "amigo-arm-left", "nowhere")],
+def test_internal_operators_are_skipped(paper_world):
+    report = run_plan(paper_world, "amigo", [("!!assert-holding", "x"), ("!park-arm", "amigo-arm-left")],
                       record=False)
     assert report.steps[0].outcome == "done" and "internal" in report.steps[0].reason
-    assert report.steps[1].outcome == "failed" and "'nowhere' is not a symbolic pose" in report.steps[1].reason
+    assert report.success is False and report.steps[1].outcome == "done"  # nothing released: no drop-off
+
+
+def test_unknown_symbols_are_refused_with_what_is_known(paper_world):
+    with pytest.raises(UnknownSymbolError, match=r"step 2 .*'nowhere' is not a pose .*known: bed1-top, coke1-pose"):
+        run_plan(paper_world, "amigo", [("!park-arm", "amigo-arm-left"), ("!move-arm-to", "amigo-arm-left", "nowhere")],
+                 record=False)
+    with pytest.raises(UnknownSymbolError, match="'cobarm' is not an arm of amigo"):
+        run_plan(paper_world, "amigo", [("!park-arm", "cobarm")], record=False)
+
+
+def test_a_move_from_where_the_robot_is_not_fails(paper_world):
+    report = run_plan(paper_world, "amigo", [("!move-to", "amigo-robot1", "cabinet1-reachable-space", "start-region")],
+                      record=False)
+    assert report.failed_step.reason == "amigo-robot1 is not at cabinet1-reachable-space (it is at start-region)"
 
 
 def test_a_move_between_regions_that_are_not_adjacent_fails(paper_world):
@@ -134,3 +148,44 @@ def test_an_srdl_fixture_selects_the_platform(paper_world, repo):
     report = run_plan(paper_world, repo / "fixtures" / "robots" / "cob3-4.owl",
                       [("!move-tray", "cobtray", "tray-up")], record=False)
     assert report.robot == "cob3-4-robot1" and report.steps[0].outcome == "done"
+
+
+def test_a_run_can_be_time_limited(paper_world):
+    report = run_plan(paper_world, "amigo", [("!move-to", "amigo-robot1", "start-region", "cabinet1-reachable-space")],
+                      record=False, time_limit=0.0)
+    assert report.failed_step.reason == "the run exceeded its wall-clock time limit"
+
+
+def test_an_obstacle_in_the_way_blocks_the_base(paper_world, tmp_path):
+    import rdflib
+    from rdflib import RDF, Literal, Namespace
+    from rdflib.namespace import XSD
+
+    kr = Namespace("http://ias.cs.tum.edu/kb/knowrob.owl#")
+    w = Namespace("http://roboearth-deliberation.org/kb/paper-world.owl#")
+    g = rdflib.Graph().parse(paper_world, format="xml")
+    # A table left between the start region and the cabinet.
+    g.add((w["table9"], RDF.type, kr["Table-PieceOfFurniture"]))
+    for prop, value in (("widthOfObject", 0.8), ("depthOfObject", 0.8), ("heightOfObject", 0.75)):
+        g.add((w["table9"], kr[prop], Literal(value, datatype=XSD.float)))
+    g.add((w["perception-table9"], RDF.type, kr.SemanticMapPerception))
+    g.add((w["perception-table9"], kr.objectActedOn, w["table9"]))
+    g.add((w["perception-table9"], kr.eventOccursAt, w["matrix-table9"]))
+    for i in range(4):
+        for j in range(4):
+            value = {(0, 3): 2.0, (1, 3): 2.4, (2, 3): 0.375}.get((i, j), 1.0 if i == j else 0.0)
+            g.add((w["matrix-table9"], kr[f"m{i}{j}"], Literal(value, datatype=XSD.float)))
+    cluttered = tmp_path / "cluttered.owl"
+    g.serialize(cluttered, format="xml")
+    report = run_plan(cluttered, "cob3-4", [("!move-to", "cob3-4-robot1", "start-region", "cabinet1-reachable-space")],
+                      record=False)
+    assert "blocked by table9" in report.failed_step.reason
+
+
+def test_plan_symbols_can_be_mapped_to_the_iris_they_stand_for(paper_world):
+    world = "http://roboearth-deliberation.org/kb/paper-world.owl#"
+    report = run_plan(paper_world, "cob3-4", [("!move-to", "robot", "here", "cupboard-front")], record=False,
+                      symbols={"robot": "http://roboearth-deliberation.org/kb/cob3-4.owl#cob3-4-robot1",
+                               "here": world + "start-region", "cupboard-front": world + "cabinet1-reachable-space"})
+    assert report.steps[0].outcome == "done"
+    assert report.steps[0].step == ("!move-to", "cob3-4-robot1", "start-region", "cabinet1-reachable-space")

@@ -20,6 +20,12 @@ def test_shop_plan_file_with_costs_and_comments(tmp_path, repo):
     assert len(steps) == 17 and steps[-1] == ("!move-tray", "cobtray", "tray-down")
 
 
+def test_iris_in_steps_become_the_planners_symbols():
+    step = ["!grasp", "http://roboearth-deliberation.org/kb/cob3-4.owl#cobarm",
+            "http://roboearth-deliberation.org/kb/paper-world.owl#coke1"]
+    assert steps_from_data([step]) == [("!grasp", "cobarm", "coke1")]
+
+
 def test_bare_list_and_errors_name_the_step():
     assert steps_from_text('[["!grasp", "cobarm", "coke1"]]') == [("!grasp", "cobarm", "coke1")]
     with pytest.raises(PlanFormatError, match="step 2"):

@@ -87,3 +87,19 @@ def test_replay_renders_the_scene_in_headless_chromium(recording, tmp_path):
     diff = np.asarray(ImageChops.difference(img, shots["empty"]).convert("L"))
     changed = float((diff > 24).mean())
     assert changed > 0.10, f"only {changed:.1%} of the canvas shows the scene"
+
+
+def test_live_view_gets_the_scene_first_then_frames_as_meshcat_commands(paper_world):
+    from simulator.execution import run_plan
+    from simulator.replay import frame_commands
+
+    scenes, frames = [], []
+    run_plan(paper_world, "cob3-4", [("!move-tray", "cobtray", "tray-up")], record=False,
+             scene_callback=scenes.append, frame_callback=frames.append, frame_rate=20.0)
+    (scene,) = scenes
+    kinds = [umsgpack.unpackb(c)["type"] for c in scene]
+    assert "set_object" in kinds and "set_animation" not in kinds
+    tray_paths = [umsgpack.unpackb(c)["path"] for c in frame_commands(frames[-1]["poses"])]
+    assert "/meshcat/world/cob3-4/tray_link" in tray_paths
+    # The tray turned up during the step: its pose differs between the first and the last frame.
+    assert frames[0]["poses"]["cob3-4/tray_link"][3:] != pytest.approx(frames[-1]["poses"]["cob3-4/tray_link"][3:])

@@ -169,3 +169,17 @@ def test_malformed_urdf_is_an_error_with_the_line(tmp_path):
     bad.write_text('<robot name="x">\n<link name="a">\n</robot>')
     with pytest.raises(RobotModelError, match=r"bad.urdf, line 3"):
         read_urdf(bad)
+
+
+@pytest.mark.parametrize("urdf, arms, caps", [
+    ("kuka_iiwa/model.urdf", [("lbr_iiwa_link_0", "lbr_iiwa_link_7", 7, ())], ["move_arm"]),
+    ("franka_panda/panda.urdf", [("panda_link0", "panda_hand", 7, ("panda_leftfinger", "panda_rightfinger"))],
+     ["move_arm", "gripper_action", "GraspingCapability"]),
+    ("husky/husky.urdf", [], ["move_base"]),
+])
+def test_arms_grippers_and_bases_are_inferred_from_any_tree(urdf, arms, caps):
+    import pybullet_data
+
+    structure = robot_structure(read_urdf(f"{pybullet_data.getDataPath()}/{urdf}"))
+    assert [(a.base_link, a.tip_link, len(a.joints), a.finger_links) for a in structure.arms] == arms
+    assert capabilities(structure) == caps

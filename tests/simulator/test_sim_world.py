@@ -11,7 +11,7 @@ from simulator.errors import SemanticMapError
 from simulator.platforms import AMIGO
 from simulator.robot import Robot
 from simulator.semantic_map import read_semantic_map
-from simulator.world import World
+from simulator.world import BodyInfo, World
 
 
 @pytest.fixture
@@ -117,3 +117,48 @@ w:hall a core:Region ; core:adjacentTo w:kitchen .
 """)
     with pytest.raises(SemanticMapError, match="region hall .* has no pose"):
         read_semantic_map(ttl)
+
+
+def test_passive_perception_sees_what_is_in_view_and_not_what_is_hidden(paper_map):
+    from simulator.perception import PassivePerception
+
+    world = World(paper_map)
+    try:
+        robot = Robot(world.bullet, AMIGO)
+        world.attach_robot(robot, paper_map.regions["cabinet1-reachable-space"].pose)
+        seen = []
+        perception = PassivePerception(robot, seen.append)
+        world.step(60)
+        perception(world)
+        assert "coke1" in {d.object for d in seen}
+        coke = next(d for d in seen if d.object == "coke1")
+        assert coke.type == "Drink" and coke.pose.position[2] == pytest.approx(0.96, abs=0.01)
+        # Behind the cabinet, low down: inside the camera's cone, but the cabinet blocks the ray.
+        world.bullet.resetBasePositionAndOrientation(world.bodies["coke1"], [1.0, 0.5, 0.5], [0, 0, 0, 1])
+        seen.clear()
+        perception.next_time = 0.0
+        perception(world)
+        assert "coke1" not in {d.object for d in seen} and "cabinet1" in {d.object for d in seen}
+    finally:
+        world.close()
+
+
+def test_a_closing_door_waits_for_what_stands_in_the_doorway(paper_map):
+    world = World(paper_map)
+    try:
+        door = world.doors["door1"]
+        door.press(world.time)
+        world.step(int(4.0 / world.dt))
+        assert door.state == "open"
+        b = world.bullet
+        box = b.createMultiBody(5.0, b.createCollisionShape(b.GEOM_BOX, halfExtents=[0.2, 0.2, 0.2]), -1,
+                                [6.5, 4.0, 0.2])
+        world.info[box] = BodyInfo("crate", "dynamic")
+        world.step(int(50.0 / world.dt))
+        assert door.state == "moving" and 0.0 < door.opening < 1.0
+        b.removeBody(box)
+        del world.info[box]
+        world.step(int(4.0 / world.dt))
+        assert door.state == "closed"
+    finally:
+        world.close()
