@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import operator
+import time
 
 from .errors import ShopError, UnboundVariableError
 from .lisp import UNBOUND, LispCompiler, strip, truthy
@@ -169,12 +170,18 @@ def undo(env, trail):
         env[s] = UNBOUND
 
 
+class TimeUp(Exception):
+    """Raised inside a long proof when the search's time limit has passed (caught by the search)."""
+
+
 class Context:
-    """What compiled goals need at run time: the domain's axioms and the current state."""
+    """What compiled goals need at run time: the domain's axioms, the current state, and the
+    deadline that long proofs check now and then (a precondition can take longer than a node)."""
 
     def __init__(self, domain):
         self.domain = domain
         self.state = None
+        self.deadline = None
         self._axiom_procs: dict = {}
         self._dynamic: dict = {}
         self.inferences = 0
@@ -277,7 +284,10 @@ class AxiomProc:
             undo(env, bound)
             return r
 
-        self.ctx.inferences += 1
+        ctx = self.ctx
+        ctx.inferences += 1
+        if ctx.deadline is not None and ctx.inferences & 1023 == 0 and time.perf_counter() > ctx.deadline:
+            raise TimeUp()
         for br in branches:
             if br(axenv, k2):
                 undo(env, ctrail)

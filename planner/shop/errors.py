@@ -50,3 +50,22 @@ class UnsupportedFunctionError(ShopError):
 
 class LispEvaluationError(ShopError):
     """A safe Lisp expression failed when evaluated (e.g. an unquoted symbol, a type error)."""
+
+
+class located:
+    """Context manager: errors raised inside get this file and line unless they already have one
+    (compiled clauses know their text, not where it came from)."""
+
+    def __init__(self, source, line):
+        self.source, self.line = source, line
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if isinstance(exc, ShopError):
+            if exc.source is None:
+                exc.source = self.source
+            if exc.line is None:
+                exc.line = self.line
+        return False

@@ -1,5 +1,9 @@
-"""Why a search found no plan: for each top task, every method and branch that was tried, and the
-first precondition literal that failed in the initial state (what SHOP itself never tells you)."""
+"""Why a search found no plan -- what SHOP itself never tells a domain author.
+
+Two views: for each top task of the problem, every method branch (or the operator) and the first
+precondition literal that fails in the initial state; and the deepest dead end the search reached,
+replayed from its steps, with the same report for the tasks it could not continue with there.
+Literals are shown with the task's values substituted."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -8,7 +12,7 @@ from .conditions import Condition, Scope, compile_pattern, normalize
 from .errors import ShopError
 from .lisp import UNBOUND, strip
 from .network import top_tasks
-from .search import _unify_head
+from .clauses import unify_head
 from .terms import Var, format_term
 
 
@@ -118,7 +122,7 @@ def _first_failing(pre, head_pats, args, ctx) -> tuple[str, str | None]:
         except ShopError as exc:  # an unsupported construct: report it rather than hide the rest
             return "precondition-failed", f"{format_term(strip(literal))} ({exc})"
         env = [UNBOUND] * len(scope)
-        if _unify_head(pats, args, env) is None:
+        if unify_head(pats, args, env) is None:
             return "head-mismatch", None
         shown = format_term(_with_values(strip(literal), scope, env))
         try:
@@ -166,7 +170,7 @@ def _dead_end_report(planner, problem, node) -> DeadEnd | None:
 
 
 def explain_failure(planner, problem, dead_end=None) -> Explanation:
-    from .search import network_of
+    from .clauses import network_of
     from .state import State
     planner.ctx.state = State(problem.state)
     net = network_of(problem.tasks)

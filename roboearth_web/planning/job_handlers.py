@@ -24,3 +24,25 @@ def plan_job(params: dict, progress) -> dict:
         raise JobError(str(exc)) from exc
     return {"plan_run": run.pk, "executable": run.executable, "plans": len(run.plans), "chosen": run.chosen,
             "missing": run.missing}
+
+
+@register("simulate")
+def simulate_job(params: dict, progress) -> dict:
+    from .models import PlanRun
+    from .simulation import simulation_run_create
+
+    try:
+        plan_run = PlanRun.objects.get(pk=int(params.get("plan_run", 0)))
+    except (PlanRun.DoesNotExist, ValueError, TypeError):
+        raise JobError(f"no plan run {params.get('plan_run')!r} to simulate") from None
+
+    def report(k: int, n: int, step) -> None:
+        progress((k - 1) / max(n, 1), f"step {k} of {n}: ({' '.join(map(str, step))})")
+
+    try:
+        sim = simulation_run_create(plan_run=plan_run, plan_index=params.get("plan_index"), progress=report)
+    except PlanRequestError as exc:
+        raise JobError(str(exc)) from exc
+    failed = next((s for s in sim.report["steps"] if s["outcome"] == "failed"), None)
+    return {"simulation_run": sim.pk, "plan_run": plan_run.pk, "success": sim.success,
+            "sim_time": sim.report["sim_time"], "failed_step": failed}

@@ -36,3 +36,24 @@ class PlanRun(models.Model):
     @property
     def chosen(self):
         return self.result.get("chosen")
+
+
+class SimulationRun(models.Model):
+    """A plan run's chosen plan executed in the simulator: per-step outcomes, final checks, and the
+    self-contained meshcat replay of the motion."""
+
+    plan_run = models.ForeignKey(PlanRun, on_delete=models.CASCADE, related_name="simulations")
+    plan_index = models.PositiveIntegerField(default=0)
+    success = models.BooleanField(default=False)
+    report = models.JSONField(default=dict)  # ExecutionReport.to_dict()
+    replay_html = models.TextField(blank=True)
+    created_by = models.ForeignKey(
+        settings.AUTH_USER_MODEL, null=True, blank=True, on_delete=models.SET_NULL, related_name="simulation_runs"
+    )
+    created_at = models.DateTimeField(auto_now_add=True)
+
+    class Meta:
+        ordering = ["-created_at", "-id"]
+
+    def __str__(self) -> str:
+        return f"simulation {self.pk} of plan run {self.plan_run_id} ({'success' if self.success else 'failed'})"

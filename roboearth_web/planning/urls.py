@@ -9,5 +9,8 @@ urlpatterns = [
     path("runs/", views.run_list, name="run-list"),
     path("runs/create/", views.run_create, name="run-create"),
     path("runs/<int:pk>/", views.run_detail, name="run-detail"),
+    path("runs/<int:pk>/simulate/", views.run_simulate, name="run-simulate"),
     path("runs/<int:pk>/<str:name>", views.run_download, name="run-download"),
+    path("simulations/<int:pk>/", views.simulation_detail, name="simulation-detail"),
+    path("simulations/<int:pk>/replay.html", views.simulation_replay, name="simulation-replay"),
 ]

@@ -15,7 +15,7 @@ from roboearth_web.knowledge.permissions import check_can_view
 
 from . import selectors
 from .forms import PlanRequestForm
-from .models import PlanRun
+from .models import PlanRun, SimulationRun
 from .services import PlanRequestError, plan_run_create
 
 
@@ -100,3 +100,23 @@ def run_download(request, pk: int, name: str):
     response = HttpResponse(text, content_type=content_type)
     response["Content-Disposition"] = f'attachment; filename="run{pk}-{name}"'
     return response
+
+
+@require_POST
+@login_required
+def run_simulate(request, pk: int):
+    run = get_object_or_404(PlanRun, pk=pk)
+    job = job_create(kind="simulate", user=request.user, params={"plan_run": run.pk})
+    return redirect("jobs:detail", pk=job.pk)
+
+
+def simulation_detail(request, pk: int):
+    sim = get_object_or_404(SimulationRun.objects.select_related("plan_run"), pk=pk)
+    return render(request, "planning/simulation_detail.html", {"sim": sim})
+
+
+def simulation_replay(request, pk: int):
+    sim = get_object_or_404(SimulationRun, pk=pk)
+    if not sim.replay_html:
+        raise Http404(f"simulation {pk} has no recording")
+    return HttpResponse(sim.replay_html, content_type="text/html; charset=utf-8")

@@ -86,7 +86,7 @@ class TestDownload:
     def test_accept_header(self, client, test_bot):
         response = client.get(self.url(), HTTP_ACCEPT="application/ld+json, text/turtle;q=0.5")
         assert response["Content-Type"].startswith("application/ld+json")
-        assert response["Vary"] == "Accept"
+        assert "Accept" in [v.strip() for v in response["Vary"].split(",")]
         assert isinstance(json.loads(response.content), (list, dict))
 
     def test_rdf_clients_asking_the_page_are_sent_to_the_download(self, client, test_bot):

@@ -124,3 +124,24 @@ def test_plan_as_background_job(paper_kb, owner, django_capture_on_commit_callba
     assert job.status == Job.Status.SUCCEEDED, job.error
     run = PlanRun.objects.get(pk=job.result["plan_run"])
     assert run.executable and job.result["plans"] == len(run.plans)
+
+
+def test_simulate_the_chosen_plan_as_a_job(paper_kb, owner, client, django_capture_on_commit_callbacks):
+    """The Care-O-bot's tray plan, executed in PyBullet on the environment revision it was planned on."""
+    from roboearth_web.planning.models import SimulationRun
+
+    run = plan_run_create(task_iri=TASK, robot_iri=COB, environment_iri=WORLD, params=DROP_OFF)
+    client.force_login(owner)
+    with django_capture_on_commit_callbacks(execute=True):
+        response = client.post(reverse("planning:run-simulate", args=[run.pk]))
+    assert response.status_code == 302
+    job = Job.objects.get(kind="simulate")
+    assert job.status == Job.Status.SUCCEEDED, job.error
+    sim = SimulationRun.objects.get(pk=job.result["simulation_run"])
+    assert sim.success, sim.report
+    assert [s["step"] for s in sim.report["steps"]] == [list(map(str, s)) for s in run.plans[run.chosen]["steps"]]
+    assert all(c["ok"] for c in sim.report["checks"].values())
+    page = client.get(reverse("planning:simulation-detail", args=[sim.pk]))
+    assert b"success" in page.content and b"put-on-tray" in page.content
+    replay = client.get(reverse("planning:simulation-replay", args=[sim.pk]))
+    assert replay.status_code == 200 and b"<html" in replay.content[:2000].lower()

@@ -260,6 +260,24 @@ def test_explanation_names_the_first_failing_literal():
     assert "not-test / branch-1" in text and "fails at (not (ok ?x))" in text
 
 
+def test_explanation_reports_the_deepest_dead_end_in_its_state():
+    """Where the search got furthest: the steps done, and why the next task could not be done there."""
+    d = parse_domain("""(defdomain deliver (
+      (:operator (!move ?from ?to) ((at ?from) (road ?from ?to)) ((at ?from)) ((at ?to)))
+      (:operator (!drop ?p ?where) ((at ?where) (holding ?p)) ((holding ?p)) ((delivered ?p)))
+      (:method (deliver ?p ?to) () ((go ?to) (!drop ?p ?to)))
+      (:method (go ?to) here ((at ?to)) () step ((at ?x) (road ?x ?to)) ((!move ?x ?to)))))""", "d.lisp")
+    (p,) = parse_problems("(defproblem p deliver ((at a) (road a b) (holding parcel)) "
+                          "((!move a b) (deliver parcel c)))")
+    r = find_plans(d, p)
+    deepest = r.explanation.to_dict()["deepest"]
+    assert deepest["steps_done"] == 1 and deepest["last_steps"] == ["(!move a b)"]
+    (go,) = deepest["pending"]
+    assert go["task"] == "(go c)"
+    assert [(b["branch"], b["failed_literal"]) for b in go["branches"]] == [("here", "(at c)"),
+                                                                           ("step", "(road ?x c)")]
+
+
 def test_unknown_task_unbound_effect_and_unsupported_function_errors():
     """Domain author errors are typed, located and name the culprit."""
     with pytest.raises(UnknownTaskError, match="unknown task fly") as e:
@@ -383,3 +401,24 @@ def test_paper_like_navigation_with_recursion_and_a_door():
     shortest = find_plans(d, p, which="shortest", max_depth=200)
     assert [s.call() for s in shortest.plans[0].actions] == actions
     assert all(validate_plan(d, p, pl.steps).ok for pl in find_plans(d, p, which="all", max_depth=200).plans)
+
+
+def test_an_empty_task_list_has_the_empty_plan():
+    """SHOP2: with no tasks, seek-plans succeeds at once with the empty plan."""
+    d = shop_cases.domain("toy/basic-example.lisp")
+    (p,) = parse_problems("(defproblem nothing basic-example ((have banjo)) ())")
+    r = find_plans(d, p)
+    assert len(r.plans) == 1 and r.plans[0].steps == () and r.plans[0].cost == 0.0
+
+
+def test_time_limit_interrupts_a_long_proof():
+    """The time limit holds inside one precondition too: an exponential axiom proof is stopped."""
+    d = parse_domain("""(defdomain slow (
+      (:- (path ?x ?y) ((edge ?x ?y)) ((edge ?x ?z) (path ?z ?y) (never)))
+      (:- (never) ((missing)))
+      (:method (m) ((path n0 nowhere)) ((!a)))
+      (:operator (!a) () () ())))""", "slow.lisp")
+    edges = " ".join(f"(edge n{i} n{j})" for i in range(30) for j in range(i + 1, 30))
+    (p,) = parse_problems(f"(defproblem p slow ({edges}) ((m)))")
+    r = find_plans(d, p, time_limit=0.3)
+    assert r.limit == "time" and r.plans == () and r.stats.seconds < 3
