@@ -69,6 +69,8 @@ class _Effects:
 
     def _compile_item(self, e):
         e = strip(e)
+        if isinstance(e, Var):        # (:op (!!assert ?fact) :add (?fact)): an atom given at run time
+            return (ATOM, compile_pattern(e, self.scope), e)
         if not isinstance(e, tuple) or not e:
             raise ShopError(f"{e!r} is not an effect (an atom, (:protection atom) or (forall ...)){self.where}")
         if e[0] == ":protection":
@@ -101,6 +103,8 @@ class _Effects:
                     raise UnboundVariableError(
                         f"unbound variable {names} in the {self.what} effect {format_term(form)}"
                         f"{self.where}: bind it in the precondition or the operator's head")
+                if pat[0] == "v" and isinstance(value, tuple) and value and value[0] == ":protection":
+                    kind, value = PROT, value[1]
                 item = (kind, value)
                 if len(out) and item in out:
                     continue

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .conditions import Condition, Scope, compile_pattern, normalize
+from .conditions import Condition, Scope, TimeUp, compile_pattern, normalize
 from .errors import ShopError
 from .lisp import UNBOUND, strip
 from .network import top_tasks
@@ -20,7 +20,7 @@ from .terms import Var, format_term
 class BranchReport:
     method: str
     branch: str
-    outcome: str             # "head-mismatch" | "precondition-failed" | "applicable"
+    outcome: str             # "head-mismatch" | "precondition-failed" | "applicable" | "not-evaluated"
     failed_literal: str | None = None
     line: int | None = None
 
@@ -84,6 +84,8 @@ def _report_lines(tasks) -> list:
                 lines.append(f"  {b.method} / {b.branch}{where}: fails at {b.failed_literal}")
             elif b.outcome == "head-mismatch":
                 lines.append(f"  {b.method} / {b.branch}{where}: the head does not match the task")
+            elif b.outcome == "not-evaluated":
+                lines.append(f"  {b.method} / {b.branch}{where}: not evaluated: {b.failed_literal}")
             elif b.branch == "operator":
                 lines.append(f"  {b.method}{where}: applicable here; the plan fails after it")
             else:
@@ -129,6 +131,8 @@ def _first_failing(pre, head_pats, args, ctx) -> tuple[str, str | None]:
             ok = cond.first(env) is not None
         except ShopError as exc:
             return "precondition-failed", f"{shown} ({exc})"
+        except TimeUp:
+            return "not-evaluated", f"{shown} (proving it took longer than the explanation's time budget)"
         if not ok:
             return "precondition-failed", shown
     return "applicable", None
@@ -157,10 +161,13 @@ def _dead_end_report(planner, problem, node) -> DeadEnd | None:
     steps = planner.steps_of(node)
     state = State(problem.state)
     planner.ctx.state = state
-    for step in steps:
-        cop = planner.operator(step.name)
-        if cop is None or planner.apply(cop, step.args, {}, state) is None:
-            return None       # cannot happen for steps the search applied; be safe rather than wrong
+    try:
+        for step in steps:
+            cop = planner.operator(step.name)
+            if cop is None or planner.apply(cop, step.args, {}, state) is None:
+                return None   # cannot happen for steps the search applied; be safe rather than wrong
+    except TimeUp:
+        return None
     top = node[1]
     immediate = [leaf for leaf in top if leaf.immediate]
     pending = immediate[:1] or list(top[:5])

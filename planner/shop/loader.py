@@ -71,13 +71,15 @@ def domain_from_form(form, source: str) -> Domain:
         kind = item[0]
         if kind == ":operator":
             operators.append(operator_from_form(item, source))
+        elif kind == ":op":
+            operators.append(op_from_form(item, source))
         elif kind == ":method":
             methods.append(method_from_form(item, source))
         elif kind == ":-":
             axioms.append(axiom_from_form(item, source))
         else:
             raise ShopSyntaxError(
-                f"unsupported domain item {kind!r}: the planner reads :operator, :method and :- items",
+                f"unsupported domain item {kind!r}: the planner reads :operator, :op, :method and :- items",
                 **_pos(item, source))
     return Domain(name=name, operators=tuple(operators), methods=tuple(methods), axioms=tuple(axioms),
                   source=source)
@@ -136,6 +138,31 @@ def operator_from_form(item, source) -> Operator:
             "precondition, delete list, add list and an optional cost", **_pos(item, source))
     return Operator(head=head, precondition=pre, delete=_effects(dele), add=_effects(add), cost=cost,
                     line=getattr(item, "line", None))
+
+
+_OP_KEYS = {":precond": "precondition", ":delete": "delete", ":add": "add", ":cost": "cost"}
+
+
+def op_from_form(item, source) -> Operator:
+    """SHOP3's keyword form ``(:op (!name ?args) :precond P :delete D :add A :cost C)``; every
+    keyword is optional."""
+    if len(item) < 2:
+        raise ShopSyntaxError("(:op (!name ?args) [:precond P] [:delete D] [:add A] [:cost C]) needs a head",
+                              **_pos(item, source))
+    head = _check_head(item[1], item, source, "an operator", True)
+    parts = {"precondition": (), "delete": (), "add": (), "cost": 1.0}
+    rest = item[2:]
+    if len(rest) % 2:
+        raise ShopSyntaxError(f"operator {head[0]}: (:op ...) takes keyword/value pairs after the head",
+                              **_pos(item, source))
+    for key, value in zip(rest[::2], rest[1::2]):
+        field_name = _OP_KEYS.get(key)
+        if field_name is None:
+            raise ShopSyntaxError(f"operator {head[0]}: unknown keyword {key!r}; (:op ...) accepts "
+                                  + ", ".join(_OP_KEYS), **_pos(item, source))
+        parts[field_name] = value
+    return Operator(head=head, precondition=parts["precondition"], delete=_effects(parts["delete"]),
+                    add=_effects(parts["add"]), cost=parts["cost"], line=getattr(item, "line", None))
 
 
 def method_from_form(item, source) -> Method:

@@ -9,7 +9,10 @@ from .terms import format_term
 
 @dataclass(frozen=True, slots=True)
 class Step:
-    """One operator application: ``Step("!move-to", ("amigo-robot1", "start-region", "x"), 1.0)``."""
+    """One operator application: ``Step("!move-to", ("amigo-robot1", "start-region", "x"), 1.0)``.
+
+    Arguments are symbols (``str``, lower case) or numbers; an operator whose argument is itself a
+    list, like logistics' ``(!add-protection (truck-at t1 l1))``, gets a tuple there."""
 
     name: str
     args: tuple
@@ -84,6 +87,9 @@ class PlanTree:
 
 @dataclass(frozen=True, slots=True)
 class Plan:
+    """Steps in order (internal ``!!`` operators included; ``actions`` leaves them out), the total
+    cost, and the decomposition tree that produced it (not part of equality)."""
+
     steps: tuple
     cost: float = 0.0
     tree: PlanTree | None = field(default=None, compare=False)
@@ -114,6 +120,9 @@ def _cost_text(cost) -> str:
 
 @dataclass(frozen=True, slots=True)
 class Stats:
+    """Search statistics: nodes generated, generators exhausted (backtracks), wall seconds, plans
+    found, and axiom calls (``inferences``)."""
+
     nodes_expanded: int = 0
     backtracks: int = 0
     seconds: float = 0.0
@@ -128,6 +137,10 @@ class Stats:
 
 @dataclass(frozen=True, slots=True)
 class SearchResult:
+    """``plans`` (for shortest/cheapest: the best one), ``limit`` (None, "time", "nodes" or "depth":
+    what stopped the search early; the plans are then the best found so far), ``stats``, and, when no
+    plan was found, an ``explanation`` (:class:`planner.shop.explain.Explanation`)."""
+
     plans: tuple
     stats: Stats
     limit: str | None = None

@@ -297,46 +297,51 @@ class Planner:
         explanation = None
         if not plans:
             from .explain import explain_failure
-            explanation = explain_failure(self, problem, dead_end)
+            # explaining re-proves preconditions, which can be as slow as the search: bound it too
+            budget = 2.0 if time_limit is None else max(0.2, min(2.0, 0.2 * time_limit))
+            self.ctx.deadline = time.perf_counter() + budget
+            try:
+                explanation = explain_failure(self, problem, dead_end)
+            finally:
+                self.ctx.deadline = None
         return SearchResult(plans=tuple(plans), stats=stats, limit=limit, explanation=explanation)
 
     def _expand(self, node, state):
-        top = node[1]
+        """The successors of a search node, one at a time (SHOP's seek-plans for one node): the
+        first :immediate top task if there is one, otherwise every top task in order."""
+        net, top, plan, cost, nact, depth, bindings, events = node
+        chosen = top
         for leaf in top:
             if leaf.immediate:
-                yield from self._expand_task(node, leaf, state)
-                return
-        for leaf in top:
-            yield from self._expand_task(node, leaf, state)
-
-    def _expand_task(self, node, leaf, state):
-        net, top, plan, cost, nact, depth, bindings, events = node
-        args = leaf.args if leaf.ground else resolve(leaf.args, bindings)
-        if leaf.primitive:
-            cop = self.operator(leaf.name)
-            if cop is None:
-                raise UnknownTaskError(f"unknown operator {leaf.name}: the domain defines no "
-                                       f"(:operator ({leaf.name} ...) ...)", source=self.domain.source)
-            res = self.apply(cop, args, bindings, state)
-            if res is None:
-                return
-            step, nb = res
-            new_net, new_top = complete(net, top, leaf)
-            yield (new_net, new_top, (step, plan), cost + step.cost,
-                   nact + (0 if step.internal else 1), depth + 1, nb, (("s", leaf, step), events))
-            return
-        cms = self.methods(leaf.name)
-        if not cms:
-            raise UnknownTaskError(f"unknown task {leaf.name}: the domain defines no method for it",
-                                   source=self.domain.source)
-        for cm in cms:
-            for name, alt, nb in self.reductions(cm, args, bindings, leaf.ground):
-                if alt is None:
-                    new_net, new_top = complete(net, top, leaf)
-                else:
-                    new_net, new_top = reduce(net, top, leaf, alt)
-                yield (new_net, new_top, plan, cost, nact, depth + 1, nb,
-                       (("r", leaf, cm.name, name, alt), events))
+                chosen = (leaf,)
+                break
+        for leaf in chosen:
+            args = leaf.args if leaf.ground else resolve(leaf.args, bindings)
+            if leaf.primitive:
+                cop = self._ops.get(leaf.name) or self.operator(leaf.name)
+                if cop is None:
+                    raise UnknownTaskError(f"unknown operator {leaf.name}: the domain defines no "
+                                           f"(:operator ({leaf.name} ...) ...)", source=self.domain.source)
+                res = self.apply(cop, args, bindings, state)
+                if res is None:
+                    continue
+                step, nb = res
+                new_net, new_top = complete(net, top, leaf)
+                yield (new_net, new_top, (step, plan), cost + step.cost,
+                       nact + (0 if step.internal else 1), depth + 1, nb, (("s", leaf, step), events))
+                continue
+            cms = self._methods.get(leaf.name) or self.methods(leaf.name)
+            if not cms:
+                raise UnknownTaskError(f"unknown task {leaf.name}: the domain defines no method for it",
+                                       source=self.domain.source)
+            for cm in cms:
+                for name, alt, nb in self.reductions(cm, args, bindings, leaf.ground):
+                    if alt is None:
+                        new_net, new_top = complete(net, top, leaf)
+                    else:
+                        new_net, new_top = reduce(net, top, leaf, alt)
+                    yield (new_net, new_top, plan, cost, nact, depth + 1, nb,
+                           (("r", leaf, cm.name, name, alt), events))
 
     def steps_of(self, node) -> list:
         steps = []

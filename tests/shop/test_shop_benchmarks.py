@@ -31,6 +31,7 @@ def _goals(case, problem):
 
 @pytest.mark.parametrize("name", SUBSET)
 def test_benchmark_plan_is_valid_and_identical_to_shop3(name):
+    """Validator, goal check, and step-for-step equality with SHOP3 4.3.1 reference plan."""
     case = CASES[name]
     domain, problem = _load(case)
     result = find_plans(domain, problem)

@@ -215,6 +215,7 @@ def test_limits_return_what_was_found_and_never_hang():
 
 
 def test_progress_reports_nodes_expanded():
+    """The progress callback gets the number of nodes expanded, increasing, and a final count."""
     d, p = _modes("((forever))")
     seen = []
     find_plans(d, p, max_depth=5000, progress=seen.append)
@@ -336,6 +337,7 @@ def test_depth_cut_is_not_a_limit_when_a_first_plan_is_found():
 
 
 def test_endless_axiom_recursion_is_a_shop_error():
+    """SHOP2 manual, axioms: a recursive axiom without a reachable base case is reported, not a crash."""
     d = parse_domain("(defdomain r ((:- (p ?x) ((p ?x))) (:method (m) ((p 1)) ((!a))) "
                      "(:operator (!a) () () ())))", "r.lisp")
     (p,) = parse_problems("(defproblem pr r () ((m)))")
@@ -422,3 +424,14 @@ def test_time_limit_interrupts_a_long_proof():
     (p,) = parse_problems(f"(defproblem p slow ({edges}) ((m)))")
     r = find_plans(d, p, time_limit=0.3)
     assert r.limit == "time" and r.plans == () and r.stats.seconds < 3
+
+
+def test_effect_items_given_by_variables():
+    """SHOP3 domains assert facts handed over whole: (:op (!!assert ?fact) :add (?fact))."""
+    d = parse_domain("""(defdomain facts (
+       (:op (!!assert ?fact) :add (?fact))
+       (:op (!use ?x) :precond ((ready ?x)))
+       (:method (prepare-and-use ?x) () ((!!assert (ready ?x)) (!use ?x)))))""", "facts.lisp")
+    (p,) = parse_problems("(defproblem p facts () ((prepare-and-use cup)))")
+    r = find_plans(d, p)
+    assert [s.call() for s in r.plans[0].steps] == [("!!assert", ("ready", "cup")), ("!use", "cup")]

@@ -24,6 +24,7 @@ def ev(text, x=UNBOUND, y=UNBOUND, lst=UNBOUND):
     ("(variablep '?x)", ()), ("(list ?x '?y)", (3, "b")),
 ])
 def test_safe_functions(text, expected):
+    """SHOP2 manual, eval/call: arithmetic, comparison, eq/equal/member/length, quoted symbols."""
     assert ev(text, x=3, y="b", lst=(1, 2, 3)) == expected
 
 
@@ -41,11 +42,13 @@ def test_unquoted_symbol_value_is_an_unbound_lisp_variable():
 @pytest.mark.parametrize("text, name", [("(run-program \"ls\")", "run-program"), ("(funcall #'eval 1)", "funcall"),
                                         ("(sort '(3 1) #'my-less)", "sort")])
 def test_anything_else_is_refused_by_name(text, name):
+    """Issue 3: any function outside the safe set is a clear error naming it, never a Python eval."""
     with pytest.raises(UnsupportedFunctionError, match=f"'{name}'"):
         ev(text)
 
 
 def test_type_errors_are_reported_not_crashes():
+    """A wrong argument is a LispEvaluationError a domain author can read."""
     with pytest.raises(LispEvaluationError, match="not a number"):
         ev("(+ 'a 1)")
     with pytest.raises(LispEvaluationError, match="division by zero"):

@@ -40,6 +40,7 @@ def test_comments_quotes_and_dotted_lists():
     ("(a . b c)", 1, 4, "exactly one form"),
 ])
 def test_malformed_input_reports_file_line_and_column(text, line, column, fragment):
+    """Reader errors point at the innermost unclosed list / the stray character."""
     with pytest.raises(ShopSyntaxError) as err:
         read_all(text, "broken.lisp")
     e = err.value
@@ -106,6 +107,7 @@ def test_defproblem_shop2_and_shop3_forms_and_make_problem():
 
 
 def test_no_defdomain_is_a_clear_error():
+    """Shape errors name the form and what a correct one looks like."""
     with pytest.raises(ShopSyntaxError, match="no \\(defdomain"):
         parse_domain("(in-package :shop-user) (defun f () nil)", "empty.lisp")
     with pytest.raises(ShopSyntaxError, match="unsupported domain item ':pddl-action'"):
@@ -129,3 +131,20 @@ def test_parse_plan_reads_shop_output_forms():
     assert len(ref.steps) == 124 and ref.steps[10].args == (("truck-at", "truck6-1", "loc6-3"),)
     with pytest.raises(ShopSyntaxError):
         parse_plan("((drop banjo))")
+
+
+def test_shop3_keyword_operators():
+    """SHOP3's (:op head :precond P :delete D :add A :cost C), every keyword optional."""
+    d = parse_domain("""(defdomain sar (
+       (:op (!move-to ?agent ?location ?destination)
+        :add ((in ?agent ?destination))
+        :delete ((in ?agent ?location))
+        :precond (in ?agent ?location))
+       (:op (!!assert ?fact) :add (?fact))
+       (:op (!rest) :cost 0.5)))""", "sar.lisp")
+    move = d.operator("!move-to")
+    assert move.precondition == ("in", Var("?agent"), Var("?location"))
+    assert move.delete == (("in", Var("?agent"), Var("?location")),) and move.cost == 1.0
+    assert d.operator("!!assert").add == (Var("?fact"),) and d.operator("!rest").cost == 0.5
+    with pytest.raises(ShopSyntaxError, match="unknown keyword ':effect'"):
+        parse_domain("(defdomain x ((:op (!a) :effect ())))", "x.lisp")

@@ -4,6 +4,7 @@ from planner.shop.state import State
 
 
 def test_newest_first_and_undo_reinserts_in_front():
+    """SHOP3's :mixed state (state-utils.lisp): pushnew puts new atoms first; retracting a delete re-pushes."""
     s = State([("on", "a", "b"), ("on", "c", "d"), ("clear", "a")])
     pi = s.index[("on", 2)]
     assert list(reversed(pi.all)) == [("on", "c", "d"), ("on", "a", "b")]
@@ -23,6 +24,7 @@ def test_newest_first_and_undo_reinserts_in_front():
 
 
 def test_nested_list_arguments_are_indexed_by_element():
+    """Blocks-world goals (goal (on ?x ?y)) are found through the element index, in state order."""
     s = State([("goal", ("on", "a", "b")), ("goal", ("clear", "a")), ("goal", ("on", "c", "a"))])
     deep = s.index[("goal", 1)].deep
     assert list(deep[(0, 1)]["a"]) == [("goal", ("on", "a", "b")), ("goal", ("clear", "a"))]
@@ -31,6 +33,7 @@ def test_nested_list_arguments_are_indexed_by_element():
 
 
 def test_adding_present_or_deleting_absent_atoms_is_not_logged():
+    """As SHOP3: only real changes go on the undo log."""
     s = State([("p",)])
     mark = s.mark()
     s.add(("p",))
@@ -39,6 +42,7 @@ def test_adding_present_or_deleting_absent_atoms_is_not_logged():
 
 
 def test_protection_counts_are_undone():
+    """SHOP2 manual, protections: counts go up and down and are restored on backtracking."""
     s = State([("p",)])
     mark = s.mark()
     s.protect(("p",))
