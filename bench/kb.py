@@ -14,30 +14,16 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 from pathlib import Path
+
+from machine import describe  # bench/machine.py, beside this script
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 os.environ["DATABASE_URL"] = "sqlite:///:memory:"
 os.environ.setdefault("DJANGO_SETTINGS_MODULE", "roboearth_web.settings.test")
-
-
-def machine() -> str:
-    cpu = platform.processor() or "unknown cpu"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    import rdflib
-
-    return (f"{platform.node()}: {cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}, rdflib {rdflib.__version__}")
 
 
 def best(fn, repeat: int) -> float:
@@ -74,7 +60,7 @@ def main() -> int:
 
     owner = get_user_model().objects.create_user("bench", password="bench-password")
 
-    print(f"machine: {machine()}")
+    print(f"machine: {describe(f'rdflib {rdflib.__version__}')}")
     print(f"best of {args.repeat} runs; times in milliseconds\n")
     print(f"{'file':62} {'bytes':>8} {'triples':>7} {'rdflib':>8} {'safe':>8} {'import':>8}")
     totals = {"rdflib": 0.0, "safe": 0.0, "import": 0.0}

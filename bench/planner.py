@@ -17,21 +17,13 @@ import sys
 import time
 from pathlib import Path
 
+from machine import describe  # bench/machine.py, beside this script
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from planner.shop import find_plans, parse_domain, parse_plan, parse_problems  # noqa: E402
 from planner.shop.benchmarks import benchmark_cases, shop3_figures  # noqa: E402
 from planner.shop.validate import validate_plan  # noqa: E402
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def goal_atoms(case, problem):
@@ -108,8 +100,7 @@ def main(argv=None) -> int:
               f"to SHOP3's plan, our CPU {sum(r[4] for r in rs):.2f} s vs SHOP3 {sum(r[6] for r in rs):.2f} s, "
               f"median ratio {statistics.median(r[7] for r in rs):.2f}")
     print(f"median ratio (ours / SHOP3), all {len(rows)} problems: {statistics.median(ratios):.2f}")
-    print(f"machine: {cpu_model()}, {platform.python_implementation()} {platform.python_version()}, "
-          f"{platform.system()} {platform.machine()}")
+    print(f"machine: {describe(platform.python_implementation(), platform.machine())}")
     return 0 if all(r[8] for r in rows) else 1
 
 

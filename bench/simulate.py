@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import sys
 import time
 from pathlib import Path
+
+from machine import describe  # bench/machine.py, beside this script
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -27,16 +28,6 @@ from simulator.replay import write_replay_html  # noqa: E402
 from simulator.semantic_map import read_semantic_map  # noqa: E402
 
 CASES = (("amigo", "amigo-paper-plan.json"), ("cob3-4", "cob-paper-plan.shop"))
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def measure(world_map, robot: str, plan: str):
@@ -82,8 +73,8 @@ def main(argv=None) -> int:
         for robot, m in rows:
             print("  ".join(f"{v:>14}" for v in (robot,) + fmt(m)))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"\nmachine: {cpu_model()}, {os.cpu_count()} cores, load average {load:.2f}; Python "
-          f"{platform.python_version()}; median of {args.repeat} run(s) per robot, 1/120 s physics steps")
+    print(f"\nmachine: {describe(f'load average {load:.2f}')}; median of {args.repeat} run(s) per robot, "
+          "1/120 s physics steps")
     return 0
 
 

@@ -18,27 +18,19 @@ from pathlib import Path
 
 import pytest
 
+from roboearth_web.knowledge import shared_data
+
 REPO = Path(__file__).resolve().parent.parent
 _NOT_RUN: list[str] = []
 
 
-def find_shared_dir() -> Path:
-    env = os.environ.get("ROBOEARTH_SHARED")
-    candidates = [Path(env)] if env else []
-    candidates += [REPO.parent / "shared", REPO.parent.parent / "shared"]
-    for c in candidates:
-        if (c / "corpus").is_dir():
-            return c
-    raise RuntimeError(
-        "the shared real-data folder was not found (looked at "
-        + ", ".join(str(c) for c in candidates)
-        + "); set ROBOEARTH_SHARED to the folder holding corpus/ and benchmarks/"
-    )
-
-
 @pytest.fixture(scope="session")
 def shared_dir() -> Path:
-    return find_shared_dir()
+    found = shared_data.shared_dir()
+    if found is None:
+        raise RuntimeError("the shared real-data folder (corpus/, benchmarks/) was not found beside the "
+                           "repository; set ROBOEARTH_SHARED to it")
+    return found
 
 
 def _in_ci() -> bool:

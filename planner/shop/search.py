@@ -362,7 +362,6 @@ class Planner:
             e = e[1]
         events.reverse()
         info = {}
-        step_no = {}
         index = 0
         for ev in events:
             if ev[0] == "s":

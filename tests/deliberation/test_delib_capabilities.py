@@ -3,13 +3,12 @@ and equal to what an owlrl OWL-RL closure concludes."""
 from __future__ import annotations
 
 import owlrl
-import pytest
 from rdflib import Graph, URIRef
 from rdflib.namespace import OWL, RDF, RDFS
 
 from planner.deliberation.capabilities import RobotCapabilities, match, recipes_in, robots_in
 from planner.deliberation.knowledge import Knowledge
-from planner.deliberation.namespaces import KNOWROB, SRDL_CAP
+from planner.deliberation.namespaces import SRDL_CAP
 
 from deliberation_data import AMIGO, COB, PIONEER, TASK
 

@@ -2,7 +2,6 @@
 domain and problem -> all plans -> the shortest chosen -> CPL."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 from rdflib import Graph

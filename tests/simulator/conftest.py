@@ -3,7 +3,6 @@ paper's plans run once per session (each run is seconds of physics; several test
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
@@ -13,15 +12,9 @@ DATA = Path(__file__).resolve().parent / "data"
 PAPER_WORLD = REPO / "fixtures" / "environment" / "paper-world.owl"
 
 
-def shared_dir() -> Path:
-    """``$ROBOEARTH_SHARED`` if set, else ``../shared`` beside the repository (as CI lays it out)."""
-    env = os.environ.get("ROBOEARTH_SHARED")
-    return Path(env) if env else REPO.parent / "shared"
-
-
 @pytest.fixture(scope="session")
-def corpus() -> Path:
-    path = shared_dir() / "corpus"
+def corpus(shared_dir) -> Path:
+    path = shared_dir / "corpus"
     assert path.is_dir(), f"the shared corpus is missing at {path}; set ROBOEARTH_SHARED"
     return path
 
