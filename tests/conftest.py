@@ -76,6 +76,34 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:  # no
     terminalreporter.write_line("database: SQLite (set DATABASE_URL to run the suite on PostgreSQL, as CI does)")
 
 
+# Debian's chromium through Playwright, never a downloaded browser; without the background-networking
+# flags it floods the closed network with refused connections; swiftshader gives WebGL headless.
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync", "--no-first-run", "--disable-quic", "--use-angle=swiftshader",
+                 "--enable-unsafe-swiftshader"]
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    """A headless Chromium browser for the module's tests."""
+    from playwright.sync_api import sync_playwright
+
+    # Playwright's sync API keeps an event loop running in this thread while it is open, and Django
+    # refuses ORM calls (test setup and the database flush after each test) when it sees one.
+    previous = os.environ.get("DJANGO_ALLOW_ASYNC_UNSAFE")
+    os.environ["DJANGO_ALLOW_ASYNC_UNSAFE"] = "true"
+    try:
+        with sync_playwright() as playwright:
+            browser = playwright.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+            yield browser
+            browser.close()
+    finally:
+        if previous is None:
+            os.environ.pop("DJANGO_ALLOW_ASYNC_UNSAFE", None)
+        else:
+            os.environ["DJANGO_ALLOW_ASYNC_UNSAFE"] = previous
+
+
 @pytest.fixture(scope="session")
 def celery_worker(django_db_setup, django_db_blocker):  # noqa: ARG001
     """A real Celery worker process consuming this run's queue, on this run's test database."""

@@ -3,6 +3,7 @@ input, calls one selector or service, renders."""
 from django.contrib.auth.decorators import login_required
 from django.http import Http404, HttpResponse
 from django.shortcuts import get_object_or_404, redirect, render
+from django.views.decorators.clickjacking import xframe_options_sameorigin
 from django.views.decorators.http import require_POST
 
 from planner.deliberation.capabilities import robots_in
@@ -115,6 +116,7 @@ def simulation_detail(request, pk: int):
     return render(request, "planning/simulation_detail.html", {"sim": sim})
 
 
+@xframe_options_sameorigin  # the simulation page shows it in an iframe; the site default is DENY
 def simulation_replay(request, pk: int):
     sim = get_object_or_404(SimulationRun, pk=pk)
     if not sim.replay_html:

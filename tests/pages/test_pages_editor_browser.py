@@ -2,39 +2,14 @@
 parse error the caret lands on the line the error names, and long entity lists filter as one types."""
 from __future__ import annotations
 
-import os
-
 import pytest
 from django.contrib.auth.models import User
 from pages_sources import TEST_BOT_TTL
-from playwright.sync_api import sync_playwright
 
 from roboearth_web.knowledge import services
 from roboearth_web.knowledge.models import Document
 
 pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
-
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--no-first-run", "--disable-quic"]
-
-
-@pytest.fixture(scope="module")
-def chromium():
-    # Playwright's sync API keeps an event loop running in this thread while it is open, and Django
-    # refuses ORM calls (test setup and the database flush after each test) when it sees one.
-    previous = os.environ.get("DJANGO_ALLOW_ASYNC_UNSAFE")
-    os.environ["DJANGO_ALLOW_ASYNC_UNSAFE"] = "true"
-    try:
-        with sync_playwright() as playwright:
-            browser = playwright.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-            yield browser
-            browser.close()
-    finally:
-        if previous is None:
-            os.environ.pop("DJANGO_ALLOW_ASYNC_UNSAFE", None)
-        else:
-            os.environ["DJANGO_ALLOW_ASYNC_UNSAFE"] = previous
-
 
 @pytest.fixture
 def browser_page(chromium, live_server, django_user_model):

@@ -145,3 +145,4 @@ def test_simulate_the_chosen_plan_as_a_job(paper_kb, owner, client, django_captu
     assert b"success" in page.content and b"put-on-tray" in page.content
     replay = client.get(reverse("planning:simulation-replay", args=[sim.pk]))
     assert replay.status_code == 200 and b"<html" in replay.content[:2000].lower()
+    assert replay["X-Frame-Options"] == "SAMEORIGIN"  # the simulation page frames it

@@ -13,11 +13,6 @@ import umsgpack
 from simulator.recording import Recording
 from simulator.replay import scene_commands, write_replay_html
 
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--no-first-run", "--disable-quic", "--use-angle=swiftshader",
-                 "--enable-unsafe-swiftshader"]
-
-
 @pytest.fixture(scope="module")
 def recording(plan_runs) -> Recording:
     return plan_runs.run("amigo", "amigo-paper-plan.json").recording
@@ -54,9 +49,8 @@ def test_replay_page_is_self_contained(recording):
 
 
 @pytest.mark.browser
-def test_replay_renders_the_scene_in_headless_chromium(recording, tmp_path):
+def test_replay_renders_the_scene_in_headless_chromium(recording, tmp_path, chromium):
     from PIL import Image, ImageChops
-    from playwright.sync_api import sync_playwright
 
     scene = tmp_path / "replay.html"
     scene.write_text(write_replay_html(recording), encoding="utf-8")
@@ -64,22 +58,17 @@ def test_replay_renders_the_scene_in_headless_chromium(recording, tmp_path):
     empty.write_text(write_replay_html(Recording(nodes=[], frames=[{"x": (0, 0, 0, 0, 0, 0, 1)}], times=[0.0])),
                      encoding="utf-8")
     shots = {}
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-        try:
-            for name, path in (("scene", scene), ("empty", empty)):
-                page = browser.new_page(viewport={"width": 640, "height": 480})
-                errors = []
-                page.on("pageerror", lambda e: errors.append(str(e)))
-                page.goto(path.as_uri())
-                page.wait_for_function("window.replayReady === true", timeout=30000)
-                page.wait_for_timeout(800)
-                canvas = page.locator("canvas").first
-                shots[name] = Image.open(io.BytesIO(canvas.screenshot())).convert("RGB")
-                assert errors == [], errors
-                page.close()
-        finally:
-            browser.close()
+    for name, path in (("scene", scene), ("empty", empty)):
+        page = chromium.new_page(viewport={"width": 640, "height": 480})
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(path.as_uri())
+        page.wait_for_function("window.replayReady === true", timeout=30000)
+        page.wait_for_timeout(800)
+        canvas = page.locator("canvas").first
+        shots[name] = Image.open(io.BytesIO(canvas.screenshot())).convert("RGB")
+        assert errors == [], errors
+        page.close()
     img = shots["scene"]
     assert img.size[0] >= 600 and img.size[1] >= 400
     pixels = np.asarray(img).reshape(-1, 3)
