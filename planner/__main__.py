@@ -13,11 +13,12 @@ import sys
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog="python -m planner",
+    from planner.shop import cli as shop_cli
+    # usage errors exit 3 (bad input) in both commands, as their exit statuses promise; 2 is "a limit"
+    parser = shop_cli.ArgumentParser(prog="python -m planner",
                                      description="HTN planning (SHOP2 semantics) and the deliberation layer")
     sub = parser.add_subparsers(dest="command", metavar="{shop,instantiate}")
     sub.required = True
-    from planner.shop import cli as shop_cli
     shop = sub.add_parser("shop", help="plan with a SHOP2 domain and problem file",
                           description=shop_cli.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     shop_cli.add_arguments(shop)

@@ -121,11 +121,15 @@ class AnnotationReader:
     def operator(self, node) -> Operator:
         where = str(node)
         cost = self.kb.literal(node, PLAN.hasCost, 1.0)
+        try:
+            cost = float(cost)
+        except (TypeError, ValueError):
+            raise AnnotationError(f"{where}: plan:hasCost {str(cost)!r} is not a number (an xsd:double, e.g. 1.0)") from None
         head = self.head(node, where)
         if not head.name.startswith("!"):
             raise AnnotationError(f"{where}: an operator's head must start with '!' (found {head.name})")
         return Operator(head, self.precondition(node, where), self.atom_list(node, PLAN.hasDeleteEffects, where),
-                        self.atom_list(node, PLAN.hasAddEffects, where), float(cost), where)
+                        self.atom_list(node, PLAN.hasAddEffects, where), cost, where)
 
     def method(self, node) -> Method:
         where = str(node)

@@ -49,14 +49,18 @@ def run(args) -> int:
     except DeliberationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 3
-    if args.shop_out and result.domain_text:
-        out = Path(args.shop_out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "domain.lisp").write_text(result.domain_text)
-        (out / "problem.lisp").write_text(result.problem_text)
-    if args.cpl_out and result.cpl:
-        Path(args.cpl_out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.cpl_out).write_text(result.cpl)
+    try:
+        if args.shop_out and result.domain_text:
+            out = Path(args.shop_out)
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "domain.lisp").write_text(result.domain_text)
+            (out / "problem.lisp").write_text(result.problem_text)
+        if args.cpl_out and result.cpl:
+            Path(args.cpl_out).parent.mkdir(parents=True, exist_ok=True)
+            Path(args.cpl_out).write_text(result.cpl)
+    except OSError as exc:  # --cpl-out naming a folder, --shop-out naming a file, no permission ...
+        print(f"error: cannot write {exc.filename}: {exc.strerror}", file=sys.stderr)
+        return 3
     if args.json:
         print(json.dumps(result.to_dict(), indent=2))
     else:

@@ -86,13 +86,24 @@ def _topological(designators: dict[str, Designator]) -> list[Designator]:
     return out
 
 
-def _step_form(step) -> str:
+def _lisp_string(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _step_form(step, defined: frozenset = frozenset()) -> str:
+    """One step; an argument with a designator is spliced in (``,coke1``), any other argument (a
+    constant of the annotations that names no individual, a literal) stays data inside the backquote,
+    so no comma ever refers to a variable that is not bound."""
     args = []
     for a in step.args:
         if isinstance(a, (int, float)):
             args.append(repr(a))
+        elif str(a) in defined:
+            args.append("," + str(a))
+        elif _LISP_SYMBOL.match(str(a)) and not re.fullmatch(r"[0-9.+-]+", str(a)):
+            args.append(str(a))
         else:
-            args.append("," + _check_symbol(str(a)))
+            args.append(_lisp_string(str(a)))
     return "(achieve-operator `(" + " ".join([step.name, *args]) + "))"
 
 
@@ -101,6 +112,7 @@ def write_cpl(steps, facts: tuple[Atom, ...], symbols: dict[str, SymbolInfo], *,
     """The CPL program for ``steps`` (internal ``!!`` operators are left out: they move nothing)."""
     actions = [s for s in steps if not s.name.startswith("!!")]
     designators = designators_for(actions, facts, symbols)
+    defined = frozenset(d.name for d in designators)
     lines = [f";;; {c}" for c in comment.splitlines()] if comment else []
     lines.append(f"(def-cram-function {_check_symbol(name)} ()")
     lines.append("  (with-designators")
@@ -110,6 +122,6 @@ def write_cpl(steps, facts: tuple[Atom, ...], symbols: dict[str, SymbolInfo], *,
     else:
         lines.append("      ()")
     for s in actions:
-        lines.append("    " + _step_form(s))
+        lines.append("    " + _step_form(s, defined))
     lines[-1] += "))"
     return "\n".join(lines) + "\n"

@@ -163,6 +163,8 @@ class Deliberation:
         kb.require(task, "task")
         kb.require(robot, "robot")
         kb.require(environment, "environment")
+        for prop, value in params.items():  # a typo here would only show up as "no plan"
+            kb.require(URIRef(value), f"parameter {local_name(prop)}")
         progress("match", {})
         report = match(kb, task, robot, RobotCapabilities(kb, robot))
         t2 = time.perf_counter()

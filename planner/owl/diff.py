@@ -32,6 +32,10 @@ _RESTRICTION_VALUES = {
     OWL.allValuesFrom: "only",
     OWL.hasValue: "value",
 }
+# Canonical blank-node keys longer than this stand for themselves by their digest (keeps them linear).
+_MAX_KEY_CHARS = 512
+# Readable renderings of blank nodes nested deeper than this are abbreviated to "[...]".
+_MAX_READABLE_DEPTH = 64
 _CARDINALITIES = {
     OWL.cardinality: "exactly", OWL.qualifiedCardinality: "exactly",
     OWL.minCardinality: "min", OWL.minQualifiedCardinality: "min",
@@ -165,17 +169,24 @@ class _Renderer:
             lines.extend(self._closure_of(o))
         return lines
 
-    def _closure_of(self, node: BNode, seen: set[BNode] | None = None) -> list[str]:
-        seen = set() if seen is None else seen
-        if node in seen:
-            return []
-        seen.add(node)
+    def _closure_of(self, node: BNode) -> list[str]:
+        """The triples of the blank-node tree under ``node``, depth first. Iterative: an RDF list
+        or a blank-node chain is as deep as it is long, far deeper than Python's recursion limit."""
+        seen = {node}
         self._covered.add(node)
-        lines = []
-        for p, o in self.graph.predicate_objects(node):
-            lines.append(f"{self._nt(node)} {self._nt(p)} {self._nt(o)} .")
-            if isinstance(o, BNode):
-                lines.extend(self._closure_of(o, seen))
+        lines: list[str] = []
+        pending = [(node, iter(self.graph.predicate_objects(node)))]
+        while pending:
+            subject, pairs = pending[-1]
+            for p, o in pairs:
+                lines.append(f"{self._nt(subject)} {self._nt(p)} {self._nt(o)} .")
+                if isinstance(o, BNode) and o not in seen:
+                    seen.add(o)
+                    self._covered.add(o)
+                    pending.append((o, iter(self.graph.predicate_objects(o))))
+                    break
+            else:
+                pending.pop()
         return lines
 
     # -- terms -----------------------------------------------------------------------------
@@ -197,8 +208,45 @@ class _Renderer:
 
     def _key(self, term: Node) -> str:
         if isinstance(term, BNode):
-            return self._expression(term, self._canonical, self._key, canonical=True, stack=())
+            return self._canonical_key(term)
         return term.n3()
+
+    def _canonical_key(self, root: BNode) -> str:
+        """The full-IRI identity of the blank-node tree under ``root``: ``[p o; ...]`` with the
+        pairs sorted, a nested tree standing for itself by its own key, and any key longer than
+        :data:`_MAX_KEY_CHARS` replaced by its digest. Computed bottom-up without recursion, so
+        the cost is linear in the tree's size even for a list of thousands of items (whose every
+        cell is a tree of its own) and no depth exhausts the stack."""
+        cache = self._canonical
+        if root in cache:
+            return cache[root]
+        graph = self.graph
+        path = [root]
+        on_path = {root}
+        pending = [iter(graph.objects(root))]
+        while path:
+            for child in pending[-1]:
+                if isinstance(child, BNode) and child not in cache and child not in on_path:
+                    path.append(child)
+                    on_path.add(child)
+                    pending.append(iter(graph.objects(child)))
+                    break
+            else:
+                node = path.pop()
+                pending.pop()
+                on_path.discard(node)
+                parts = []
+                for p, o in graph.predicate_objects(node):
+                    if isinstance(o, BNode):
+                        value = cache.get(o, f"(cycle {o})")  # not cached yet: o is on the path
+                    else:
+                        value = o.n3()
+                    parts.append(f"{p.n3()} {value}")
+                text = "[" + "; ".join(sorted(parts)) + "]"
+                if len(text) > _MAX_KEY_CHARS:
+                    text = "#" + hashlib.sha256(text.encode("utf-8")).hexdigest()
+                cache[node] = text
+        return cache[root]
 
     def _name(self, term: Node) -> str:
         if isinstance(term, BNode):
@@ -228,6 +276,8 @@ class _Renderer:
             return cached
         if node in stack:
             return "(cycle)" if not canonical else f"(cycle {node})"
+        if len(stack) >= _MAX_READABLE_DEPTH:  # readable text only; identity is _canonical_key's
+            return "[...]"
         stack = stack + (node,)
 
         def sub(value: Node) -> str:

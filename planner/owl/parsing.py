@@ -160,6 +160,12 @@ def _parse_with(graph: rdflib.Graph, raw: bytes, plugin: str, source: str, base_
                             column=exc.colno) from None
     except ParserError as exc:
         raise _from_rdflib_parser_error(exc, raw, plugin, source) from None
+    except RecursionError:
+        # rdflib's Turtle and JSON-LD parsers recurse once per nested [ ], ( ) or object
+        raise _too_deep(plugin, source) from None
+    except AssertionError as exc:
+        # notation3 asserts on some Turtle mistakes, e.g. a string whose closing quote is missing
+        raise _from_turtle_assertion(exc, raw, plugin, source) from None
     except (ValueError, TypeError, KeyError, AttributeError, IndexError) as exc:
         # rdflib raises plain exceptions for some structural mistakes (e.g. a bad rdf:parseType).
         raise OwlParseError(f"the {plugin} parser rejected the document: {exc}", source=source) from None
@@ -343,13 +349,24 @@ def _screen_json_ld(raw: bytes, source: str) -> None:
     except json.JSONDecodeError as exc:
         raise OwlParseError(f"malformed JSON-LD: {exc.msg}", source=source, line=exc.lineno,
                             column=exc.colno) from None
-    remote = _remote_context(document)
+    except RecursionError:
+        raise _too_deep("json-ld", source) from None
+    try:
+        remote = _remote_context(document)
+    except RecursionError:
+        raise _too_deep("json-ld", source) from None
     if remote is not None:
         raise OwlParseError(
             f"JSON-LD refers to a remote context ({remote}); remote contexts are never fetched. "
             "Inline the context object in the document.",
             source=source, line=_line_of(raw, remote),
         )
+
+
+def _too_deep(plugin: str, source: str) -> OwlParseError:
+    label = {"json-ld": "JSON-LD", "turtle": "Turtle", "nt": "N-Triples"}.get(plugin, "RDF/XML")
+    return OwlParseError(f"the {label} document nests blank nodes, lists or objects too deeply to be read; "
+                         "give deeply nested nodes names (IRIs) instead of nesting them", source=source)
 
 
 def _remote_context(node: Any) -> str | None:
@@ -390,12 +407,40 @@ def _from_bad_syntax(exc: BadSyntax, raw: bytes, source: str) -> OwlParseError:
     if isinstance(text, (str, bytes)) and isinstance(index, int):
         if isinstance(text, bytes):
             text = text.decode("utf-8", errors="replace")
+        if not 0 <= index <= len(text):  # e.g. "unterminated URI reference": -1, the '>' never came
+            index = len(text.rstrip())
         line = text.count("\n", 0, index) + 1
         column = index - (text.rfind("\n", 0, index) + 1) + 1
         near = text[index: index + 40].split("\n", 1)[0].strip()
         if near:
             why = f"{why} (near {near!r})"
     return OwlParseError(f"malformed Turtle: {why}", source=source, line=line, column=column)
+
+
+_ASSERTED_AT = re.compile(r"^(.*?) at \^ in (.*)\^(.*)$", re.S)
+
+
+def _from_turtle_assertion(exc: AssertionError, raw: bytes, plugin: str, source: str) -> OwlParseError:
+    """notation3's assertions carry text around the error (``... at ^ in BEFORE^AFTER``): find it."""
+    message = str(exc) or "the document is not valid"
+    if plugin not in ("turtle", "n3"):
+        return OwlParseError(f"the {plugin} parser rejected the document: {message}", source=source)
+    match = _ASSERTED_AT.match(message)
+    if not match:
+        return OwlParseError(f"malformed Turtle: {message}", source=source)
+    why, before, after = match.groups()
+    text = raw.decode("utf-8", errors="replace")
+    found = text.find(before + after)
+    if why.startswith("Quote expected in string"):
+        why = "a string is not closed: expected its closing quote"
+    if found < 0:
+        return OwlParseError(f"malformed Turtle: {why}", source=source)
+    index = found + len(before)
+    line = text.count("\n", 0, index) + 1
+    column = index - (text.rfind("\n", 0, index) + 1) + 1
+    near = text[max(0, index - 1): index + 40].split("\n", 1)[0].strip()
+    return OwlParseError(f"malformed Turtle: {why}" + (f" (near {near!r})" if near else ""), source=source,
+                         line=line, column=column)
 
 
 _LOCATED = re.compile(r":(\d+):(\d+): (.*)$", re.S)

@@ -16,6 +16,16 @@ from .search import WHICH, find_plans
 EXIT_PLANS, EXIT_NO_PLAN, EXIT_LIMIT, EXIT_BAD_INPUT = 0, 1, 2, 3
 
 
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with a usage error (a missing file argument, ``--which bogus``, ``--timeout abc``)
+    reported as bad input, exit status 3; argparse's own 2 is this command's "a limit stopped the
+    search"."""
+
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("domain", help="a file with a (defdomain ...) form")
     parser.add_argument("problem", help="a file with (defproblem ...) or (make-problem ...) forms")
@@ -94,7 +104,7 @@ def run(args: argparse.Namespace, out=None, err=None) -> int:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m planner shop", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = ArgumentParser(prog="python -m planner shop", description=__doc__,
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
     add_arguments(parser)
     return run(parser.parse_args(argv))

@@ -146,6 +146,21 @@ def _rem(a, b):
     return int(r) if isinstance(a, int) and isinstance(b, int) else r
 
 
+# an integer power with more bits than this is refused: (expt 10 (expt 10 9)) would take Python
+# minutes and gigabytes, and no planning domain needs such a number
+_MAX_EXPT_BITS = 100_000
+
+
+def _expt(a, b):
+    if isinstance(a, int) and isinstance(b, int) and b > 0 and abs(a) > 1 \
+            and b * abs(a).bit_length() > _MAX_EXPT_BITS:
+        raise LispEvaluationError(f"expt: ({a} ^ {b}) has more than {_MAX_EXPT_BITS} bits")
+    result = a ** b
+    if isinstance(result, complex):
+        raise LispEvaluationError(f"expt: ({a} ^ {b}) is a complex number")
+    return result
+
+
 def _round_half_even(x):
     return round(x)
 
@@ -173,7 +188,7 @@ FUNCTIONS = {
     "truncate": lambda a, b=1: math.trunc(_div(_num(a, "truncate"), b)),
     "round": lambda a, b=1: _round_half_even(_div(_num(a, "round"), b)),
     "sqrt": lambda x: math.sqrt(_num(x, "sqrt")),
-    "expt": lambda a, b: _num(a, "expt") ** _num(b, "expt"),
+    "expt": lambda a, b: _expt(_num(a, "expt"), _num(b, "expt")),
     "float": lambda x, *_: float(_num(x, "float")),
     "zerop": lambda x: _b(_num(x, "zerop") == 0),
     "plusp": lambda x: _b(_num(x, "plusp") > 0),
@@ -304,10 +319,15 @@ class LispCompiler:
         parts = [self.compile(a) for a in args]
 
         def call(env, fn=fn, parts=parts, head=head):
+            args = [p(env) for p in parts]
             try:
-                return fn(*[p(env) for p in parts])
+                return fn(*args)
             except TypeError as exc:
                 raise LispEvaluationError(f"{head}: wrong arguments ({exc}){self.where}") from None
+            except (ArithmeticError, ValueError) as exc:
+                # (mod 1 0), (sqrt -1), (max), (expt 0 -1): a domain error, never a traceback
+                call_text = "(" + " ".join([head, *(format_term(a) for a in args)]) + ")"
+                raise LispEvaluationError(f"{head}: cannot evaluate {call_text}: {exc}{self.where}") from None
         return call
 
     def template(self, term):

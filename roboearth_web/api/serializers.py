@@ -36,7 +36,8 @@ class DocumentSerializer(serializers.Serializer):
 
 class ImportLinkSerializer(serializers.Serializer):
     iri = serializers.CharField()
-    document = serializers.CharField(allow_null=True, help_text="slug of the document it resolves to, or null")
+    document = serializers.CharField(allow_null=True, help_text=(
+        "slug of the document it resolves to, or null (not in the knowledge base, or private)"))
 
 
 class DocumentDetailSerializer(DocumentSerializer):

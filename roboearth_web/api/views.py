@@ -2,7 +2,9 @@
 its input, calling one service or selector, and shaping the answer."""
 from __future__ import annotations
 
+from django.conf import settings
 from django.core.exceptions import PermissionDenied as DjangoPermissionDenied
+from django.core.exceptions import RequestDataTooBig
 from django.http import HttpResponse
 from drf_spectacular.types import OpenApiTypes
 from drf_spectacular.utils import OpenApiParameter, OpenApiResponse, extend_schema
@@ -15,6 +17,7 @@ from rest_framework.response import Response
 from rest_framework.views import APIView
 
 from planner.owl.formats import FORMAT_NAMES, FORMATS, RdfFormat, format_for_content_type, format_named
+from planner.owl.parsing import OwlParseError
 from roboearth_web.knowledge import selectors, services
 from roboearth_web.knowledge.exceptions import (DocumentParseError, InvalidInputError, RevisionNotFoundError,
                                                 StaleRevisionError)
@@ -44,6 +47,11 @@ class KnowledgeApi(APIView):
             return Response({"detail": str(exc), "field": exc.field}, status=status.HTTP_400_BAD_REQUEST)
         if isinstance(exc, DjangoPermissionDenied):  # keep the services' message (DRF would replace it)
             return Response({"detail": str(exc) or "permission denied"}, status=status.HTTP_403_FORBIDDEN)
+        if isinstance(exc, RequestDataTooBig):  # Django would answer with its HTML error page
+            return Response({"detail": f"the request body is larger than {settings.DATA_UPLOAD_MAX_MEMORY_SIZE:,} "
+                                       "bytes; documents may be at most "
+                                       f"{settings.KB_MAX_UPLOAD_BYTES:,} bytes (KB_MAX_UPLOAD_BYTES)"},
+                            status=status.HTTP_413_REQUEST_ENTITY_TOO_LARGE)
         if isinstance(exc, (Document.DoesNotExist, RevisionNotFoundError)):
             return Response({"detail": str(exc) if isinstance(exc, RevisionNotFoundError) else "no such document"},
                             status=status.HTTP_404_NOT_FOUND)
@@ -57,7 +65,24 @@ class KnowledgeApi(APIView):
 
 def _source_of(data) -> bytes | str:
     upload = data.get("file")
-    return upload.read() if upload else data["source"]
+    if not upload:
+        return data["source"]
+    limit = getattr(settings, "KB_MAX_UPLOAD_BYTES", None)
+    if limit is not None and upload.size > limit:  # refuse before reading it all into memory
+        raise DocumentParseError(OwlParseError(
+            f"the document is {upload.size:,} bytes; the upload limit is {limit:,} bytes "
+            "(KB_MAX_UPLOAD_BYTES). Split it into several documents linked by owl:imports.", source=upload.name))
+    return upload.read()
+
+
+class DocumentPagination(LimitOffsetPagination):
+    """At most 500 documents a page; an absurd ?limit= or ?offset= is clamped, not a database error."""
+
+    max_limit = 500
+    max_offset = 2**31 - 1
+
+    def get_offset(self, request):
+        return min(super().get_offset(request), self.max_offset)
 
 
 class DocumentListApi(KnowledgeApi):
@@ -72,7 +97,7 @@ class DocumentListApi(KnowledgeApi):
         if kind is not None and kind not in KINDS:
             raise InvalidInputError(f"unknown kind {kind!r}; use one of: {', '.join(KINDS)}", field="kind")
         documents = selectors.document_list(user=request.user, kind=kind, q=request.query_params.get("q"))
-        paginator = LimitOffsetPagination()
+        paginator = DocumentPagination()
         page = paginator.paginate_queryset(documents, request, view=self)
         return paginator.get_paginated_response(DocumentSerializer(page, many=True).data)
 
@@ -101,7 +126,9 @@ class DocumentDetailApi(KnowledgeApi):
         document = self.visible_document(request, slug)
         imports = []
         if document.current_revision:
-            imports = [{"iri": iri, "document": target.slug if target else None}
+            # a private document's slug is not shown to those who may not read it
+            imports = [{"iri": iri, "document": target.slug if target and services.can_view(request.user, target)
+                        else None}
                        for iri, target in selectors.document_imports(revision=document.current_revision)]
         data = DocumentSerializer(document).data
         data["imports"] = imports

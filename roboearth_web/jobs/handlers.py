@@ -1,5 +1,6 @@
-"""What each kind of job does. A handler takes the job's params and a progress reporter and returns a
-JSON-able result; it raises ``JobError`` for failures a user caused (the message is shown as is).
+"""What each kind of job does. A handler takes the job's params, a progress reporter and the user who
+asked for the job (None when nobody did), and returns a JSON-able result; it raises ``JobError`` for
+failures a user caused (the message is shown as is).
 
 Handlers call library code (``planner``, ``simulator``) or knowledge-base services; they know nothing
 about Celery, so the same handler runs in a worker or in-process."""
@@ -21,7 +22,7 @@ class Progress(Protocol):
     def __call__(self, fraction: float, message: str = "") -> None: ...
 
 
-Handler = Callable[[dict[str, Any], Progress], Any]
+Handler = Callable[[dict[str, Any], Progress, Any], Any]
 _HANDLERS: dict[str, Handler] = {}
 
 
@@ -45,7 +46,7 @@ def known_kinds() -> list[str]:
 
 
 @register("owl.validate")
-def validate_owl(params: dict[str, Any], progress: Progress) -> dict[str, Any]:
+def validate_owl(params: dict[str, Any], progress: Progress, user=None) -> dict[str, Any]:
     """Parse an OWL source safely and summarise it: the smallest real job, used to check that the job
     machinery (queue, worker, progress, result) works end to end."""
     from planner.owl.parsing import OwlParseError, parse_rdf

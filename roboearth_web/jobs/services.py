@@ -13,6 +13,9 @@ from . import handlers
 from .models import Job
 
 
+INTERNAL_ERROR = "internal error"
+
+
 def job_create(*, kind: str, params: dict[str, Any] | None = None, user=None) -> Job:
     """Store a queued job and hand it to the queue after commit (a worker must see the row)."""
     handlers.handler_for(kind)  # unknown kinds fail here, before anything is stored
@@ -54,13 +57,13 @@ def job_run(*, job_id: int) -> Job:
         job_report_progress(job_id=job.pk, fraction=fraction, message=message)
 
     try:
-        result = handlers.handler_for(job.kind)(job.params, progress)
+        result = handlers.handler_for(job.kind)(job.params, progress, job.created_by)
     except handlers.JobCancelled:
         return _finish(job, Job.Status.CANCELLED, error="cancelled by the user")
     except handlers.JobError as exc:
         return _finish(job, Job.Status.FAILED, error=str(exc))
     except Exception:  # a bug, not the user's fault: keep the traceback for the operator
-        return _finish(job, Job.Status.FAILED, error="internal error:\n" + traceback.format_exc(limit=20))
+        return _finish(job, Job.Status.FAILED, error=INTERNAL_ERROR + ":\n" + traceback.format_exc(limit=20))
     job.result = result
     return _finish(job, Job.Status.SUCCEEDED, progress=1.0)
 

@@ -7,7 +7,7 @@ _STAGES = {"parse": 0.1, "match": 0.3, "compile": 0.4, "plan": 0.5, "cpl": 0.95}
 
 
 @register("plan")
-def plan_job(params: dict, progress) -> dict:
+def plan_job(params: dict, progress, user=None) -> dict:
     missing = [k for k in ("task", "robot", "environment") if not params.get(k)]
     if missing:
         raise JobError("a plan job needs " + ", ".join(missing))
@@ -19,7 +19,7 @@ def plan_job(params: dict, progress) -> dict:
     try:
         run = plan_run_create(task_iri=params["task"], robot_iri=params["robot"],
                               environment_iri=params["environment"], params=params.get("params") or {},
-                              progress=report)
+                              progress=report, user=user)
     except PlanRequestError as exc:
         raise JobError(str(exc)) from exc
     return {"plan_run": run.pk, "executable": run.executable, "plans": len(run.plans), "chosen": run.chosen,
@@ -27,7 +27,7 @@ def plan_job(params: dict, progress) -> dict:
 
 
 @register("simulate")
-def simulate_job(params: dict, progress) -> dict:
+def simulate_job(params: dict, progress, user=None) -> dict:
     from .models import PlanRun
     from .simulation import simulation_run_create
 
@@ -40,7 +40,8 @@ def simulate_job(params: dict, progress) -> dict:
         progress((k - 1) / max(n, 1), f"step {k} of {n}: ({' '.join(map(str, step))})")
 
     try:
-        sim = simulation_run_create(plan_run=plan_run, plan_index=params.get("plan_index"), progress=report)
+        sim = simulation_run_create(plan_run=plan_run, plan_index=params.get("plan_index"), progress=report,
+                                    user=user)
     except PlanRequestError as exc:
         raise JobError(str(exc)) from exc
     failed = next((s for s in sim.report["steps"] if s["outcome"] == "failed"), None)

@@ -3,8 +3,12 @@ from __future__ import annotations
 
 from typing import Callable
 
+from django.core.exceptions import PermissionDenied
+
 from planner.deliberation.errors import DeliberationError
 from planner.deliberation.pipeline import DEFAULT as DELIBERATION
+
+from roboearth_web.knowledge.permissions import can_view
 
 from . import selectors
 from .models import PlanRun
@@ -14,6 +18,38 @@ Progress = Callable[[str, dict], None]
 
 class PlanRequestError(ValueError):
     """A plan request a person must fix (unknown identifier, unreadable knowledge, bad parameter)."""
+
+
+def private_documents(user, documents) -> list[str]:
+    """Slugs of the documents among ``documents`` that ``user`` may not read."""
+    return sorted({d.slug for d in documents if not can_view(user, d)})
+
+
+def check_can_plan(user, revisions) -> None:
+    """A plan request may read only documents the user may read (named, imported or annotations)."""
+    private = private_documents(user, [r.document for r in revisions])
+    if private:
+        raise PlanRequestError(f"the planner would read {len(private)} private document(s) you may not read "
+                               f"({', '.join(private)}); ask their owners for a viewer role")
+
+
+def check_can_view_run(user, run: PlanRun) -> None:
+    """A plan run shows (and its downloads contain) the knowledge of every document it read."""
+    private = private_documents(user, selectors.plan_run_documents(run=run))
+    if private:
+        raise PermissionDenied(f"this shows the private document(s) {', '.join(private)}, which you may not "
+                               "read; ask their owners for a viewer role")
+
+
+def plan_request_check(*, user, task_iri: str, robot_iri: str, environment_iri: str) -> None:
+    """Refuse, before anything is queued, a request the user may not make or that names unknown
+    knowledge (``PlanRequestError``)."""
+    try:
+        revisions = selectors.planning_revisions(task_iri=task_iri, robot_iri=robot_iri,
+                                                 environment_iri=environment_iri, user=user)
+    except selectors.UnknownKnowledgeError as exc:
+        raise PlanRequestError(str(exc)) from exc
+    check_can_plan(user, revisions)
 
 
 def plan_run_create(
@@ -28,12 +64,17 @@ def plan_run_create(
 ) -> PlanRun:
     """Plan ``task`` for ``robot`` in ``environment`` on the knowledge base's current revisions and
     store the run. "The robot cannot" and "no plan" are stored results; input errors raise
-    ``PlanRequestError`` and store nothing."""
+    ``PlanRequestError`` and store nothing. With ``user`` (the site, jobs), only knowledge the user may
+    read is used: private HTN annotations of others are left out, and a request that names (or imports)
+    a document the user may not read is refused. Without it (the ``plan`` command, run by an
+    operator) everything is read."""
     params = dict(params or {})
     try:
         revisions = selectors.planning_revisions(
-            task_iri=task_iri, robot_iri=robot_iri, environment_iri=environment_iri
+            task_iri=task_iri, robot_iri=robot_iri, environment_iri=environment_iri, user=user
         )
+        if user is not None:
+            check_can_plan(user, revisions)
         result = DELIBERATION.instantiate(
             task_iri, robot_iri, environment_iri, selectors.revision_sources(revisions),
             params=params, progress=progress, time_limit=time_limit,

@@ -162,3 +162,69 @@ def test_openapi_schema_builds_without_warnings(db):
     assert not GENERATOR_STATS._warn_cache and not GENERATOR_STATS._error_cache, (
         GENERATOR_STATS._warn_cache, GENERATOR_STATS._error_cache)
     assert APIClient().get("/api/schema/").status_code == 200
+
+
+def test_hostile_nesting_is_a_400_and_a_long_list_is_stored(robot_client):
+    deep = "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "[ k:p " * 5000 + "k:b" + " ]" * 5000 + " ."
+    response = robot_client.post("/api/documents/create/", {"slug": "deep", "title": "Deep", "source": deep},
+                                 format="json")
+    assert response.status_code == 400 and "too deeply" in response.json()["detail"]
+    waypoints = " ".join(f"k:waypoint{i}" for i in range(2000))
+    listed = ("@prefix owl: <http://www.w3.org/2002/07/owl#> .\n@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
+              f"k:Waypoint owl:equivalentClass [ owl:oneOf ( {waypoints} ) ] .\n")
+    created = robot_client.post("/api/documents/create/", {"slug": "route", "title": "Route", "source": listed},
+                                format="json")
+    assert created.status_code == 201, created.content
+    assert created.json()["current_revision"]["triple_count"] == 4002
+    revised = robot_client.post("/api/documents/route/revisions/create/",
+                                {"source": listed.replace("k:waypoint7 ", "k:waypoint7b "), "message": "moved",
+                                 "base_revision": 1}, format="json")
+    assert revised.status_code == 201, revised.content
+    diff = robot_client.get("/api/documents/route/diff/", {"from": 1, "to": 2}).json()
+    assert len(diff["added"]) == len(diff["removed"]) == 1
+
+
+def test_oversized_bodies_and_uploads_get_a_json_answer_naming_the_limit(robot_client, settings, monkeypatch):
+    from django.core.files.uploadedfile import SimpleUploadedFile, TemporaryUploadedFile
+
+    settings.KB_MAX_UPLOAD_BYTES = 2000
+    settings.DATA_UPLOAD_MAX_MEMORY_SIZE = 3000
+    settings.FILE_UPLOAD_MAX_MEMORY_SIZE = 1000
+    padded = ROBOT_TTL + "#" * 4000 + "\n"
+    too_big = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": padded},
+                                format="json")
+    assert too_big.status_code == 413  # was Django's HTML "Bad request" page
+    assert "2,000 bytes (KB_MAX_UPLOAD_BYTES)" in too_big.json()["detail"]
+    # a big file upload is refused by its size, before it is read into memory
+    def no_reading(self, *args):
+        raise AssertionError("an oversized upload was read into memory")
+    monkeypatch.setattr(TemporaryUploadedFile, "read", no_reading)
+    upload = SimpleUploadedFile("tiago.ttl", padded.encode(), content_type="text/turtle")
+    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload},
+                                 format="multipart")
+    assert response.status_code == 400
+    assert "the upload limit is 2,000 bytes" in response.json()["detail"]
+    assert robot_client.get("/api/documents/tiago/").status_code == 404
+
+
+def test_absurd_pagination_values_are_clamped_not_a_500(robot_client):
+    make_document(owner=robot_client.user)
+    huge = "9" * 25
+    listing = robot_client.get("/api/documents/", {"limit": huge})
+    assert listing.status_code == 200 and [d["slug"] for d in listing.json()["results"]] == ["tiago"]
+    assert robot_client.get("/api/documents/", {"offset": huge}).json()["results"] == []
+
+
+def test_imports_never_name_a_private_document_to_those_who_may_not_read_it(db):
+    owner = UserFactory(username="owner")
+    knowrob = ROBOT_TTL.replace("<http://example.org/kb/tiago.owl> a owl:Ontology ;\n"
+                                "    owl:imports <package://ias_knowledge_base/owl/knowrob.owl> .",
+                                "<http://ias.cs.tum.edu/kb/knowrob.owl> a owl:Ontology .")
+    make_document(owner=owner, slug="secret-knowrob-draft", kind="ontology", title="draft", source=knowrob,
+                  is_public=False)
+    make_document(owner=owner)  # public; imports package://.../knowrob.owl
+    anonymous = APIClient().get("/api/documents/tiago/").json()
+    assert anonymous["imports"] == [{"iri": "package://ias_knowledge_base/owl/knowrob.owl", "document": None}]
+    client = APIClient()
+    client.force_authenticate(owner)
+    assert client.get("/api/documents/tiago/").json()["imports"][0]["document"] == "secret-knowrob-draft"

@@ -77,3 +77,25 @@ def test_bad_input_is_exit_3_with_a_message():
     assert "robot http://roboearth-deliberation.org/kb/amigo.owl#no-such-robot is not described" in proc.stderr
     proc = instantiate(AMIGO, "--param", "objectActedOn")
     assert proc.returncode == 3 and "expected PROPERTY=IRI" in proc.stderr
+
+
+def test_a_parameter_iri_that_names_nothing_is_exit_3_not_no_plan():
+    # a typo in --param used to plan on with the unknown symbol and end in "no plan" (exit 1) with an
+    # explanation about carrying the drink; it is an unknown identifier, like a wrong --robot
+    proc = instantiate(COB, "--param", "toLocation=world:bed1-topp")
+    assert proc.returncode == 3, proc.stdout + proc.stderr
+    assert ("parameter toLocation http://roboearth-deliberation.org/kb/paper-world.owl#bed1-topp is not described"
+            in proc.stderr)
+
+
+def test_an_output_path_that_cannot_be_written_is_exit_3_with_a_message(tmp_path):
+    # --cpl-out naming a folder and --shop-out naming a file used to end in a Python traceback
+    # (exit 1, the code of "no plan")
+    proc = instantiate(COB, "--cpl-out", str(tmp_path))
+    assert proc.returncode == 3 and "Traceback" not in proc.stderr
+    assert f"error: cannot write {tmp_path}: Is a directory" in proc.stderr
+    taken = tmp_path / "shop"
+    taken.write_text("not a folder")
+    proc = instantiate(COB, "--shop-out", str(taken))
+    assert proc.returncode == 3 and "Traceback" not in proc.stderr
+    assert f"error: cannot write {taken}" in proc.stderr

@@ -93,3 +93,19 @@ def test_a_method_without_head_is_named():
                                  format="turtle"))
     with pytest.raises(AnnotationError, match=r"a#M: has no plan:hasHead"):
         compile_domain(kb, URIRef("http://example.org/a#robot"))
+
+
+def test_an_operator_cost_that_is_not_a_number_is_named(paper_sources):
+    # a hand-edited annotation with plan:hasCost "cheap" used to crash compile_domain with a bare
+    # ValueError (a traceback from python -m planner instantiate, a 500 on the site)
+    common = next(s for s in paper_sources if s.name.endswith("htn-common.owl"))
+    text = common.data.decode()
+    edited = text.replace("htn:MoveTo a plan:Operator ; plan:implementsAction core:MovingTheBase ; plan:hasCost 1.0 ;",
+                          'htn:MoveTo a plan:Operator ; plan:implementsAction core:MovingTheBase ; plan:hasCost "cheap" ;')
+    assert edited != text
+    graphs = [Graph().parse(data=edited, format="turtle")]
+    graphs += [Graph().parse(data=s.data, format="xml" if s.data.lstrip().startswith(b"<") else "turtle")
+               for s in paper_sources if s is not common]
+    kb = Knowledge.merge(graphs)
+    with pytest.raises(AnnotationError, match=r"htn-common.owl#MoveTo: plan:hasCost 'cheap' is not a number"):
+        compile_domain(kb, URIRef(AMIGO))

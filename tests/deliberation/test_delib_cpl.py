@@ -82,3 +82,18 @@ def test_the_checks_catch_a_designator_used_before_its_definition(cob_state):
     assert "undefined variable" in (run.stdout + run.stderr).lower()
     # and a comma outside a backquote is refused by the reader itself
     assert sbcl_read_forms(text.replace("(location `(", "(location '(", 1)).returncode != 0
+
+
+@pytest.mark.skipif(SBCL is None, reason="sbcl is not installed (apt-get install -y sbcl)")
+def test_a_step_argument_without_a_designator_stays_data_and_binds_nothing(cob_state):
+    # an annotation's operator may pass a constant that names no individual of the map or robot
+    # (here a tray configuration the fixtures do not define) or a number; splicing it with a comma
+    # made SBCL fail on an undefined variable
+    steps = (Step("!move-tray", ("cobtray", "tray-halfway")), Step("!grasp", ("cobarm", "coke1")))
+    text = write_cpl(steps, cob_state.facts, cob_state.symbols)
+    assert "(achieve-operator `(!move-tray ,cobtray tray-halfway))" in text
+    assert defined_before_use(text) == []
+    run = sbcl_run_plan(text)
+    assert run.returncode == 0, run.stdout + run.stderr
+    steps_run = [line for line in run.stdout.splitlines() if line.startswith("STEP ")]
+    assert steps_run[0] == "STEP (!MOVE-TRAY (:OBJECT ((NAME COBTRAY) (TYPE TRAY))) TRAY-HALFWAY)"

@@ -2,6 +2,8 @@
 stored triples are exactly the changed ones."""
 from __future__ import annotations
 
+import time
+
 import rdflib
 
 from planner.owl.diff import graph_diff
@@ -99,3 +101,29 @@ k:Cup k:related _:c . _:c k:next _:c ."""
     assert diff.added_count == len(graph) == 4
     assert len(rdflib.Graph().parse(data=diff.added_ntriples, format="nt")) == 4
     assert any("cycle" in line for line in diff.added)
+
+
+def test_long_lists_and_blank_node_chains_diff_in_linear_time():
+    # A semantic map's owl:oneOf of 3000 waypoints: every list cell is a blank node whose tree is
+    # the rest of the list. This used to exhaust the recursion limit (a 500 on upload) and took
+    # time quadratic in the length (a 500-item list: 1.7 s per save, 4000 items: 110 s).
+    items = " ".join(f"k:waypoint{i}" for i in range(3000))
+    old_text = ("@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+                "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
+                f"k:Waypoint owl:equivalentClass [ owl:oneOf ( {items} ) ] .\n")
+    new_text = old_text.replace("k:waypoint1500 ", "k:waypoint1500b ")
+    chain = "".join(f"_:n{i} k:next _:n{i + 1} .\n" for i in range(3000))
+    old_text += f"k:route k:next _:n0 .\n{chain}"
+    new_text += f"k:route k:next _:n0 .\n{chain}"
+    old, new = parse_rdf(old_text, format="turtle"), parse_rdf(new_text, format="turtle")
+    started = time.perf_counter()
+    assert graph_diff(old, parse_rdf(old_text, format="turtle")).is_empty  # a re-parse changes nothing
+    diff = graph_diff(old, new)
+    assert time.perf_counter() - started < 10
+    assert len(diff.added) == len(diff.removed) == 1  # one statement: the equivalentClass axiom
+    assert diff.added[0].startswith("k:Waypoint equivalentClass {k:waypoint0, k:waypoint1, ")
+    added = rdflib.Graph().parse(data=diff.added_ntriples, format="nt")
+    # the changed cell and every cell before it (their trees contain it), nothing after it
+    assert (None, rdflib.RDF.first, rdflib.URIRef("http://ias.cs.tum.edu/kb/knowrob.owl#waypoint1500b")) in added
+    assert (None, rdflib.RDF.first, rdflib.URIRef("http://ias.cs.tum.edu/kb/knowrob.owl#waypoint2999")) not in added
+    assert graph_diff(None, new).added_count == len(new)

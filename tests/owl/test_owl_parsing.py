@@ -307,3 +307,16 @@ def test_truncated_rdfxml_says_which_element_is_still_open():
 def test_empty_document_is_an_error():
     with pytest.raises(OwlParseError, match="empty"):
         parse_rdf("  \n", source="empty.owl")
+
+
+@pytest.mark.parametrize("fmt, text", [
+    ("turtle", "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "[ k:p " * 5000 + "k:b" + " ]" * 5000 + " ."),
+    ("turtle", "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "( " * 5000 + "k:b" + " )" * 5000 + " ."),
+    ("json-ld", '{"@id": "http://e.org/a", "http://e.org/p": ' + '{"http://e.org/p": ' * 5000 + '"v"' + "}" * 5001),
+    ("json-ld", "[" * 100000 + "]" * 100000),
+])
+def test_deeply_nested_documents_are_refused_with_a_message_not_a_crash(fmt, text):
+    # rdflib's Turtle and JSON-LD parsers (and json) recurse per level: a RecursionError escaped
+    # as a 500 for a ~30 kB upload.
+    with pytest.raises(OwlParseError, match="nests blank nodes, lists or objects too deeply"):
+        parse_rdf(text, format=fmt, source="deep")

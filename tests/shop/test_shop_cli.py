@@ -106,3 +106,43 @@ def test_endless_recursion_exits_3(tmp_path):
     prob.write_text("(defproblem pr r () ((m)))")
     r = cli(dom, prob)
     assert r.returncode == 3 and "recurses without end" in r.stderr
+
+
+@pytest.mark.parametrize("expr, fragment", [
+    ("(mod 1 0)", "mod: cannot evaluate (mod 1 0)"),
+    ("(sqrt -1)", "sqrt: cannot evaluate (sqrt -1)"),
+    ("(max)", "max: cannot evaluate (max)"),
+    ("(expt 0 -1)", "expt: cannot evaluate (expt 0 -1)"),
+    ("(expt -8 0.5)", "is a complex number"),
+    ("(expt 10 (expt 10 9))", "has more than"),
+])
+def test_a_lisp_domain_error_in_an_expression_exits_3_not_a_traceback(tmp_path, expr, fragment):
+    """SHOP2 manual, assign/eval: a Lisp error in an evaluated expression is the domain author's to fix;
+    the CLI reports it with file and line (exit 3), never a Python traceback (which exited 1, the code
+    of "no plan"), and a huge power is refused instead of computed for minutes."""
+    dom = tmp_path / "arith.lisp"
+    dom.write_text(f"(defdomain d (\n (:operator (!a ?x) ((assign ?c {expr})) () ((done ?c)))\n"
+                   " (:method (m ?x) () ((!a ?x)))))")
+    prob = tmp_path / "p.lisp"
+    prob.write_text("(defproblem p d ((thing x)) ((m x)))")
+    r = subprocess.run([sys.executable, "-m", "planner", "shop", str(dom), str(prob)], cwd=REPO,
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 3, r.stderr
+    assert "Traceback" not in r.stderr
+    assert fragment in r.stderr and f"{dom}:2" in r.stderr
+
+
+@pytest.mark.parametrize("args", [
+    ["shop", "only-a-domain.lisp"],
+    ["shop", "d.lisp", "p.lisp", "--which", "bogus"],
+    ["shop", "d.lisp", "p.lisp", "--timeout", "soon"],
+    ["instantiate", "--task", "recipe:TransportADrink"],
+    [],
+])
+def test_a_command_line_usage_error_exits_3_not_the_limit_status(args):
+    """Issue 3: exit 2 means a limit stopped the search, 3 bad input; argparse's own usage errors
+    exited 2, so a script could not tell a typo on the command line from a timeout."""
+    r = subprocess.run([sys.executable, "-m", "planner", *args], cwd=REPO, capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 3, r.stderr
+    assert "error:" in r.stderr and "usage:" in r.stderr

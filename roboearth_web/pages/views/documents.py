@@ -82,6 +82,8 @@ def document_upload(request):
             # The file input cannot be refilled, so the file's text moves into the paste box.
             form = _form_keeping_text(form, data)
         except exceptions.InvalidInputError as error:  # slug taken or invalid, unknown kind or format
+            if data.get("source_name") is not None:  # a file: keep its text, as after a parse error
+                form = _form_keeping_text(form, data)
             form.add_error(error.field if error.field in form.fields else None, str(error))
             status = 400
         else:
