@@ -228,3 +228,11 @@ def test_imports_never_name_a_private_document_to_those_who_may_not_read_it(db):
     client = APIClient()
     client.force_authenticate(owner)
     assert client.get("/api/documents/tiago/").json()["imports"][0]["document"] == "secret-knowrob-draft"
+
+
+def test_unclosed_string_in_turtle_is_a_400_with_line_and_column(robot_client):
+    broken = ROBOT_TTL.rstrip() + '\ntiago:tiago-arm rdfs:label "arm .'  # the file ends inside the string
+    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "T", "source": broken},
+                                 format="json")
+    assert response.status_code == 400, response.content
+    assert response.json()["line"] == 22 and "closing quote" in response.json()["detail"]

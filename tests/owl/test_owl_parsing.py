@@ -320,3 +320,22 @@ def test_deeply_nested_documents_are_refused_with_a_message_not_a_crash(fmt, tex
     # as a 500 for a ~30 kB upload.
     with pytest.raises(OwlParseError, match="nests blank nodes, lists or objects too deeply"):
         parse_rdf(text, format=fmt, source="deep")
+
+
+def test_turtle_string_without_its_closing_quote_is_a_located_error_not_a_crash():
+    # at the very end of a file (no newline after it) rdflib's notation3 parser raises a bare
+    # AssertionError for this (it escaped as a 500)
+    text = ("@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+            "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
+            'k:Cup rdfs:label "cup .')
+    with pytest.raises(OwlParseError) as info:
+        parse_rdf(text, format="turtle", source="cup.ttl")
+    assert "a string is not closed: expected its closing quote" in info.value.message
+    assert (info.value.line, info.value.column) == (3, 19)
+
+
+def test_unterminated_iri_is_located_at_the_end_where_its_bracket_was_expected():
+    with pytest.raises(OwlParseError) as info:
+        parse_rdf("<http://e.org/a> <http://e.org/b> <http://e.org/c .\n", format="turtle", source="a.ttl")
+    assert "unterminated URI reference" in info.value.message
+    assert (info.value.line, info.value.column) == (1, 52)  # was column 0, "near" the last character
