@@ -113,10 +113,66 @@ def _surplus(these: dict[str, list[Statement]], those: dict[str, list[Statement]
     return extra
 
 
+# Work (lines scanned) a text diff may cost: about a second. difflib is quadratic in the lines of a
+# region with scattered changes (two 20,000-line revisions differing in every other line: 25 s).
+TEXT_DIFF_BUDGET = 10_000_000
+
+
+class TextDiffTooLarge(Exception):
+    """The line diff would cost more than :data:`TEXT_DIFF_BUDGET`."""
+
+
+class _BudgetedMatcher(difflib.SequenceMatcher):
+    def __init__(self, a: list[str], b: list[str], budget: int) -> None:
+        self._budget = budget
+        super().__init__(None, a, b)
+
+    def find_longest_match(self, alo=0, ahi=None, blo=0, bhi=None):
+        ahi = len(self.a) if ahi is None else ahi
+        bhi = len(self.b) if bhi is None else bhi
+        self._budget -= (ahi - alo) + (bhi - blo) + 1
+        if self._budget < 0:
+            raise TextDiffTooLarge
+        return super().find_longest_match(alo, ahi, blo, bhi)
+
+
+def _unified_range(start: int, stop: int) -> str:
+    """A hunk's line range as ``diff -u`` writes it (difflib's own rule)."""
+    beginning, length = start + 1, stop - start
+    if length == 1:
+        return f"{beginning}"
+    if not length:
+        beginning -= 1
+    return f"{beginning},{length}"
+
+
 def unified_text_diff(old_text: str, new_text: str, *, old_name: str = "old", new_name: str = "new",
-                      context: int = 3) -> str:
-    return "".join(difflib.unified_diff(old_text.splitlines(keepends=True), new_text.splitlines(keepends=True),
-                                        fromfile=old_name, tofile=new_name, n=context))
+                      context: int = 3, budget: int | None = None) -> str:
+    """``difflib.unified_diff`` of the two texts, or a one-line note when that would cost more than
+    ``budget`` (default :data:`TEXT_DIFF_BUDGET`) -- the triple-level diff is exact either way."""
+    a, b = old_text.splitlines(keepends=True), new_text.splitlines(keepends=True)
+    matcher = _BudgetedMatcher(a, b, TEXT_DIFF_BUDGET if budget is None else budget)
+    try:
+        groups = list(matcher.get_grouped_opcodes(context))
+    except TextDiffTooLarge:
+        return (f"--- {old_name}\n+++ {new_name}\n"
+                f"(no text diff: {len(a):,} and {len(b):,} lines with changes scattered throughout are too "
+                "many to compare line by line; the triple-level diff lists every change)\n")
+    if not groups:
+        return ""
+    lines = [f"--- {old_name}\n", f"+++ {new_name}\n"]
+    for group in groups:
+        first, last = group[0], group[-1]
+        lines.append(f"@@ -{_unified_range(first[1], last[2])} +{_unified_range(first[3], last[4])} @@\n")
+        for tag, i1, i2, j1, j2 in group:
+            if tag == "equal":
+                lines.extend(" " + line for line in a[i1:i2])
+                continue
+            if tag in ("replace", "delete"):
+                lines.extend("-" + line for line in a[i1:i2])
+            if tag in ("replace", "insert"):
+                lines.extend("+" + line for line in b[j1:j2])
+    return "".join(lines)
 
 
 def _triples_of(statements: Iterable[Statement], exclude: set[str] | None = None) -> set[str]:

@@ -312,8 +312,12 @@ def document_import(*, owner, source: bytes, file_name: str, kind: str | None = 
             description="", message=message or f"Imported from {file_name}", is_public=is_public)
         return ImportResult(document, document.current_revision, created=True, changed=True)
     current = existing.current_revision
+    relabel = kind is not None and existing.kind != kind
+    if relabel:
+        _check_kind(kind)
     if current is not None and current.sha256 == parsed.sha256:
-        if kind is not None and existing.kind != kind:
+        if relabel:
+            check_can_edit(owner, existing)
             existing.kind = kind
             existing.save(update_fields=["kind", "updated_at"])
         return ImportResult(existing, current, created=False, changed=False)
@@ -322,6 +326,9 @@ def document_import(*, owner, source: bytes, file_name: str, kind: str | None = 
                                 message=message or f"Re-imported from {file_name}",
                                 base_revision_number=current.number if current else None)
     existing.refresh_from_db()
+    if relabel:  # the kind asked for holds for a changed file as for an unchanged one
+        existing.kind = kind
+        existing.save(update_fields=["kind", "updated_at"])
     return ImportResult(existing, revision, created=False, changed=True)
 
 

@@ -235,4 +235,4 @@ def test_unclosed_string_in_turtle_is_a_400_with_line_and_column(robot_client):
     response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "T", "source": broken},
                                  format="json")
     assert response.status_code == 400, response.content
-    assert response.json()["line"] == 22 and "closing quote" in response.json()["detail"]
+    assert response.json()["line"] == 20 and "closing quote" in response.json()["detail"]

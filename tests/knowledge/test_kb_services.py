@@ -221,3 +221,18 @@ def test_parse_errors_survive_pickling_for_job_results():
     error = OwlParseError("mismatched tag", source="cabinet.owl", line=38, column=7)
     again = pickle.loads(pickle.dumps(error))
     assert (again.line, again.column, str(again)) == (38, 7, "cabinet.owl:38:7: mismatched tag")
+
+
+def test_reimport_with_a_kind_sets_it_whether_or_not_the_file_changed_and_only_for_editors():
+    owner, stranger = UserFactory(username="owner"), UserFactory(username="stranger")
+    services.document_import(owner=owner, source=ROBOT_TTL.encode(), file_name="tiago.ttl")
+    assert Document.objects.get(slug="tiago").kind == "robot"
+    changed = services.document_import(owner=owner, source=ARM_TTL.encode(), file_name="tiago.ttl", kind="recipe")
+    assert changed.changed and changed.revision.number == 2
+    assert Document.objects.get(slug="tiago").kind == "recipe"  # was left "robot"
+    # someone who may not edit the document cannot relabel it by re-importing the same file
+    with pytest.raises(PermissionDenied):
+        services.document_import(owner=stranger, source=ARM_TTL.encode(), file_name="tiago.ttl", kind="ontology")
+    assert Document.objects.get(slug="tiago").kind == "recipe"
+    unchanged = services.document_import(owner=stranger, source=ARM_TTL.encode(), file_name="tiago.ttl")
+    assert not unchanged.changed  # re-importing unchanged files needs no rights

@@ -127,3 +127,27 @@ def test_long_lists_and_blank_node_chains_diff_in_linear_time():
     assert (None, rdflib.RDF.first, rdflib.URIRef("http://ias.cs.tum.edu/kb/knowrob.owl#waypoint1500b")) in added
     assert (None, rdflib.RDF.first, rdflib.URIRef("http://ias.cs.tum.edu/kb/knowrob.owl#waypoint2999")) not in added
     assert graph_diff(None, new).added_count == len(new)
+
+
+def test_text_diff_is_bounded_for_scattered_changes_and_unchanged_otherwise(shared_dir):
+    import difflib
+
+    from planner.owl.diff import unified_text_diff
+
+    # every other line of a 20,000-line N-Triples file changed: difflib alone takes ~25 s here,
+    # and the API's diff endpoint is open to anonymous readers of public documents
+    old = [f'<http://e.org/s{i}> <http://e.org/p> "{i}" .\n' for i in range(20000)]
+    new = [line if i % 2 else line.replace('"', '"v', 1) for i, line in enumerate(old)]
+    started = time.perf_counter()
+    text = unified_text_diff("".join(old), "".join(new), old_name="map@1", new_name="map@2")
+    assert time.perf_counter() - started < 8
+    assert text.startswith("--- map@1\n+++ map@2\n(no text diff: 20,000 and 20,000 lines")
+    # ordinary edits of a real file: exactly difflib's unified diff
+    knowrob = _corpus(shared_dir, "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl").decode()
+    lines = knowrob.splitlines(keepends=True)
+    edited = lines[:40] + ["<!-- a new comment -->\n"] + lines[41:5000] + lines[5003:-1] + [lines[-1].rstrip()]
+    edited_text = "".join(edited)
+    expected = "".join(difflib.unified_diff(lines, edited_text.splitlines(keepends=True), fromfile="a", tofile="b"))
+    assert expected.count("@@ ") == 3
+    assert unified_text_diff(knowrob, edited_text, old_name="a", new_name="b") == expected
+    assert unified_text_diff(knowrob, knowrob) == ""
