@@ -5,7 +5,7 @@ import io
 
 import pytest
 from django.contrib.auth import get_user_model
-from django.core.management import call_command
+from django.core.management import CommandError, call_command
 from django.urls import reverse
 
 from roboearth_web.knowledge.models import (Comment, DefinedEntity, DiscussionThread, Document, DocumentRole,
@@ -39,6 +39,27 @@ def test_load_demo_without_the_shared_folder_says_so(monkeypatch, tmp_path):
     out = io.StringIO()
     call_command("load_demo", stdout=out)
     assert "shared corpus not found" in out.getvalue()
+
+
+def test_load_demo_fails_when_one_of_the_projects_own_fixtures_is_broken(monkeypatch, tmp_path):
+    """The corpus may hold broken files (it does, upstream); the project's fixtures may not."""
+    import roboearth_web.knowledge.management.commands.load_demo as load_demo
+
+    repo = tmp_path / "repo"
+    (repo / "fixtures" / "robots").mkdir(parents=True)
+    good = (load_demo.REPO_ROOT / "fixtures" / "robots" / "amigo.owl").read_text()
+    (repo / "fixtures" / "robots" / "amigo.owl").write_text(good)
+    (repo / "fixtures" / "robots" / "cob3-4.owl").write_text(good.replace("</rdf:RDF>", ""))  # truncated
+    import roboearth_web.knowledge.shared_data as shared_data
+
+    monkeypatch.setattr(load_demo, "REPO_ROOT", repo)
+    monkeypatch.setattr(shared_data, "REPO_ROOT", repo)  # and no corpus beside it
+    monkeypatch.setenv("ROBOEARTH_SHARED", str(tmp_path / "nowhere"))
+    out = io.StringIO()
+    with pytest.raises(CommandError, match="1 of the project's own files"):
+        call_command("load_demo", stdout=out)
+    assert "imported 1, rejected 1" in out.getvalue()
+    assert Document.objects.filter(slug="amigo", kind="robot").exists()
 
 
 def test_admin_pages_for_every_model(client):

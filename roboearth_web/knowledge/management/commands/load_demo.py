@@ -11,7 +11,7 @@ import secrets
 from pathlib import Path
 
 from django.contrib.auth import get_user_model
-from django.core.management.base import BaseCommand
+from django.core.management.base import BaseCommand, CommandError
 
 from roboearth_web.knowledge.management.commands.import_owl import import_paths, rdf_files
 from roboearth_web.knowledge.shared_data import REPO_ROOT, corpus_owl_dir
@@ -55,8 +55,13 @@ class Command(BaseCommand):
         fixtures = REPO_ROOT / "fixtures"
         files = [p for p in rdf_files([str(fixtures)]) if p.suffix.lower() in (".owl", ".ttl")] \
             if fixtures.is_dir() else []
-        imported, rejected = import_paths(files, owner=user, kind=None, write=self.stdout.write, kind_for=fixture_kind)
+        imported, fixtures_rejected = import_paths(files, owner=user, kind=None, write=self.stdout.write,
+                                                   kind_for=fixture_kind)
         total_imported += imported
-        total_rejected += rejected
+        total_rejected += fixtures_rejected
         self.stdout.write(f"imported {total_imported}, rejected {total_rejected} "
                           "(the corpus has malformed files on purpose)")
+        if fixtures_rejected:
+            # the corpus is real-world data and may be broken; the project's own fixtures may not
+            raise CommandError(f"{fixtures_rejected} of the project's own files under {fixtures} were rejected "
+                               "(reasons above); fix them")
