@@ -5,18 +5,14 @@ from pathlib import Path
 
 import pytest
 
-from roboearth_web.knowledge.management.commands.load_demo import fixture_kind
-from roboearth_web.knowledge.services import document_import
 
 pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
 REPO = Path(__file__).resolve().parents[2]
 KB = "http://roboearth-deliberation.org/kb/"
 
 
-def test_plan_simulate_and_replay_in_the_browser(chromium, live_server, django_user_model):
-    user = django_user_model.objects.create_user("ada", password="pw-ada-123")
-    for path in sorted((REPO / "fixtures").rglob("*.owl")):
-        document_import(owner=user, source=path.read_bytes(), file_name=path.name, kind=fixture_kind(path))
+def test_plan_simulate_and_replay_in_the_browser(chromium, live_server, django_user_model, paper_documents):
+    django_user_model.objects.create_user("ada", password="pw-ada-123")
     page = chromium.new_page(viewport={"width": 1200, "height": 900})
     page.goto(f"{live_server.url}/accounts/login/")
     page.fill("#id_username", "ada")

@@ -4,13 +4,11 @@ import json
 from pathlib import Path
 
 import pytest
-from django.contrib.auth import get_user_model
 from django.core.management import call_command
 from django.urls import reverse
 
 from roboearth_web.jobs.models import Job
 from roboearth_web.jobs.services import job_create
-from roboearth_web.knowledge.management.commands.load_demo import fixture_kind
 from roboearth_web.knowledge.services import document_import, revision_create
 from roboearth_web.planning.models import PlanRun
 from roboearth_web.planning.services import PlanRequestError, plan_run_create
@@ -28,17 +26,9 @@ pytestmark = pytest.mark.django_db
 
 
 @pytest.fixture
-def owner():
-    return get_user_model().objects.create_user("researcher", password="pw-researcher-1")
-
-
-@pytest.fixture
-def paper_kb(owner):
+def paper_kb(paper_documents, owner):
     """The paper's fixtures imported as documents, kinds from their folders, plus an armless robot."""
-    docs = {}
-    for path in sorted((REPO / "fixtures").rglob("*.owl")):
-        result = document_import(owner=owner, source=path.read_bytes(), file_name=path.name, kind=fixture_kind(path))
-        docs[result.document.slug] = result.document
+    docs = dict(paper_documents)
     pioneer = REPO / "tests" / "deliberation" / "data" / "pioneer.owl"
     docs["pioneer"] = document_import(owner=owner, source=pioneer.read_bytes(), file_name="pioneer.owl", kind="robot").document
     return docs

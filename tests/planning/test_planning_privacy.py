@@ -9,7 +9,6 @@ from django.contrib.auth import get_user_model
 from django.urls import reverse
 
 from roboearth_web.jobs.models import Job
-from roboearth_web.knowledge.management.commands.load_demo import fixture_kind
 from roboearth_web.knowledge.models import DocumentRole
 from roboearth_web.knowledge.services import document_import
 from roboearth_web.planning.models import PlanRun, SimulationRun
@@ -27,22 +26,14 @@ pytestmark = pytest.mark.django_db
 
 
 @pytest.fixture
-def owner():
-    return get_user_model().objects.create_user("researcher", password="pw-researcher-1")
-
-
-@pytest.fixture
 def stranger():
     return get_user_model().objects.create_user("mallory", password="pw-mallory-1")
 
 
 @pytest.fixture
-def paper_kb(owner):
+def paper_kb(paper_documents):
     """The paper's fixtures; the Care-O-bot's SRDL description is private to its owner."""
-    docs = {}
-    for path in sorted((REPO / "fixtures").rglob("*.owl")):
-        result = document_import(owner=owner, source=path.read_bytes(), file_name=path.name, kind=fixture_kind(path))
-        docs[result.document.slug] = result.document
+    docs = paper_documents
     docs["cob3-4"].is_public = False
     docs["cob3-4"].save(update_fields=["is_public"])
     return docs

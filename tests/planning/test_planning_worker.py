@@ -4,12 +4,9 @@ import time
 from pathlib import Path
 
 import pytest
-from django.contrib.auth import get_user_model
 
 from roboearth_web.jobs.models import Job
 from roboearth_web.jobs.services import job_create
-from roboearth_web.knowledge.management.commands.load_demo import fixture_kind
-from roboearth_web.knowledge.services import document_import
 from roboearth_web.planning.models import PlanRun, SimulationRun
 
 pytestmark = [pytest.mark.worker, pytest.mark.django_db(transaction=True)]
@@ -27,10 +24,7 @@ def _wait(job: Job, timeout: float = 120.0) -> Job:
     raise AssertionError(f"job {job.pk} still {job.status} ({job.progress_message}) after {timeout} s")
 
 
-def test_worker_plans_and_simulates_amigo(celery_worker):
-    owner = get_user_model().objects.create_user("robot-lab")
-    for path in sorted((REPO / "fixtures").rglob("*.owl")):
-        document_import(owner=owner, source=path.read_bytes(), file_name=path.name, kind=fixture_kind(path))
+def test_worker_plans_and_simulates_amigo(celery_worker, paper_documents, owner):
     plan = _wait(job_create(kind="plan", user=owner, params={
         "task": KB + "transport-drink.owl#TransportADrink", "robot": KB + "amigo.owl#amigo-robot1",
         "environment": KB + "paper-world.owl#paper-world-map",
