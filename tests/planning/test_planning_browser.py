@@ -1,13 +1,11 @@
 """The paper's experiment as a researcher does it in the browser (Debian's Chromium through
 Playwright): from the recipe page, plan for the Care-O-bot, execute the chosen plan in the simulator
 and watch the replay."""
-from pathlib import Path
 
 import pytest
 
 
 pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
-REPO = Path(__file__).resolve().parents[2]
 KB = "http://roboearth-deliberation.org/kb/"
 
 

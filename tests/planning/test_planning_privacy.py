@@ -2,7 +2,6 @@
 document is named only to those who may read it, nobody plans with knowledge they may not read, a plan
 run (its domain, problem and CRAM plan are made from the documents it read) is shown only to those who
 may read all of them, and only who started a job (or staff) may cancel it."""
-from pathlib import Path
 
 import pytest
 from django.contrib.auth import get_user_model
@@ -14,7 +13,6 @@ from roboearth_web.knowledge.services import document_import
 from roboearth_web.planning.models import PlanRun, SimulationRun
 from roboearth_web.planning.services import PlanRequestError, plan_run_create
 
-REPO = Path(__file__).resolve().parents[2]
 KB = "http://roboearth-deliberation.org/kb/"
 TASK = KB + "transport-drink.owl#TransportADrink"
 AMIGO = KB + "amigo.owl#amigo-robot1"

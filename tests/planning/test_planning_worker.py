@@ -1,7 +1,6 @@
 """Planning and simulation jobs through the real parts: committed rows, Redis, a separate worker."""
 import os
 import time
-from pathlib import Path
 
 import pytest
 
@@ -10,7 +9,6 @@ from roboearth_web.jobs.services import job_create
 from roboearth_web.planning.models import PlanRun, SimulationRun
 
 pytestmark = [pytest.mark.worker, pytest.mark.django_db(transaction=True)]
-REPO = Path(__file__).resolve().parents[2]
 KB = "http://roboearth-deliberation.org/kb/"
 
 
