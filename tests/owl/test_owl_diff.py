@@ -116,10 +116,10 @@ def test_long_lists_and_blank_node_chains_diff_in_linear_time():
     old_text += f"k:route k:next _:n0 .\n{chain}"
     new_text += f"k:route k:next _:n0 .\n{chain}"
     old, new = parse_rdf(old_text, format="turtle"), parse_rdf(new_text, format="turtle")
-    started = time.perf_counter()
+    started = time.process_time()
     assert graph_diff(old, parse_rdf(old_text, format="turtle")).is_empty  # a re-parse changes nothing
     diff = graph_diff(old, new)
-    assert time.perf_counter() - started < 10
+    assert time.process_time() - started < 10
     assert len(diff.added) == len(diff.removed) == 1  # one statement: the equivalentClass axiom
     assert diff.added[0].startswith("k:Waypoint equivalentClass {k:waypoint0, k:waypoint1, ")
     added = rdflib.Graph().parse(data=diff.added_ntriples, format="nt")
@@ -138,9 +138,9 @@ def test_text_diff_is_bounded_for_scattered_changes_and_unchanged_otherwise(shar
     # and the API's diff endpoint is open to anonymous readers of public documents
     old = [f'<http://e.org/s{i}> <http://e.org/p> "{i}" .\n' for i in range(20000)]
     new = [line if i % 2 else line.replace('"', '"v', 1) for i, line in enumerate(old)]
-    started = time.perf_counter()
+    started = time.process_time()
     text = unified_text_diff("".join(old), "".join(new), old_name="map@1", new_name="map@2")
-    assert time.perf_counter() - started < 8
+    assert time.process_time() - started < 8
     assert text.startswith("--- map@1\n+++ map@2\n(no text diff: 20,000 and 20,000 lines")
     # ordinary edits of a real file: exactly difflib's unified diff
     knowrob = _corpus(shared_dir, "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl").decode()

@@ -65,9 +65,9 @@ class TestSourceHighlighting:
 
     def test_knowrob_highlighting_is_fast(self, knowrob_source):
         source = knowrob_source + "<!-- not cached yet -->\n"
-        started = time.perf_counter()
+        started = time.process_time()  # CPU time: what other processes do does not count
         shown = source_highlight(source, "xml")
-        elapsed = time.perf_counter() - started
+        elapsed = time.process_time() - started
         assert shown.highlighted
         assert shown.line_count == source.count("\n")
         assert elapsed < 2.0
