@@ -126,31 +126,26 @@ class Domain:
 
     def _operators_by_name(self) -> dict:
         cache = self.__dict__.get("_ops")
-        if cache is None:
-            cache = {}
-            for op in self.operators:
-                cache.setdefault(op.name, op)
+        if cache is None:  # the first operator of a name wins
+            cache = {name: ops[0] for name, ops in self._by_name("_ops_all", self.operators).items()}
             object.__setattr__(self, "_ops", cache)
         return cache
 
     def _methods_by_name(self) -> dict:
-        cache = self.__dict__.get("_meths")
-        if cache is None:
-            cache = {}
-            for m in self.methods:
-                cache.setdefault(m.name, []).append(m)
-            cache = {k: tuple(v) for k, v in cache.items()}
-            object.__setattr__(self, "_meths", cache)
-        return cache
+        return self._by_name("_meths", self.methods)
 
     def _axioms_by_name(self) -> dict:
-        cache = self.__dict__.get("_axs")
+        return self._by_name("_axs", self.axioms)
+
+    def _by_name(self, slot: str, items) -> dict:
+        """``items`` grouped by name in domain order, computed once (the domain is frozen)."""
+        cache = self.__dict__.get(slot)
         if cache is None:
-            cache = {}
-            for a in self.axioms:
-                cache.setdefault(a.name, []).append(a)
-            cache = {k: tuple(v) for k, v in cache.items()}
-            object.__setattr__(self, "_axs", cache)
+            grouped: dict = {}
+            for item in items:
+                grouped.setdefault(item.name, []).append(item)
+            cache = {k: tuple(v) for k, v in grouped.items()}
+            object.__setattr__(self, slot, cache)
         return cache
 
 
