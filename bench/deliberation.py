@@ -5,7 +5,7 @@
 - the paper's experiment for both robots: cold (fresh caches: parse, match, compile, plan, CPL) and
   warm (same knowledge again: cached compile, plan, CPL); targets cold < 1 s, warm < 50 ms;
 - a scale series on generated corridors of rooms joined by doors (10, 50, 200 regions);
-- capability matching of every robot against every recipe of the real corpus (../shared), cold
+- capability matching of every robot against every recipe of the real corpus (fixtures/corpus), cold
   (indexes built from scratch; parsing reported separately); target < 200 ms.
 """
 from __future__ import annotations
@@ -27,6 +27,7 @@ from planner.deliberation.capabilities import RobotCapabilities, match, recipes_
 from planner.deliberation.knowledge import Knowledge  # noqa: E402
 from planner.deliberation.semantic_map import generated_world, write_semantic_map  # noqa: E402
 from planner.deliberation.sources import GraphCache  # noqa: E402
+from roboearth_web.knowledge.corpus import corpus_owl_dir  # noqa: E402
 
 TASK = "http://roboearth-deliberation.org/kb/transport-drink.owl#TransportADrink"
 ROBOTS = {"amigo": "http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot1",
@@ -35,12 +36,6 @@ WORLD_MAP = "http://roboearth-deliberation.org/kb/paper-world.owl#paper-world-ma
 PARAMS = {"objectActedOn": "world:coke1", "toLocation": "world:bed1-top"}
 
 
-def shared_dir() -> Path:
-    env = os.environ.get("ROBOEARTH_SHARED")
-    for c in ([Path(env)] if env else []) + [REPO.parent / "shared"]:
-        if (c / "corpus").is_dir():
-            return c
-    raise SystemExit("../shared not found: set ROBOEARTH_SHARED")
 
 
 def robot_paths() -> list[Path]:
@@ -111,7 +106,7 @@ def scale(sizes: list[int]) -> None:
 
 def corpus_matching() -> None:
     print("\n== capability matching: every robot x every recipe of the corpus ==")
-    owl = shared_dir() / "corpus" / "owl"
+    owl = corpus_owl_dir()
     sources = [s for s in sources_from_paths([owl])]
     t = time.perf_counter()
     graphs, refused = [], []

@@ -49,12 +49,9 @@ def main() -> int:
     from planner.owl.parsing import OwlParseError, parse_rdf
     from roboearth_web.knowledge import selectors, services
     from roboearth_web.knowledge.models import Document
-    from roboearth_web.knowledge.shared_data import corpus_owl_dir
+    from roboearth_web.knowledge.corpus import corpus_owl_dir
 
     corpus = corpus_owl_dir()
-    if corpus is None:
-        print("the shared corpus was not found (set ROBOEARTH_SHARED)")
-        return 1
     call_command("migrate", verbosity=0)
     from django.contrib.auth import get_user_model
 

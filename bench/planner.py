@@ -1,6 +1,6 @@
 """Benchmark: the SHOP2-semantics planner on SHOP3's own problems, against SHOP3's times.
 
-Runs every blocks-world and logistics problem of ``shared/benchmarks/shop`` (first plan), checks each
+Runs every blocks-world and logistics problem of ``fixtures/corpus/shop`` (first plan), checks each
 plan with the independent validator (every step applicable, protections respected, the goal atoms of
 the task true at the end), compares it with SHOP3's reference plan, and prints per problem our CPU
 time, SHOP3's CPU time from the benchmark README, and their ratio; then the median ratio and the
@@ -22,7 +22,8 @@ from machine import describe  # bench/machine.py, beside this script
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from planner.shop import find_plans, parse_domain, parse_plan, parse_problems  # noqa: E402
-from planner.shop.benchmarks import benchmark_cases, shop3_figures  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "shop"))
+from shop_cases import benchmark_cases, shop3_figures  # noqa: E402  (tests/shop/shop_cases.py)
 from planner.shop.validate import validate_plan  # noqa: E402
 
 

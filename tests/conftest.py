@@ -1,6 +1,6 @@
 """Test-suite wiring shared by every area.
 
-- ``shared_dir``: the read-only real material (``../shared`` beside the repo, or ``ROBOEARTH_SHARED``).
+- ``corpus_dir``: the real material (``fixtures/corpus``, or ``$ROBOEARTH_SHARED/corpus``): ``owl/``, ``robots/``.
 - Tests marked ``worker`` need Redis and a real Celery worker. Without ``REDIS_URL`` they are not run
   (deselected, and named at the end of the run); with ``CI=true`` a missing service is an error, never
   a silent skip.
@@ -18,19 +18,15 @@ from pathlib import Path
 
 import pytest
 
-from roboearth_web.knowledge import shared_data
+from roboearth_web.knowledge import corpus
 
 REPO = Path(__file__).resolve().parent.parent
 _NOT_RUN: list[str] = []
 
 
 @pytest.fixture(scope="session")
-def shared_dir() -> Path:
-    found = shared_data.shared_dir()
-    if found is None:
-        raise RuntimeError("the shared real-data folder (corpus/, benchmarks/) was not found beside the "
-                           "repository; set ROBOEARTH_SHARED to it")
-    return found
+def corpus_dir() -> Path:
+    return corpus.corpus_dir()
 
 
 def _in_ci() -> bool:

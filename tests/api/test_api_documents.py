@@ -84,10 +84,10 @@ def test_anonymous_cannot_write_and_strangers_cannot_revise(db):
     assert "ask its owner for an editor role" in response.json()["detail"]
 
 
-def test_malformed_corpus_file_upload_is_400_naming_line_and_column(robot_client, shared_dir):
+def test_malformed_corpus_file_upload_is_400_naming_line_and_column(robot_client, corpus_dir):
     from django.core.files.uploadedfile import SimpleUploadedFile
 
-    path = shared_dir / "corpus" / "owl" / "flavoi_roboearth__re_ontology_owl_cabinet_model.owl"
+    path = corpus_dir / "owl" / "flavoi_roboearth__re_ontology_owl_cabinet_model.owl"
     upload = SimpleUploadedFile(path.name, path.read_bytes(), content_type="application/rdf+xml")
     response = robot_client.post("/api/documents/create/", {"slug": "cabinet", "title": "Cabinet", "file": upload},
                                  format="multipart")

@@ -1,5 +1,5 @@
 """Knowledge for the deliberation tests: the paper's experiment fixtures (fixtures/), the robots'
-SRDL, and the real corpus in ../shared (located by the root conftest's ``shared_dir``).
+SRDL, and the real corpus (fixtures/corpus, located by the root conftest's ``corpus_dir``).
 
 The robots' SRDL is the one ``python -m simulator urdf2srdl`` generated into fixtures/robots/; the
 armless Pioneer-like robot is a test-only SRDL (tests/deliberation/data/) written to the same
@@ -30,8 +30,8 @@ def paper_kb(paper_sources) -> Knowledge:
 
 
 @pytest.fixture(scope="session")
-def corpus_owl(shared_dir) -> Path:
-    return shared_dir / "corpus" / "owl"
+def corpus_owl(corpus_dir) -> Path:
+    return corpus_dir / "owl"
 
 
 @pytest.fixture(scope="session")

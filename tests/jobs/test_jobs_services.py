@@ -14,8 +14,8 @@ pytestmark = pytest.mark.django_db
 SRDL_CAP = "owl/knowrob_knowrob__mod_srdl_owl_srdl2-cap.owl"
 
 
-def test_job_runs_in_process_and_stores_result(shared_dir: Path, django_capture_on_commit_callbacks):
-    source = (shared_dir / "corpus" / SRDL_CAP).read_text()
+def test_job_runs_in_process_and_stores_result(corpus_dir: Path, django_capture_on_commit_callbacks):
+    source = (corpus_dir / SRDL_CAP).read_text()
     expected = len(rdflib.Graph().parse(data=source, format="xml"))
     with django_capture_on_commit_callbacks(execute=True):
         job = services.job_create(kind="owl.validate", params={"source": source, "name": "srdl2-cap.owl"})

@@ -23,8 +23,8 @@ def _wait_finished(job: Job, timeout: float = 60.0) -> Job:
     raise AssertionError(f"job {job.pk} still {job.status} after {timeout} s")
 
 
-def test_a_real_worker_runs_the_job(celery_worker, shared_dir: Path):
-    source = (shared_dir / "corpus" / "owl" / "knowrob_knowrob__mod_srdl_owl_srdl2-comp.owl").read_text()
+def test_a_real_worker_runs_the_job(celery_worker, corpus_dir: Path):
+    source = (corpus_dir / "owl" / "knowrob_knowrob__mod_srdl_owl_srdl2-comp.owl").read_text()
     expected = len(rdflib.Graph().parse(data=source, format="xml"))
     job = services.job_create(kind="owl.validate", params={"source": source, "name": "srdl2-comp.owl"})
     job = _wait_finished(job)

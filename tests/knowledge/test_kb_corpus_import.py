@@ -10,17 +10,8 @@ from django.core.management import call_command
 
 from roboearth_web.knowledge.models import Document, Revision
 from roboearth_web.knowledge.selectors import document_imports
+from tests.corpus_index import corpus_kinds
 
-KIND_OF_INDEX = {"srdl": "robot", "map": "environment", "object-model": "ontology"}
-
-
-def _index_kinds(corpus):
-    kinds = {}
-    for line in (corpus / "INDEX.md").read_text().splitlines():
-        match = re.match(r"\| (\S+\.owl) \| (\S+) \|", line)
-        if match:
-            kinds[match.group(1)] = KIND_OF_INDEX.get(match.group(2), match.group(2))
-    return kinds
 
 
 def _run_import(*paths):
@@ -34,15 +25,15 @@ def _run_import(*paths):
 
 
 @pytest.mark.django_db
-def test_corpus_import_kinds_counts_rejections_and_imports(shared_dir):
-    corpus = shared_dir / "corpus" / "owl"
-    kinds = _index_kinds(corpus)
+def test_corpus_import_kinds_counts_rejections_and_imports(corpus_dir):
+    corpus = corpus_dir / "owl"
+    kinds = corpus_kinds(corpus_dir)
     assert len(kinds) == 20
     status, lines = _run_import(corpus)
     assert status == 1
     rejected = [line for line in lines if line.startswith("rejected ")]
     accepted = [line for line in lines if line.startswith("imported /")]
-    # rdflib itself accepts 18 of the 20 files; INDEX.md speaks of three malformed ones, but only
+    # rdflib itself accepts 18 of the 20 files; the corpus README once spoke of three malformed ones, but only
     # these two are malformed XML (both are rejected by rdflib too).
     assert lines[-1] == f"imported {len(accepted)}, rejected {len(rejected)}" == "imported 18, rejected 2"
     assert any("cabinet_model.owl:38:7:" in line and "mismatched tag" in line for line in rejected)
@@ -91,8 +82,8 @@ def test_corpus_import_kinds_counts_rejections_and_imports(shared_dir):
 
 
 @pytest.mark.django_db
-def test_imports_resolve_when_the_imported_document_arrives_later(shared_dir):
-    corpus = shared_dir / "corpus" / "owl"
+def test_imports_resolve_when_the_imported_document_arrives_later(corpus_dir):
+    corpus = corpus_dir / "owl"
     _run_import(corpus / "knowrob_knowrob__mod_srdl_owl_srdl2.owl")
     srdl2 = Document.objects.get(slug="knowrob_knowrob__mod_srdl_owl_srdl2")
     item = srdl2.current_revision.imports.get()
@@ -104,10 +95,10 @@ def test_imports_resolve_when_the_imported_document_arrives_later(shared_dir):
 
 
 @pytest.mark.django_db
-def test_import_with_explicit_kind_and_unknown_path(tmp_path, shared_dir):
+def test_import_with_explicit_kind_and_unknown_path(tmp_path, corpus_dir):
     from django.core.management.base import CommandError
 
-    source = shared_dir / "corpus" / "owl" / "knowrob_knowrob__mod_srdl_owl_srdl2-cap.owl"
+    source = corpus_dir / "owl" / "knowrob_knowrob__mod_srdl_owl_srdl2-cap.owl"
     out = io.StringIO()
     call_command("import_owl", str(source), "--kind", "annotation", stdout=out)
     assert Document.objects.get(slug="knowrob_knowrob__mod_srdl_owl_srdl2-cap").kind == "annotation"

@@ -16,8 +16,8 @@ from tests.factories import make_document
 pytestmark = pytest.mark.django_db
 
 
-def test_load_demo_twice(monkeypatch, shared_dir):
-    monkeypatch.setenv("ROBOEARTH_SHARED", str(shared_dir))
+def test_load_demo_twice(monkeypatch):
+    monkeypatch.delenv("ROBOEARTH_SHARED", raising=False)
     monkeypatch.setenv("DEMO_PASSWORD", "demo-pass-123")
     out = io.StringIO()
     call_command("load_demo", stdout=out)
@@ -31,14 +31,11 @@ def test_load_demo_twice(monkeypatch, shared_dir):
     assert "rejected" in out.getvalue()
 
 
-def test_load_demo_without_the_shared_folder_says_so(monkeypatch, tmp_path):
+def test_load_demo_with_a_wrong_corpus_override_names_the_folder(monkeypatch, tmp_path):
     monkeypatch.setenv("ROBOEARTH_SHARED", str(tmp_path))
-    import roboearth_web.knowledge.shared_data as shared_data
-
-    monkeypatch.setattr(shared_data, "REPO_ROOT", tmp_path / "repo")  # no ../shared beside it either
-    out = io.StringIO()
-    call_command("load_demo", stdout=out)
-    assert "shared corpus not found" in out.getvalue()
+    with pytest.raises(CommandError, match=f"not found at {tmp_path}/corpus.*unset it"):
+        call_command("load_demo", stdout=io.StringIO())
+    assert not Document.objects.exists()
 
 
 def test_load_demo_fails_when_one_of_the_projects_own_fixtures_is_broken(monkeypatch, tmp_path):
@@ -50,11 +47,9 @@ def test_load_demo_fails_when_one_of_the_projects_own_fixtures_is_broken(monkeyp
     good = (load_demo.REPO_ROOT / "fixtures" / "robots" / "amigo.owl").read_text()
     (repo / "fixtures" / "robots" / "amigo.owl").write_text(good)
     (repo / "fixtures" / "robots" / "cob3-4.owl").write_text(good.replace("</rdf:RDF>", ""))  # truncated
-    import roboearth_web.knowledge.shared_data as shared_data
-
     monkeypatch.setattr(load_demo, "REPO_ROOT", repo)
-    monkeypatch.setattr(shared_data, "REPO_ROOT", repo)  # and no corpus beside it
-    monkeypatch.setenv("ROBOEARTH_SHARED", str(tmp_path / "nowhere"))
+    (tmp_path / "empty" / "corpus" / "owl").mkdir(parents=True)
+    monkeypatch.setenv("ROBOEARTH_SHARED", str(tmp_path / "empty"))  # a corpus with nothing in it
     out = io.StringIO()
     with pytest.raises(CommandError, match="1 of the project's own files"):
         call_command("load_demo", stdout=out)

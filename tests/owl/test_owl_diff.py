@@ -10,20 +10,20 @@ from planner.owl.diff import graph_diff
 from planner.owl.parsing import parse_rdf
 
 
-def _corpus(shared_dir, name):
-    return (shared_dir / "corpus" / "owl" / name).read_bytes()
+def _corpus(corpus_dir, name):
+    return (corpus_dir / "owl" / name).read_bytes()
 
 
-def test_reserialising_the_same_ontology_shows_no_change(shared_dir):
-    graph = parse_rdf(_corpus(shared_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl"))
+def test_reserialising_the_same_ontology_shows_no_change(corpus_dir):
+    graph = parse_rdf(_corpus(corpus_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl"))
     for fmt, serializer in (("turtle", "turtle"), ("xml", "pretty-xml"), ("nt", "nt"), ("json-ld", "json-ld")):
         again = parse_rdf(graph.serialize(format=serializer), format=fmt)
         diff = graph_diff(graph, again)
         assert diff.is_empty and diff.added_count == diff.removed_count == 0, fmt
 
 
-def test_changing_one_restriction_filler_reads_as_one_changed_axiom(shared_dir):
-    text = _corpus(shared_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl").decode()
+def test_changing_one_restriction_filler_reads_as_one_changed_axiom(corpus_dir):
+    text = _corpus(corpus_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl").decode()
     changed = text.replace("&srdl2-cap;move_base", "&srdl2-cap;move_arm", 1)
     diff = graph_diff(parse_rdf(text), parse_rdf(changed), old_text=text, new_text=changed)
     assert len(diff.added) == 1 and len(diff.removed) == 1
@@ -129,7 +129,7 @@ def test_long_lists_and_blank_node_chains_diff_in_linear_time():
     assert graph_diff(None, new).added_count == len(new)
 
 
-def test_text_diff_is_bounded_for_scattered_changes_and_unchanged_otherwise(shared_dir):
+def test_text_diff_is_bounded_for_scattered_changes_and_unchanged_otherwise(corpus_dir):
     import difflib
 
     from planner.owl.diff import unified_text_diff
@@ -143,7 +143,7 @@ def test_text_diff_is_bounded_for_scattered_changes_and_unchanged_otherwise(shar
     assert time.process_time() - started < 8
     assert text.startswith("--- map@1\n+++ map@2\n(no text diff: 20,000 and 20,000 lines")
     # ordinary edits of a real file: exactly difflib's unified diff
-    knowrob = _corpus(shared_dir, "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl").decode()
+    knowrob = _corpus(corpus_dir, "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl").decode()
     lines = knowrob.splitlines(keepends=True)
     edited = lines[:40] + ["<!-- a new comment -->\n"] + lines[41:5000] + lines[5003:-1] + [lines[-1].rstrip()]
     edited_text = "".join(edited)

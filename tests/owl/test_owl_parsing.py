@@ -182,8 +182,8 @@ def test_upload_limit_is_enforced_before_parsing():
 # ---- real files ---------------------------------------------------------------------------
 
 
-def _corpus_files(shared_dir: Path) -> list[Path]:
-    files = sorted((shared_dir / "corpus" / "owl").glob("*.owl"))
+def _corpus_files(corpus_dir: Path) -> list[Path]:
+    files = sorted((corpus_dir / "owl").glob("*.owl"))
     assert len(files) == 20
     return files
 
@@ -193,9 +193,9 @@ def _ground(graph: rdflib.Graph) -> set:
     return {t for t in graph if not any(isinstance(term, rdflib.BNode) for term in t)}
 
 
-def test_every_corpus_file_parses_like_rdflib_or_is_rejected_with_its_line(shared_dir):
+def test_every_corpus_file_parses_like_rdflib_or_is_rejected_with_its_line(corpus_dir):
     accepted, rejected = 0, {}
-    for path in _corpus_files(shared_dir):
+    for path in _corpus_files(corpus_dir):
         raw = path.read_bytes()
         try:
             reference = rdflib.Graph().parse(data=raw, format="xml", publicID="http://example.org/base")

@@ -9,17 +9,16 @@ from planner.owl.imports import BY_FILE_NAME, BY_IRI, ImportTarget, file_name, r
 from planner.owl.kinds import guess_kind
 from planner.owl.parsing import OwlParseError, parse_rdf
 from planner.owl.summary import local_name, summarize
+from tests.corpus_index import corpus_kinds
 
-KIND_OF_INDEX = {"srdl": "robot", "map": "environment", "object-model": "ontology"}
 
-
-def _parse(shared_dir, name):
-    return parse_rdf((shared_dir / "corpus" / "owl" / name).read_bytes(), source=name,
+def _parse(corpus_dir, name):
+    return parse_rdf((corpus_dir / "owl" / name).read_bytes(), source=name,
                      base_iri="http://example.org/doc")
 
 
-def test_summary_of_the_amigo_srdl(shared_dir):
-    summary = summarize(_parse(shared_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl"))
+def test_summary_of_the_amigo_srdl(corpus_dir):
+    summary = summarize(_parse(corpus_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl"))
     assert summary.ontology_iri == "http://www.roboearth.org/kb/amigo.owl"
     assert summary.imports == ("file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl",)
     assert "http://www.roboearth.org/kb/amigo.owl#Amigo" in {e.iri for e in summary.classes}
@@ -29,8 +28,8 @@ def test_summary_of_the_amigo_srdl(shared_dir):
                for e in summary.classes if e.iri != "http://www.roboearth.org/kb/amigo.owl#Amigo")
 
 
-def test_summary_of_knowrob_has_labels_classes_and_properties(shared_dir):
-    summary = summarize(_parse(shared_dir, "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl"))
+def test_summary_of_knowrob_has_labels_classes_and_properties(corpus_dir):
+    summary = summarize(_parse(corpus_dir, "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl"))
     classes = {e.iri: e for e in summary.classes}
     action = classes["http://ias.cs.tum.edu/kb/knowrob.owl#ActionOnObject"]
     assert action.label == "Object manipulation actions" and action.local_name == "ActionOnObject"
@@ -38,17 +37,13 @@ def test_summary_of_knowrob_has_labels_classes_and_properties(shared_dir):
     assert ("http://ias.cs.tum.edu/kb/knowrob.owl#ActionOnObject", "Object manipulation actions") in summary.labels
 
 
-def test_kinds_of_every_well_formed_corpus_file_match_the_index(shared_dir):
-    corpus = shared_dir / "corpus" / "owl"
-    expected = {}
-    for line in (corpus / "INDEX.md").read_text().splitlines():
-        match = re.match(r"\| (\S+\.owl) \| (\S+) \|", line)
-        if match:
-            expected[match.group(1)] = KIND_OF_INDEX.get(match.group(2), match.group(2))
+def test_kinds_of_every_well_formed_corpus_file_match_the_index(corpus_dir):
+    corpus = corpus_dir / "owl"
+    expected = corpus_kinds(corpus_dir)
     checked = 0
     for name, kind in expected.items():
         try:
-            graph = _parse(shared_dir, name)
+            graph = _parse(corpus_dir, name)
         except OwlParseError:
             continue
         assert guess_kind(graph) == kind, name

@@ -1,5 +1,5 @@
-"""Fixtures for the browser-page tests: real corpus files (read from the shared folder located by the
-suite's ``shared_dir`` fixture, never copied into the repo) and accounts."""
+"""Fixtures for the browser-page tests: real corpus files (located by the suite's ``corpus_dir``
+fixture) and accounts."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,11 +9,11 @@ from pages_sources import KNOWROB, TEST_BOT_TTL
 
 
 @pytest.fixture(scope="session")
-def corpus_path(shared_dir):
+def corpus_path(corpus_dir):
     def path(name: str) -> Path:
-        found = shared_dir / "corpus" / "owl" / name
+        found = corpus_dir / "owl" / name
         if not found.is_file():
-            raise FileNotFoundError(f"{found} is missing from the shared corpus")
+            raise FileNotFoundError(f"{found} is missing from the corpus")
         return found
 
     return path

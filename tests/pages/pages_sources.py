@@ -1,4 +1,4 @@
-"""OWL used by the page tests: names of real corpus files (read from the shared folder) and a small
+"""OWL used by the page tests: names of real corpus files (fixtures/corpus/owl) and a small
 hand-written SRDL-style robot."""
 
 KNOWROB = "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl"

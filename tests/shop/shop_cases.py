@@ -1,14 +1,18 @@
-"""Shared helpers for the planner's tests: the SHOP3 benchmark files and their expected results.
+"""SHOP3's benchmark problems (``fixtures/corpus/shop``), their expected results and SHOP3's measured
+times, for the planner's tests and ``bench/planner.py``.
 
 Not a test module (no ``test_`` prefix); test modules import it by name (pytest puts this folder on
-``sys.path``)."""
+``sys.path``; ``bench/planner.py`` does the same)."""
 from __future__ import annotations
 
+import re
+from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 from planner.shop import parse_domain, parse_problems
-from planner.shop.benchmarks import shop_benchmarks_dir
 from planner.shop.sexpr import read_all
+from roboearth_web.knowledge.corpus import shop_benchmarks_dir
 
 BENCH = shop_benchmarks_dir()
 
@@ -42,10 +46,62 @@ def expected_toy_results() -> list[dict]:
 
 
 def file_for(expected_file: str) -> str:
-    """Map SHOP3's example path to the copy in shared/benchmarks/shop."""
+    """Map SHOP3's example path to the copy in fixtures/corpus/shop."""
     name = expected_file.rsplit("/", 1)[-1]
     if expected_file.startswith("examples/toy/"):
         return "toy/" + name
     if expected_file == "extra":
         return "toy/basic-example.lisp"
     return "features/" + name
+
+
+@dataclass(frozen=True)
+class Shop3Figure:
+    domain: str
+    problem: str
+    len_all: int
+    len_act: int
+    cost: float
+    cpu_seconds: float
+    exact_reference: bool
+
+
+def shop3_figures(readme: Path | None = None) -> dict[str, Shop3Figure]:
+    """SHOP3's measured times from the benchmark README, by lower-case problem name."""
+    readme = readme or shop_benchmarks_dir() / "README.md"
+    out = {}
+    row = re.compile(r"^(blocks|logistics)\s+(\S+)\s+FIRST\s+(\d+)\s+(\d+)\s+(\d+)\s+([\d.]+)\s+([\d.]+)\s+"
+                     r"([\d.]+)\s+(\S+)\s*$")
+    for line in readme.read_text().splitlines():
+        m = row.match(line.strip())
+        if m:
+            name = m.group(2).lower()
+            out[name] = Shop3Figure(m.group(1), name, int(m.group(4)), int(m.group(5)), float(m.group(6)),
+                                    float(m.group(7)), m.group(9) == "ref=exact")
+    return out
+
+
+@dataclass(frozen=True)
+class BenchmarkCase:
+    family: str
+    name: str
+    domain_file: Path
+    problem_file: Path
+    expected_file: Path | None
+
+
+def benchmark_cases() -> list[BenchmarkCase]:
+    """The blocks-world and logistics problems with SHOP3's reference plans, in a stable order."""
+    root = shop_benchmarks_dir()
+    cases = []
+    for n in (100, 200, 300):
+        cases.append(BenchmarkCase("blocks", f"bw_ran_{n}_1", root / "blocks" / "block2.lisp",
+                                   root / "blocks" / f"problem{n}.lisp",
+                                   root / "expected" / "blocks" / f"bw_ran_{n}_1.plan.sexp"))
+    for n in range(15, 65, 5):
+        for k in range(1, 11):
+            name = f"log-ran-{n}-{k}"
+            cases.append(BenchmarkCase("logistics", name, root / "logistic" / "logistic.lisp",
+                                       root / "logistic" / f"Log_ran_problems_{n}.lisp",
+                                       root / "expected" / "logistic" / f"{name}.plan.sexp"))
+    return cases

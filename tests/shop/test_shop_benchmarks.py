@@ -4,7 +4,7 @@ plans are identical to SHOP3's; bench/planner.py runs the full sweep with timing
 import pytest
 
 from planner.shop import find_plans, parse_plan
-from planner.shop.benchmarks import benchmark_cases
+from shop_cases import benchmark_cases
 from planner.shop.validate import validate_plan
 
 import shop_cases

@@ -1,4 +1,4 @@
-"""Shared fixtures of the simulator tests: where the repo's fixtures and the shared corpus are, and the
+"""Shared fixtures of the simulator tests: where the repo's fixtures and the real corpus are, and the
 paper's plans run once per session (each run is seconds of physics; several tests read one report)."""
 
 from __future__ import annotations
@@ -13,10 +13,8 @@ PAPER_WORLD = REPO / "fixtures" / "environment" / "paper-world.owl"
 
 
 @pytest.fixture(scope="session")
-def corpus(shared_dir) -> Path:
-    path = shared_dir / "corpus"
-    assert path.is_dir(), f"the shared corpus is missing at {path}; set ROBOEARTH_SHARED"
-    return path
+def corpus(corpus_dir) -> Path:
+    return corpus_dir
 
 
 @pytest.fixture(scope="session")
