@@ -8,10 +8,10 @@
 - capability matching of every robot against every recipe of the real corpus (fixtures/corpus), cold
   (indexes built from scratch; parsing reported separately); target < 200 ms.
 """
+
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import sys
 import time
@@ -30,12 +30,12 @@ from planner.deliberation.sources import GraphCache  # noqa: E402
 from roboearth_web.knowledge.corpus import corpus_owl_dir  # noqa: E402
 
 TASK = "http://roboearth-deliberation.org/kb/transport-drink.owl#TransportADrink"
-ROBOTS = {"amigo": "http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot1",
-          "cob3-4": "http://roboearth-deliberation.org/kb/cob3-4.owl#cob3-4-robot1"}
+ROBOTS = {
+    "amigo": "http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot1",
+    "cob3-4": "http://roboearth-deliberation.org/kb/cob3-4.owl#cob3-4-robot1",
+}
 WORLD_MAP = "http://roboearth-deliberation.org/kb/paper-world.owl#paper-world-map"
 PARAMS = {"objectActedOn": "world:coke1", "toLocation": "world:bed1-top"}
-
-
 
 
 def robot_paths() -> list[Path]:
@@ -79,10 +79,14 @@ def paper(repeat: int) -> None:
             assert w.cached and r.chosen is not None
         st = {k: statistics.median(s[k] for s in stages) for k in stages[0]}
         detail = ", ".join(f"{k} {v * 1000:.1f}" for k, v in st.items() if k != "total")
-        print(f"{name:8s} cold {ms(statistics.median(cold))}  warm {ms(statistics.median(warm))}   "
-              f"plans {len(r.plans)}, chosen {r.chosen_plan.actions} actions   [cold ms: {detail}]")
-        print(f"{'':8s} targets: cold < 1 s {'ok' if statistics.median(cold) < 1 else 'MISSED'}, "
-              f"warm < 50 ms {'ok' if statistics.median(warm) < 0.05 else 'MISSED'}")
+        print(
+            f"{name:8s} cold {ms(statistics.median(cold))}  warm {ms(statistics.median(warm))}   "
+            f"plans {len(r.plans)}, chosen {r.chosen_plan.actions} actions   [cold ms: {detail}]"
+        )
+        print(
+            f"{'':8s} targets: cold < 1 s {'ok' if statistics.median(cold) < 1 else 'MISSED'}, "
+            f"warm < 50 ms {'ok' if statistics.median(warm) < 0.05 else 'MISSED'}"
+        )
 
 
 def scale(sizes: list[int]) -> None:
@@ -99,9 +103,11 @@ def scale(sizes: list[int]) -> None:
             r = d.instantiate(TASK, robot, env, knowledge(world), params=params, time_limit=120)
             total = time.perf_counter() - t
             chosen = r.chosen_plan.actions if r.chosen is not None else "-"
-            print(f"{n:4d} regions {name:8s} total {ms(total)}  plan {ms(r.timings.get('plan', 0))}  "
-                  f"compile {ms(r.timings.get('compile', 0))}  plans {len(r.plans)}  chosen {chosen} actions"
-                  + (f"  (limit: {r.limit})" if r.limit else ""))
+            print(
+                f"{n:4d} regions {name:8s} total {ms(total)}  plan {ms(r.timings.get('plan', 0))}  "
+                f"compile {ms(r.timings.get('compile', 0))}  plans {len(r.plans)}  chosen {chosen} actions"
+                + (f"  (limit: {r.limit})" if r.limit else "")
+            )
 
 
 def corpus_matching() -> None:
@@ -128,9 +134,13 @@ def corpus_matching() -> None:
         answers += [match(kb, a, r, rc) for a in recipes]
     matched = time.perf_counter() - t
     ok = sum(a.executable for a in answers)
-    print(f"{len(sources)} documents ({len(refused)} refused), {len(kb.graph)} triples: parse {ms(parsed)}, merge {ms(merged)}")
-    print(f"{len(robots)} robots x {len(recipes)} recipes = {len(answers)} answers ({ok} executable): "
-          f"matching cold {ms(matched)}  target < 200 ms {'ok' if matched < 0.2 else 'MISSED'}")
+    print(
+        f"{len(sources)} documents ({len(refused)} refused), {len(kb.graph)} triples: parse {ms(parsed)}, merge {ms(merged)}"
+    )
+    print(
+        f"{len(robots)} robots x {len(recipes)} recipes = {len(answers)} answers ({ok} executable): "
+        f"matching cold {ms(matched)}  target < 200 ms {'ok' if matched < 0.2 else 'MISSED'}"
+    )
     for line in refused:
         print("  refused:", line)
 

@@ -10,6 +10,7 @@ The diff is measured between the largest file and a second revision of it with s
 changed and one class removed, through the selector that the diff page uses (both parses, the
 blank-node aware triple diff and the text diff).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -48,8 +49,8 @@ def main() -> int:
 
     from planner.owl.parsing import OwlParseError, parse_rdf
     from roboearth_web.knowledge import selectors, services
-    from roboearth_web.knowledge.models import Document
     from roboearth_web.knowledge.corpus import corpus_owl_dir
+    from roboearth_web.knowledge.models import Document
 
     corpus = corpus_owl_dir()
     call_command("migrate", verbosity=0)
@@ -81,10 +82,14 @@ def main() -> int:
         totals["rdflib"] += baseline
         totals["safe"] += safe
         totals["import"] += imported
-        print(f"{path.name:62} {len(raw):>8} {triples:>7} {baseline * 1e3:>8.1f} {safe * 1e3:>8.1f} "
-              f"{imported * 1e3:>8.1f}")
-    print(f"{'total (accepted files)':62} {'':>8} {'':>7} {totals['rdflib'] * 1e3:>8.1f} "
-          f"{totals['safe'] * 1e3:>8.1f} {totals['import'] * 1e3:>8.1f}")
+        print(
+            f"{path.name:62} {len(raw):>8} {triples:>7} {baseline * 1e3:>8.1f} {safe * 1e3:>8.1f} "
+            f"{imported * 1e3:>8.1f}"
+        )
+    print(
+        f"{'total (accepted files)':62} {'':>8} {'':>7} {totals['rdflib'] * 1e3:>8.1f} "
+        f"{totals['safe'] * 1e3:>8.1f} {totals['import'] * 1e3:>8.1f}"
+    )
 
     largest = max(files, key=lambda p: p.stat().st_size)
     text = largest.read_text(encoding="utf-8")
@@ -93,12 +98,14 @@ def main() -> int:
     document = Document.objects.filter(slug="bench-doc").first()
     if document:
         document.delete()
-    document = services.document_create(owner=owner, kind=None, slug="bench-largest", title=largest.stem,
-                                        source=text.encode())
+    document = services.document_create(
+        owner=owner, kind=None, slug="bench-largest", title=largest.stem, source=text.encode()
+    )
     services._cached_graph.cache_clear()
     start = time.perf_counter()
-    services.revision_create(document=document, author=owner, source=edited.encode(), message="edit",
-                             base_revision_number=1)
+    services.revision_create(
+        document=document, author=owner, source=edited.encode(), message="edit", base_revision_number=1
+    )
     revise_time = time.perf_counter() - start
     diff = selectors.revision_diff(document=document, from_number=1, to_number=2)
 
@@ -109,10 +116,12 @@ def main() -> int:
     cold = best(cold_diff, args.repeat)
     selectors.revision_diff(document=document, from_number=1, to_number=2)
     warm = best(lambda: selectors.revision_diff(document=document, from_number=1, to_number=2), args.repeat)
-    print(f"\ndiff between two revisions of the largest file ({largest.name}, {largest.stat().st_size:,} bytes): "
-          f"{cold * 1e3:.1f} ms cold (two safe parses, triple diff, text diff), {warm * 1e3:.1f} ms with both graphs "
-          f"cached; {len(diff.added)} statements added, {len(diff.removed)} removed, "
-          f"{diff.added_count} + {diff.removed_count} triples")
+    print(
+        f"\ndiff between two revisions of the largest file ({largest.name}, {largest.stat().st_size:,} bytes): "
+        f"{cold * 1e3:.1f} ms cold (two safe parses, triple diff, text diff), {warm * 1e3:.1f} ms with both graphs "
+        f"cached; {len(diff.added)} statements added, {len(diff.removed)} removed, "
+        f"{diff.added_count} + {diff.removed_count} triples"
+    )
     print(f"storing that second revision (parse, diff against revision 1, rows): {revise_time * 1e3:.1f} ms")
     return 0
 

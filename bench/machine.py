@@ -1,4 +1,5 @@
 """What machine a benchmark ran on, for the first line of every bench script's output."""
+
 import os
 import platform
 from pathlib import Path
@@ -16,6 +17,11 @@ def cpu_model() -> str:
 
 def describe(*extra: str) -> str:
     """``Intel(R) Xeon(R) ..., 2 cores, Python 3.11.7, Linux 6.x`` plus any extra facts."""
-    parts = [cpu_model(), f"{os.cpu_count()} cores", f"Python {platform.python_version()}",
-             f"{platform.system()} {platform.release()}", *extra]
+    parts = [
+        cpu_model(),
+        f"{os.cpu_count()} cores",
+        f"Python {platform.python_version()}",
+        f"{platform.system()} {platform.release()}",
+        *extra,
+    ]
     return ", ".join(parts)

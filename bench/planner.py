@@ -8,6 +8,7 @@ machine.  Usage::
 
     .venv/bin/python bench/planner.py [--quick] [--repeat N] [--markdown]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,8 +23,10 @@ from machine import describe  # bench/machine.py, beside this script
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from planner.shop import find_plans, parse_domain, parse_plan, parse_problems  # noqa: E402
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "shop"))
 from shop_cases import benchmark_cases, shop3_figures  # noqa: E402  (tests/shop/shop_cases.py)
+
 from planner.shop.validate import validate_plan  # noqa: E402
 
 
@@ -52,8 +55,9 @@ def main(argv=None) -> int:
         if case.domain_file not in domains:
             domains[case.domain_file] = parse_domain(case.domain_file.read_text(), str(case.domain_file))
         if case.problem_file not in problems:
-            problems[case.problem_file] = {p.name: p for p in parse_problems(case.problem_file.read_text(),
-                                                                             str(case.problem_file))}
+            problems[case.problem_file] = {
+                p.name: p for p in parse_problems(case.problem_file.read_text(), str(case.problem_file))
+            }
         domain, problem = domains[case.domain_file], problems[case.problem_file][case.name]
         cpu_times, wall = [], 0.0
         for _ in range(args.repeat):
@@ -74,32 +78,62 @@ def main(argv=None) -> int:
             identical = [s.call() for s in plan.steps] == [s.call() for s in ref.steps]
         fig = figures[case.name]
         ratio = ours / fig.cpu_seconds if fig.cpu_seconds else float("nan")
-        rows.append((case.name, len(plan.steps) if plan else 0, len(plan.actions) if plan else 0, fig.len_act,
-                     ours, wall, fig.cpu_seconds, ratio, valid and reached, identical))
+        rows.append(
+            (
+                case.name,
+                len(plan.steps) if plan else 0,
+                len(plan.actions) if plan else 0,
+                fig.len_act,
+                ours,
+                wall,
+                fig.cpu_seconds,
+                ratio,
+                valid and reached,
+                identical,
+            )
+        )
 
-    head = ("problem", "steps", "actions", "shop3_act", "ours_cpu_s", "ours_wall_s", "shop3_cpu_s", "ratio",
-            "valid", "identical")
+    head = (
+        "problem",
+        "steps",
+        "actions",
+        "shop3_act",
+        "ours_cpu_s",
+        "ours_wall_s",
+        "shop3_cpu_s",
+        "ratio",
+        "valid",
+        "identical",
+    )
     if args.markdown:
         print("| " + " | ".join(head) + " |")
         print("|" + "---|" * len(head))
         for r in rows:
-            print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.4f} | {r[5]:.4f} | {r[6]:.4f} | {r[7]:.2f} | "
-                  f"{'yes' if r[8] else 'NO'} | {'yes' if r[9] else 'no'} |")
+            print(
+                f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.4f} | {r[5]:.4f} | {r[6]:.4f} | {r[7]:.2f} | "
+                f"{'yes' if r[8] else 'NO'} | {'yes' if r[9] else 'no'} |"
+            )
     else:
-        print(f"{head[0]:16s} {'steps':>6s} {'acts':>6s} {'shop3':>6s} {'ours_cpu':>9s} {'wall':>8s} "
-              f"{'shop3':>8s} {'ratio':>6s} valid identical")
+        print(
+            f"{head[0]:16s} {'steps':>6s} {'acts':>6s} {'shop3':>6s} {'ours_cpu':>9s} {'wall':>8s} "
+            f"{'shop3':>8s} {'ratio':>6s} valid identical"
+        )
         for r in rows:
-            print(f"{r[0]:16s} {r[1]:6d} {r[2]:6d} {r[3]:6d} {r[4]:9.4f} {r[5]:8.4f} {r[6]:8.4f} {r[7]:6.2f} "
-                  f"{'yes' if r[8] else 'NO ':5s} {'yes' if r[9] else 'no'}")
+            print(
+                f"{r[0]:16s} {r[1]:6d} {r[2]:6d} {r[3]:6d} {r[4]:9.4f} {r[5]:8.4f} {r[6]:8.4f} {r[7]:6.2f} "
+                f"{'yes' if r[8] else 'NO ':5s} {'yes' if r[9] else 'no'}"
+            )
     ratios = [r[7] for r in rows]
     by_family = {}
     for r, case in zip(rows, cases):
         by_family.setdefault(case.family, []).append(r)
     print()
     for fam, rs in by_family.items():
-        print(f"{fam}: {len(rs)} problems, {sum(r[8] for r in rs)} valid, {sum(r[9] for r in rs)} identical "
-              f"to SHOP3's plan, our CPU {sum(r[4] for r in rs):.2f} s vs SHOP3 {sum(r[6] for r in rs):.2f} s, "
-              f"median ratio {statistics.median(r[7] for r in rs):.2f}")
+        print(
+            f"{fam}: {len(rs)} problems, {sum(r[8] for r in rs)} valid, {sum(r[9] for r in rs)} identical "
+            f"to SHOP3's plan, our CPU {sum(r[4] for r in rs):.2f} s vs SHOP3 {sum(r[6] for r in rs):.2f} s, "
+            f"median ratio {statistics.median(r[7] for r in rs):.2f}"
+        )
     print(f"median ratio (ours / SHOP3), all {len(rows)} problems: {statistics.median(ratios):.2f}")
     print(f"machine: {describe(platform.python_implementation(), platform.machine())}")
     return 0 if all(r[8] for r in rows) else 1

@@ -8,6 +8,7 @@ median of ``--repeat`` runs is kept.  Usage::
 
     .venv/bin/python bench/simulate.py [--repeat N] [--markdown]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,8 +41,14 @@ def measure(world_map, robot: str, plan: str):
     t0 = time.perf_counter()
     page = write_replay_html(report.recording)
     replay = time.perf_counter() - t0
-    return {"sim": report.sim_time, "wall": report.wall_time, "cpu": cpu, "steps": report.physics_steps,
-            "replay": replay, "replay_mb": len(page.encode()) / 1e6}
+    return {
+        "sim": report.sim_time,
+        "wall": report.wall_time,
+        "cpu": cpu,
+        "steps": report.physics_steps,
+        "replay": replay,
+        "replay_mb": len(page.encode()) / 1e6,
+    }
 
 
 def main(argv=None) -> int:
@@ -58,11 +65,29 @@ def main(argv=None) -> int:
         med["rtf_cpu"] = med["sim"] / med["cpu"]
         med["steps_s"] = med["steps"] / med["wall"]
         rows.append((robot, med))
-    header = ("robot", "sim s", "wall s", "RTF", "CPU s", "RTF (CPU)", "physics steps", "steps/s",
-              "replay write s", "replay MB")
-    fmt = lambda m: (f"{m['sim']:.1f}", f"{m['wall']:.2f}", f"{m['rtf']:.0f}x", f"{m['cpu']:.2f}",
-                     f"{m['rtf_cpu']:.0f}x", f"{m['steps']:.0f}", f"{m['steps_s']:.0f}", f"{m['replay']:.2f}",
-                     f"{m['replay_mb']:.1f}")
+    header = (
+        "robot",
+        "sim s",
+        "wall s",
+        "RTF",
+        "CPU s",
+        "RTF (CPU)",
+        "physics steps",
+        "steps/s",
+        "replay write s",
+        "replay MB",
+    )
+    fmt = lambda m: (
+        f"{m['sim']:.1f}",
+        f"{m['wall']:.2f}",
+        f"{m['rtf']:.0f}x",
+        f"{m['cpu']:.2f}",
+        f"{m['rtf_cpu']:.0f}x",
+        f"{m['steps']:.0f}",
+        f"{m['steps_s']:.0f}",
+        f"{m['replay']:.2f}",
+        f"{m['replay_mb']:.1f}",
+    )
     if args.markdown:
         print("| " + " | ".join(header) + " |")
         print("|" + "---|" * len(header))
@@ -73,8 +98,10 @@ def main(argv=None) -> int:
         for robot, m in rows:
             print("  ".join(f"{v:>14}" for v in (robot,) + fmt(m)))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"\nmachine: {describe(f'load average {load:.2f}')}; median of {args.repeat} run(s) per robot, "
-          "1/120 s physics steps")
+    print(
+        f"\nmachine: {describe(f'load average {load:.2f}')}; median of {args.repeat} run(s) per robot, "
+        "1/120 s physics steps"
+    )
     return 0
 
 

@@ -4,6 +4,7 @@
 * ``instantiate ...`` runs the deliberation pipeline (:mod:`planner.deliberation.cli`), imported only
   when asked for, so that ``shop`` works even where the deliberation layer is absent.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -14,13 +15,19 @@ import sys
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     from planner.shop import cli as shop_cli
+
     # usage errors exit 3 (bad input) in both commands, as their exit statuses promise; 2 is "a limit"
-    parser = shop_cli.ArgumentParser(prog="python -m planner",
-                                     description="HTN planning (SHOP2 semantics) and the deliberation layer")
+    parser = shop_cli.ArgumentParser(
+        prog="python -m planner", description="HTN planning (SHOP2 semantics) and the deliberation layer"
+    )
     sub = parser.add_subparsers(dest="command", metavar="{shop,instantiate}")
     sub.required = True
-    shop = sub.add_parser("shop", help="plan with a SHOP2 domain and problem file",
-                          description=shop_cli.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    shop = sub.add_parser(
+        "shop",
+        help="plan with a SHOP2 domain and problem file",
+        description=shop_cli.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     shop_cli.add_arguments(shop)
     shop.set_defaults(run=shop_cli.run)
     instantiate = sub.add_parser("instantiate", help="turn an abstract task into a robot-specific plan")

@@ -5,6 +5,7 @@ With ``REDIS_URL`` set, tasks go to Redis and real workers run them
 at ``delay()`` with their results kept in memory, so job status and progress still work with no
 broker. Job state the dashboard shows lives in our own database rows either way.
 """
+
 import os
 
 from celery import Celery

@@ -1,4 +1,5 @@
 """URL routes: pages, REST API (with its OpenAPI schema), admin and accounts."""
+
 from django.contrib import admin
 from django.contrib.auth import views as auth_views
 from django.urls import include, path

@@ -1,4 +1,5 @@
 """WSGI entry point (gunicorn roboearth_web.wsgi)."""
+
 import os
 
 from django.core.wsgi import get_wsgi_application

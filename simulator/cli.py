@@ -19,6 +19,7 @@ def _progress_bar(stream):
         text = " ".join(step)
         stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] step {k} of {n}: {text[:60]:<60}")
         stream.flush()
+
     return show
 
 
@@ -29,8 +30,15 @@ def cmd_run(args) -> int:
 
     steps = read_plan(args.plan)
     progress = None if args.quiet else _progress_bar(sys.stderr)
-    report = run_plan(args.environment, args.robot, steps, progress=progress, record=bool(args.record),
-                      time_limit=args.time_limit, start_region=args.start_region)
+    report = run_plan(
+        args.environment,
+        args.robot,
+        steps,
+        progress=progress,
+        record=bool(args.record),
+        time_limit=args.time_limit,
+        start_region=args.start_region,
+    )
     if progress:
         sys.stderr.write("\n")
     if args.record:
@@ -48,8 +56,10 @@ def cmd_run(args) -> int:
         for name, check in report.checks.items():
             print(f"check {name}: {'ok' if check['ok'] else 'NOT MET'} ({check['detail']})")
         rtf = report.sim_time / report.wall_time if report.wall_time else 0.0
-        print(f"{'success' if report.success else 'failure'}: {report.sim_time:.1f} s simulated in "
-              f"{report.wall_time:.2f} s ({rtf:.0f}x real time)")
+        print(
+            f"{'success' if report.success else 'failure'}: {report.sim_time:.1f} s simulated in "
+            f"{report.wall_time:.2f} s ({rtf:.0f}x real time)"
+        )
     return 0 if report.success else 1
 
 
@@ -70,17 +80,22 @@ def cmd_urdf2srdl(args) -> int:
     else:
         Path(args.output).write_text(text, encoding="utf-8")
         arms = ", ".join(f"{a.base_link}..{a.tip_link} ({len(a.joints)} joints)" for a in structure.arms)
-        sys.stderr.write(f"{args.output}: {len(model.links)} links, {len(model.joints)} joints, "
-                         f"{len(structure.arms)} arm(s) [{arms}], {len(structure.trays)} tray(s)\n")
+        sys.stderr.write(
+            f"{args.output}: {len(model.links)} links, {len(model.joints)} joints, "
+            f"{len(structure.arms)} arm(s) [{arms}], {len(structure.trays)} tray(s)\n"
+        )
     return 0
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m simulator",
-                                     description="Execute plans in PyBullet; convert URDF to SRDL.")
+    parser = argparse.ArgumentParser(
+        prog="python -m simulator", description="Execute plans in PyBullet; convert URDF to SRDL."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="execute a plan in the simulated world")
-    run.add_argument("--environment", required=True, help="semantic map (OWL), e.g. fixtures/environment/paper-world.owl")
+    run.add_argument(
+        "--environment", required=True, help="semantic map (OWL), e.g. fixtures/environment/paper-world.owl"
+    )
     run.add_argument("--robot", required=True, help="amigo, cob3-4, or an SRDL file of one of them")
     run.add_argument("--plan", required=True, help="the planner's --json output or a SHOP plan file")
     run.add_argument("--record", metavar="REPLAY.html", help="write a self-contained meshcat replay")

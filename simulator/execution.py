@@ -7,15 +7,15 @@ reports, per step, done or failed with the reason, simulated and wall time; then
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable
 
 from .errors import RobotModelError, SemanticMapError, UnknownOperatorError, UnknownSymbolError
 from .native_output import native_stdout_to_stderr
 from .perception import Detection, PassivePerception
-from .platforms import Platform, platform_named
 from .plan_input import Step, plan_symbol, steps_from_data
+from .platforms import Platform, platform_named
 from .process_modules import ARITY, CONTRACT, SIGNATURES, operators_for
 from .process_modules.context import ExecutionContext, StepFailure
 from .process_modules.gripper import resting_on
@@ -36,9 +36,14 @@ class StepReport:
     started_at: float  # simulated time at the start of the step
 
     def to_dict(self) -> dict:
-        return {"step": list(self.step), "outcome": self.outcome, "reason": self.reason,
-                "sim_time": round(self.sim_time, 3), "wall_time": round(self.wall_time, 4),
-                "started_at": round(self.started_at, 3)}
+        return {
+            "step": list(self.step),
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "sim_time": round(self.sim_time, 3),
+            "wall_time": round(self.wall_time, 4),
+            "started_at": round(self.started_at, 3),
+        }
 
 
 @dataclass
@@ -57,8 +62,11 @@ class ExecutionReport:
 
     @property
     def success(self) -> bool:
-        return (len(self.steps) == self.total_steps and all(s.outcome == "done" for s in self.steps)
-                and all(c.get("ok") for c in self.checks.values()))
+        return (
+            len(self.steps) == self.total_steps
+            and all(s.outcome == "done" for s in self.steps)
+            and all(c.get("ok") for c in self.checks.values())
+        )
 
     @property
     def failed_step(self) -> StepReport | None:
@@ -68,11 +76,18 @@ class ExecutionReport:
         first_seen = {}
         for d in self.detections:
             first_seen.setdefault(d.object, round(d.time, 3))
-        return {"success": self.success, "robot": self.robot, "environment": self.environment,
-                "steps": [s.to_dict() for s in self.steps], "sim_time": round(self.sim_time, 3),
-                "wall_time": round(self.wall_time, 4), "physics_steps": self.physics_steps,
-                "checks": self.checks, "detections": {"count": len(self.detections), "first_seen": first_seen},
-                "door_events": self.door_events}
+        return {
+            "success": self.success,
+            "robot": self.robot,
+            "environment": self.environment,
+            "steps": [s.to_dict() for s in self.steps],
+            "sim_time": round(self.sim_time, 3),
+            "wall_time": round(self.wall_time, 4),
+            "physics_steps": self.physics_steps,
+            "checks": self.checks,
+            "detections": {"count": len(self.detections), "first_seen": first_seen},
+            "door_events": self.door_events,
+        }
 
 
 def resolve_platform(robot: str | Path | Platform) -> Platform:
@@ -82,8 +97,10 @@ def resolve_platform(robot: str | Path | Platform) -> Platform:
     if text.endswith((".owl", ".rdf", ".ttl")):
         return platform_from_srdl(text)
     if text.endswith(".urdf"):
-        raise RobotModelError(f"{text}: the executor runs the project's platform models (amigo, cob3-4); "
-                              "convert other URDFs with `python -m simulator urdf2srdl`")
+        raise RobotModelError(
+            f"{text}: the executor runs the project's platform models (amigo, cob3-4); "
+            "convert other URDFs with `python -m simulator urdf2srdl`"
+        )
     return platform_named(text)
 
 
@@ -95,9 +112,12 @@ def known_symbols(platform: Platform, semantic_map: SemanticMap) -> dict[str, se
     """The symbols each kind of operator argument may take in this world with this robot."""
     objects = set(semantic_map.objects)
     return {
-        "robot": {platform.robot_symbol}, "region": set(semantic_map.regions),
-        "arm": {a.symbol for a in platform.arms}, "pose": set(semantic_map.symbolic_poses),
-        "object": objects, "location": set(semantic_map.symbolic_poses) | objects,
+        "robot": {platform.robot_symbol},
+        "region": set(semantic_map.regions),
+        "arm": {a.symbol for a in platform.arms},
+        "pose": set(semantic_map.symbolic_poses),
+        "object": objects,
+        "location": set(semantic_map.symbolic_poses) | objects,
         "gripper-state": {"object-state-open", "object-state-closed"},
         "tray": {platform.tray.symbol} if platform.tray else set(),
         "tray-configuration": set(platform.tray.configurations) if platform.tray else set(),
@@ -116,30 +136,44 @@ def validate(steps: list[Step], platform: Platform, semantic_map: SemanticMap | 
         if name not in CONTRACT:
             raise UnknownOperatorError(
                 f"step {k} {' '.join(step)}: unknown operator {name}; the simulator runs only "
-                f"{', '.join(sorted(CONTRACT))} (fixtures/README.md) and skips internal !!operators")
+                f"{', '.join(sorted(CONTRACT))} (fixtures/README.md) and skips internal !!operators"
+            )
         if name not in ops:
-            raise UnknownOperatorError(f"step {k} {' '.join(step)}: {platform.name} has no "
-                                       f"{CONTRACT[name][0]} process module for {name}")
+            raise UnknownOperatorError(
+                f"step {k} {' '.join(step)}: {platform.name} has no {CONTRACT[name][0]} process module for {name}"
+            )
         if len(step) - 1 != ARITY[name]:
-            raise UnknownOperatorError(f"step {k} {' '.join(step)}: {name} takes {ARITY[name]} arguments, "
-                                       f"got {len(step) - 1}")
+            raise UnknownOperatorError(
+                f"step {k} {' '.join(step)}: {name} takes {ARITY[name]} arguments, got {len(step) - 1}"
+            )
         if symbols is None:
             continue
         for kind, arg in zip(SIGNATURES[name], step[1:]):
             if arg not in symbols[kind]:
                 known = ", ".join(sorted(symbols[kind])) or "none"
-                raise UnknownSymbolError(f"step {k} {' '.join(step)}: {arg!r} is not {_article(kind)} {kind} of "
-                                         f"{platform.name} in {semantic_map.source} (known: {known})")
+                raise UnknownSymbolError(
+                    f"step {k} {' '.join(step)}: {arg!r} is not {_article(kind)} {kind} of "
+                    f"{platform.name} in {semantic_map.source} (known: {known})"
+                )
 
 
-def run_plan(environment_source, robot_source_or_name, steps, *,
-             frame_callback: Callable[[dict], None] | None = None, frame_rate: float = 10.0,
-             progress: Callable[[int, int, Step], None] | None = None, record: bool = True,
-             record_rate: float = 10.0, detection_callback: Callable[[Detection], None] | None = None,
-             time_limit: float | None = None, start_region: str | None = None,
-             goal: tuple[str, str] | None = None,
-             scene_callback: Callable[[list[bytes]], None] | None = None,
-             symbols: dict[str, str] | None = None) -> ExecutionReport:
+def run_plan(
+    environment_source,
+    robot_source_or_name,
+    steps,
+    *,
+    frame_callback: Callable[[dict], None] | None = None,
+    frame_rate: float = 10.0,
+    progress: Callable[[int, int, Step], None] | None = None,
+    record: bool = True,
+    record_rate: float = 10.0,
+    detection_callback: Callable[[Detection], None] | None = None,
+    time_limit: float | None = None,
+    start_region: str | None = None,
+    goal: tuple[str, str] | None = None,
+    scene_callback: Callable[[list[bytes]], None] | None = None,
+    symbols: dict[str, str] | None = None,
+) -> ExecutionReport:
     """Execute ``steps`` (tuples, or the planner's plan data) by ``robot`` in ``environment``.
 
     ``time_limit`` bounds wall-clock seconds; ``goal`` is (object, symbolic location) for the final check,
@@ -147,37 +181,71 @@ def run_plan(environment_source, robot_source_or_name, steps, *,
     the identifiers (IRIs) of what they stand for, when those differ from the symbols themselves. ``scene_callback`` receives,
     once the world is built, the meshcat commands of the scene (``replay.scene_commands``); the frames
     that ``frame_callback`` then gets turn into viewer updates with ``replay.frame_commands``."""
-    semantic_map = (environment_source if isinstance(environment_source, SemanticMap)
-                    else read_semantic_map(environment_source))
+    semantic_map = (
+        environment_source if isinstance(environment_source, SemanticMap) else read_semantic_map(environment_source)
+    )
     platform = resolve_platform(robot_source_or_name)
-    steps = steps_from_data(steps) if not (isinstance(steps, list) and all(isinstance(s, tuple) for s in steps)) \
-        else steps
+    steps = (
+        steps_from_data(steps) if not (isinstance(steps, list) and all(isinstance(s, tuple) for s in steps)) else steps
+    )
     if symbols:
         steps = [(s[0], *(plan_symbol(symbols.get(a, a)) for a in s[1:])) for s in steps]
     validate(steps, platform, semantic_map)
     start_name = start_region or semantic_map.start_region
     if start_name is None or start_name not in semantic_map.regions:
-        raise SemanticMapError(f"{semantic_map.source}: no start region for the robot (core:robotStartRegion), "
-                               f"or {start_name!r} is not a region")
+        raise SemanticMapError(
+            f"{semantic_map.source}: no start region for the robot (core:robotStartRegion), "
+            f"or {start_name!r} is not a region"
+        )
     wall0 = time.perf_counter()
     with native_stdout_to_stderr():
         world = World(semantic_map)
         try:
-            return _execute(world, platform, semantic_map, steps, start_name, frame_callback, frame_rate,
-                            progress, record, record_rate, detection_callback, time_limit, goal, wall0,
-                            scene_callback)
+            return _execute(
+                world,
+                platform,
+                semantic_map,
+                steps,
+                start_name,
+                frame_callback,
+                frame_rate,
+                progress,
+                record,
+                record_rate,
+                detection_callback,
+                time_limit,
+                goal,
+                wall0,
+                scene_callback,
+            )
         finally:
             world.close()
 
 
-def _execute(world, platform, semantic_map, steps, start_name, frame_callback, frame_rate, progress, record,
-             record_rate, detection_callback, time_limit, goal, wall0, scene_callback=None) -> ExecutionReport:
+def _execute(
+    world,
+    platform,
+    semantic_map,
+    steps,
+    start_name,
+    frame_callback,
+    frame_rate,
+    progress,
+    record,
+    record_rate,
+    detection_callback,
+    time_limit,
+    goal,
+    wall0,
+    scene_callback=None,
+) -> ExecutionReport:
     robot = Robot(world.bullet, platform)
     world.attach_robot(robot, semantic_map.regions[start_name].pose)
     world.step(int(0.5 / world.dt))  # let the drink settle on the cabinet before anything moves
     world.time = 0.0
-    ctx = ExecutionContext(world, robot, region=start_name,
-                           deadline_wall=time.monotonic() + time_limit if time_limit is not None else None)
+    ctx = ExecutionContext(
+        world, robot, region=start_name, deadline_wall=time.monotonic() + time_limit if time_limit is not None else None
+    )
     perception = PassivePerception(robot, detection_callback)
     world.observers.append(perception)
     recorder = Recorder(world, record_rate) if record else None
@@ -187,6 +255,7 @@ def _execute(world, platform, semantic_map, steps, start_name, frame_callback, f
         world.observers.append(FrameStreamer(world, frame_callback, frame_rate))
     if scene_callback is not None:
         from .replay import scene_commands
+
         scene_callback(scene_commands(snapshot(world), animate=False))
     ops = operators_for(platform)
     reports: list[StepReport] = []
@@ -196,8 +265,9 @@ def _execute(world, platform, semantic_map, steps, start_name, frame_callback, f
         t0, w0 = world.time, time.perf_counter()
         name, args = step[0], step[1:]
         if name.startswith("!!"):
-            reports.append(StepReport(step, "done", "internal operator: bookkeeping only, nothing to execute",
-                                      0.0, 0.0, t0))
+            reports.append(
+                StepReport(step, "done", "internal operator: bookkeeping only, nothing to execute", 0.0, 0.0, t0)
+            )
             continue
         try:
             ops[name][1](ctx, *args)
@@ -208,12 +278,20 @@ def _execute(world, platform, semantic_map, steps, start_name, frame_callback, f
         if outcome == "failed":
             break
     checks = final_checks(ctx, steps, goal)
-    door_events = [{"door": d.name, "event": e, "time": round(t, 3)} for d in world.doors.values()
-                   for t, e in d.events]
-    return ExecutionReport(platform.robot_symbol, semantic_map.source, reports, world.time,
-                           time.perf_counter() - wall0, world.steps, checks, len(steps),
-                           perception.detections, sorted(door_events, key=lambda e: e["time"]),
-                           recorder.recording if recorder else None)
+    door_events = [{"door": d.name, "event": e, "time": round(t, 3)} for d in world.doors.values() for t, e in d.events]
+    return ExecutionReport(
+        platform.robot_symbol,
+        semantic_map.source,
+        reports,
+        world.time,
+        time.perf_counter() - wall0,
+        world.steps,
+        checks,
+        len(steps),
+        perception.detections,
+        sorted(door_events, key=lambda e: e["time"]),
+        recorder.recording if recorder else None,
+    )
 
 
 def final_checks(ctx: ExecutionContext, steps: Iterable[Step], goal) -> dict:
@@ -229,16 +307,30 @@ def final_checks(ctx: ExecutionContext, steps: Iterable[Step], goal) -> dict:
         if obj in ctx.world.bodies and support in m.objects:
             ok, where = resting_on(ctx, obj, support)
             ok = bool(ok and ctx.holder_of(obj) is None)
-            checks["drink_at_drop_off"] = {"ok": ok, "object": obj, "location": location,
-                                           "detail": f"{obj} is at {where}"}
+            checks["drink_at_drop_off"] = {
+                "ok": ok,
+                "object": obj,
+                "location": location,
+                "detail": f"{obj} is at {where}",
+            }
         else:
-            checks["drink_at_drop_off"] = {"ok": False, "object": obj, "location": location,
-                                           "detail": f"{obj} or {support} is not in the world"}
+            checks["drink_at_drop_off"] = {
+                "ok": False,
+                "object": obj,
+                "location": location,
+                "detail": f"{obj} or {support} is not in the world",
+            }
     else:
-        checks["drink_at_drop_off"] = {"ok": False, "object": None, "location": None,
-                                       "detail": "the plan releases nothing, so nothing reaches a drop-off"}
+        checks["drink_at_drop_off"] = {
+            "ok": False,
+            "object": None,
+            "location": None,
+            "detail": "the plan releases nothing, so nothing reaches a drop-off",
+        }
     holding = {arm: h.object for arm, h in ctx.holding.items()}
-    checks["arms_free"] = {"ok": bool(not holding), "holding": holding,
-                           "detail": "no arm holds anything" if not holding else
-                           ", ".join(f"{a} holds {o}" for a, o in holding.items())}
+    checks["arms_free"] = {
+        "ok": bool(not holding),
+        "holding": holding,
+        "detail": "no arm holds anything" if not holding else ", ".join(f"{a} holds {o}" for a, o in holding.items()),
+    }
     return checks

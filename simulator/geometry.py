@@ -28,12 +28,12 @@ class Pose:
         return m
 
     @classmethod
-    def from_matrix(cls, m: np.ndarray) -> "Pose":
+    def from_matrix(cls, m: np.ndarray) -> Pose:
         m = np.asarray(m, dtype=float)
         return cls(tuple(float(v) for v in m[:3, 3]), quaternion_from_rotation(m[:3, :3]))
 
     @classmethod
-    def planar(cls, x: float, y: float, yaw: float, z: float = 0.0) -> "Pose":
+    def planar(cls, x: float, y: float, yaw: float, z: float = 0.0) -> Pose:
         return cls((x, y, z), quaternion_from_yaw(yaw))
 
 
@@ -43,11 +43,13 @@ def quaternion_from_yaw(yaw: float) -> tuple[float, float, float, float]:
 
 def rotation_from_quaternion(q) -> np.ndarray:
     x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def quaternion_from_rotation(r: np.ndarray) -> tuple[float, float, float, float]:

@@ -133,8 +133,11 @@ def has_mobile_base(model: UrdfModel) -> bool:
         return True
     if any(re.search(r"base.*controller|planar_move|diff_drive|omni", p, re.I) for p in model.plugins):
         return True
-    near_root = [j for j in model.joints if j.type == "prismatic" and j.parent in (model.root,) + tuple(
-        c.child for c in model.children(model.root))]
+    near_root = [
+        j
+        for j in model.joints
+        if j.type == "prismatic" and j.parent in (model.root,) + tuple(c.child for c in model.children(model.root))
+    ]
     return len(near_root) >= 2
 
 
@@ -172,8 +175,7 @@ def read_groups(path: str | Path, model: UrdfModel) -> tuple[list[ArmChain], lis
                 raise RobotModelError(f"{p}: group {name!r} names link {link!r}, which {model.source} lacks")
         joints = tuple(j.name for j in model.path(base, tip) if j.movable)
         fingers = tuple(_first_moving_link(model, b, memo) for b in _branches(model, tip, memo))
-        arms.append(ArmChain(name, base, tip, joints, fingers if len(fingers) >= 2 else (),
-                             end_effectors.get(tip)))
+        arms.append(ArmChain(name, base, tip, joints, fingers if len(fingers) >= 2 else (), end_effectors.get(tip)))
     if not arms:
         raise RobotModelError(f"{p}: no <group> with a <chain base_link=... tip_link=...> (an arm)")
     return arms, trays

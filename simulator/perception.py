@@ -4,8 +4,8 @@ line of sight (a ray test hits the object itself first) is published as a detect
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -20,15 +20,27 @@ class Detection:
     time: float
 
     def to_dict(self) -> dict:
-        return {"object": self.object, "type": self.type, "position": list(self.pose.position),
-                "orientation": list(self.pose.orientation), "time": round(self.time, 3)}
+        return {
+            "object": self.object,
+            "type": self.type,
+            "position": list(self.pose.position),
+            "orientation": list(self.pose.orientation),
+            "time": round(self.time, 3),
+        }
 
 
 class PassivePerception:
     """A world observer: every ``period`` simulated seconds, look through the camera link."""
 
-    def __init__(self, robot, callback: Callable[[Detection], None] | None = None, *, period: float = 0.5,
-                 half_angle: float = math.radians(30), max_range: float = 5.0):
+    def __init__(
+        self,
+        robot,
+        callback: Callable[[Detection], None] | None = None,
+        *,
+        period: float = 0.5,
+        half_angle: float = math.radians(30),
+        max_range: float = 5.0,
+    ):
         self.robot = robot
         self.callback = callback
         self.period = period
@@ -45,9 +57,11 @@ class PassivePerception:
         b = world.bullet
         eye, rot = self.robot.link_pose(self.robot.platform.camera_link)
         axis = rot[:, 0]
-        candidates = [(body, info) for body, info in world.info.items()
-                      if info.kind in ("dynamic", "static", "button", "door")
-                      and not any("wall" in t.lower() for t in info.types)]
+        candidates = [
+            (body, info)
+            for body, info in world.info.items()
+            if info.kind in ("dynamic", "static", "button", "door") and not any("wall" in t.lower() for t in info.types)
+        ]
         visible = []
         for body, info in candidates:
             pos, orn = b.getBasePositionAndOrientation(body)
@@ -62,8 +76,7 @@ class PassivePerception:
         for (body, info, pos, orn), hit in zip(visible, hits):
             if hit[0] != body:
                 continue
-            d = Detection(info.name, info.types[0] if info.types else "Thing", Pose(tuple(pos), tuple(orn)),
-                          world.time)
+            d = Detection(info.name, info.types[0] if info.types else "Thing", Pose(tuple(pos), tuple(orn)), world.time)
             self.detections.append(d)
             self.first_seen.setdefault(info.name, world.time)
             if self.callback is not None:

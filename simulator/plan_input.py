@@ -17,13 +17,13 @@ def steps_from_data(data, where: str = "<plan>") -> list[Step]:
         if "plans" in data:
             plans = data["plans"]
             if not plans:
-                raise PlanFormatError(f"{where}: the planner found no plan (\"plans\" is empty); nothing to run")
+                raise PlanFormatError(f'{where}: the planner found no plan ("plans" is empty); nothing to run')
             chosen = data.get("chosen", 0) or 0
             if not isinstance(chosen, int) or not 0 <= chosen < len(plans):
-                raise PlanFormatError(f"{where}: \"chosen\" is {chosen!r} but there are {len(plans)} plans")
+                raise PlanFormatError(f'{where}: "chosen" is {chosen!r} but there are {len(plans)} plans')
             data = plans[chosen]
         if "steps" not in data:
-            raise PlanFormatError(f"{where}: expected planner JSON with \"plans\" or a plan with \"steps\"")
+            raise PlanFormatError(f'{where}: expected planner JSON with "plans" or a plan with "steps"')
         data = data["steps"]
     if not isinstance(data, list):
         raise PlanFormatError(f"{where}: a plan is a list of steps, found {type(data).__name__}")
@@ -34,7 +34,7 @@ def steps_from_data(data, where: str = "<plan>") -> list[Step]:
         if isinstance(raw, str):
             raw = raw.strip("() ").split()
         if not isinstance(raw, (list, tuple)) or not raw or not all(isinstance(x, (str, int, float)) for x in raw):
-            raise PlanFormatError(f"{where}: step {k} is {raw!r}; write it as [\"!op\", \"arg\", ...]")
+            raise PlanFormatError(f'{where}: step {k} is {raw!r}; write it as ["!op", "arg", ...]')
         steps.append(tuple(plan_symbol(x) for x in raw))
     return steps
 
@@ -74,7 +74,9 @@ def steps_from_shop(text: str, where: str = "<plan>") -> list[Step]:
     try:
         return _read_shop_plan(text)
     except PlanFormatError as exc:
-        raise PlanFormatError(f"{where}: {exc}" + (f" (planner.shop said: {first_error})" if first_error else "")) from None
+        raise PlanFormatError(
+            f"{where}: {exc}" + (f" (planner.shop said: {first_error})" if first_error else "")
+        ) from None
 
 
 def _read_shop_plan(text: str) -> list[Step]:

@@ -63,47 +63,94 @@ class Platform:
 def _amigo_arm(side: str) -> ArmSpec:
     s = f"_{side}"
     sign = 1.0 if side == "left" else -1.0
-    joints = tuple(j + s for j in ("shoulder_yaw_joint", "shoulder_pitch_joint", "shoulder_roll_joint",
-                                   "elbow_pitch_joint", "elbow_roll_joint", "wrist_pitch_joint",
-                                   "wrist_yaw_joint"))
+    joints = tuple(
+        j + s
+        for j in (
+            "shoulder_yaw_joint",
+            "shoulder_pitch_joint",
+            "shoulder_roll_joint",
+            "elbow_pitch_joint",
+            "elbow_roll_joint",
+            "wrist_pitch_joint",
+            "wrist_yaw_joint",
+        )
+    )
     return ArmSpec(
-        symbol=f"amigo-arm-{side}", joints=joints, tool_link="grippoint" + s,
-        finger_joints=("finger1_joint" + s, "finger2_joint" + s), finger_open=0.05, finger_closed=0.0,
+        symbol=f"amigo-arm-{side}",
+        joints=joints,
+        tool_link="grippoint" + s,
+        finger_joints=("finger1_joint" + s, "finger2_joint" + s),
+        finger_open=0.05,
+        finger_closed=0.0,
         park=(0.0, 1.3, 0.0, -2.2, 0.0, 0.9, 0.0),
         gripper_links=("hand" + s, "finger1" + s, "finger2" + s, "grippoint" + s),
-        lift_joint="torso_joint", lift_range=(-0.35, 0.0), reach=0.83,
+        lift_joint="torso_joint",
+        lift_range=(-0.35, 0.0),
+        reach=0.83,
         # Elbow out to the side, forearm bending in: reaches over a cabinet top without touching its edge.
-        ready=(sign * 0.5, 0.1, sign * 1.4, -1.2, 0.0, 0.0, 0.0))
+        ready=(sign * 0.5, 0.1, sign * 1.4, -1.2, 0.0, 0.0, 0.0),
+    )
 
 
 AMIGO = Platform(
-    name="amigo", robot_symbol="amigo-robot1", robot_class="Amigo", urdf=str(MODELS_DIR / "amigo.urdf"),
-    base_link="base", arms=(_amigo_arm("left"), _amigo_arm("right")), camera_link="top_kinect",
+    name="amigo",
+    robot_symbol="amigo-robot1",
+    robot_class="Amigo",
+    urdf=str(MODELS_DIR / "amigo.urdf"),
+    base_link="base",
+    arms=(_amigo_arm("left"), _amigo_arm("right")),
+    camera_link="top_kinect",
     head_posture=(("neck_tilt_joint", 0.35),),
-    namespace="http://roboearth-deliberation.org/kb/amigo.owl#")
+    namespace="http://roboearth-deliberation.org/kb/amigo.owl#",
+)
 
 COB = Platform(
-    name="cob3-4", robot_symbol="cob3-4-robot1", robot_class="Cob3-4", urdf=str(MODELS_DIR / "cob3-4.urdf"),
+    name="cob3-4",
+    robot_symbol="cob3-4-robot1",
+    robot_class="Cob3-4",
+    urdf=str(MODELS_DIR / "cob3-4.urdf"),
     base_link="base_link",
-    arms=(ArmSpec(
-        symbol="cobarm", joints=tuple(f"arm_{i}_joint" for i in range(1, 8)), tool_link="sdh_grasp_link",
-        finger_joints=("sdh_finger_21_joint", "sdh_finger_11_joint"), finger_open=0.05, finger_closed=0.0,
-        park=(-1.63, -1.66, -0.03, -1.84, 0.04, 1.73, 2.72),  # folded over the base, hand high
-        gripper_links=("sdh_palm_link", "sdh_finger_21_link", "sdh_finger_11_link", "sdh_grasp_link"),
-        reach=1.05, ready=(0.0, 0.8, 0.0, -1.2, 0.0, 0.6, 0.0)),),
+    arms=(
+        ArmSpec(
+            symbol="cobarm",
+            joints=tuple(f"arm_{i}_joint" for i in range(1, 8)),
+            tool_link="sdh_grasp_link",
+            finger_joints=("sdh_finger_21_joint", "sdh_finger_11_joint"),
+            finger_open=0.05,
+            finger_closed=0.0,
+            park=(-1.63, -1.66, -0.03, -1.84, 0.04, 1.73, 2.72),  # folded over the base, hand high
+            gripper_links=("sdh_palm_link", "sdh_finger_21_link", "sdh_finger_11_link", "sdh_grasp_link"),
+            reach=1.05,
+            ready=(0.0, 0.8, 0.0, -1.2, 0.0, 0.6, 0.0),
+        ),
+    ),
     camera_link="head_cam_link",
-    tray=TraySpec(symbol="cobtray", joint="tray_joint", link="tray_link",
-                  configurations={"tray-up": 0.0, "tray-down": 1.57}, slot=(0.15, 0.0, 0.01)),
-    namespace="http://roboearth-deliberation.org/kb/cob3-4.owl#")
+    tray=TraySpec(
+        symbol="cobtray",
+        joint="tray_joint",
+        link="tray_link",
+        configurations={"tray-up": 0.0, "tray-down": 1.57},
+        slot=(0.15, 0.0, 0.01),
+    ),
+    namespace="http://roboearth-deliberation.org/kb/cob3-4.owl#",
+)
 
 PLATFORMS = {p.name: p for p in (AMIGO, COB)}
-_ALIASES = {"amigo": "amigo", "amigo-robot1": "amigo", "cob3-4": "cob3-4", "cob": "cob3-4",
-            "cob3-4-robot1": "cob3-4", "care-o-bot": "cob3-4"}
+_ALIASES = {
+    "amigo": "amigo",
+    "amigo-robot1": "amigo",
+    "cob3-4": "cob3-4",
+    "cob": "cob3-4",
+    "cob3-4-robot1": "cob3-4",
+    "care-o-bot": "cob3-4",
+}
 
 
 def platform_named(name: str) -> Platform:
     key = _ALIASES.get(name.lower())
     if key is None:
-        raise RobotModelError(f"unknown robot {name!r}: use one of {', '.join(sorted(PLATFORMS))}, "
-                              "or an SRDL file generated from one of their URDFs (fixtures/robots/*.owl)")
+        raise RobotModelError(
+            f"unknown robot {name!r}: use one of {', '.join(sorted(PLATFORMS))}, "
+            "or an SRDL file generated from one of their URDFs (fixtures/robots/*.owl)"
+        )
     return PLATFORMS[key]

@@ -4,9 +4,9 @@ that ``simulator.replay`` can rebuild the scene for meshcat without PyBullet."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 
 @dataclass(frozen=True)
@@ -54,8 +54,16 @@ def _shapes(bullet, body: int) -> dict[int, list[VisualShape]]:
             dims = (dims[0],)
         elif kind in ("cylinder", "capsule"):
             dims = (dims[0], dims[1])
-        out.setdefault(link, []).append(VisualShape(kind, tuple(float(d) for d in dims), tuple(rgba),
-                                                    tuple(pos), tuple(orn), mesh_name if kind == "mesh" else None))
+        out.setdefault(link, []).append(
+            VisualShape(
+                kind,
+                tuple(float(d) for d in dims),
+                tuple(rgba),
+                tuple(pos),
+                tuple(orn),
+                mesh_name if kind == "mesh" else None,
+            )
+        )
     return out
 
 

@@ -71,8 +71,9 @@ def _material(rgba) -> mg.MeshLambertMaterial:
     return mg.MeshLambertMaterial(color=colour, opacity=a, transparent=a < 1.0)
 
 
-def scene_commands(recording: Recording, *, animate: bool = True, camera_target=None,
-                   camera_offset=(0.0, -7.5, 8.0)) -> list[bytes]:
+def scene_commands(
+    recording: Recording, *, animate: bool = True, camera_target=None, camera_offset=(0.0, -7.5, 8.0)
+) -> list[bytes]:
     """meshcat commands that build the scene (objects, first poses, camera) and, if ``animate``, play the
     recording. Without the animation it is the start of a live view that ``frame_commands`` then moves."""
     capture = CommandCapture()

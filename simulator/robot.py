@@ -17,8 +17,8 @@ import numpy as np
 from defusedxml import ElementTree as SafeET
 
 from .errors import RobotModelError
-from .native_output import native_stdout_to_stderr
 from .geometry import rotation_from_quaternion
+from .native_output import native_stdout_to_stderr
 from .platforms import ArmSpec, Platform
 
 
@@ -39,12 +39,12 @@ class MeshWarning(UserWarning):
 
 
 def _mesh_candidates(urdf: Path, name: str) -> list[Path]:
-    rel = name[len("package://"):] if name.startswith("package://") else name
+    rel = name[len("package://") :] if name.startswith("package://") else name
     candidates = [urdf.parent / rel]
     if name.startswith("package://"):
         candidates.append(urdf.parent / rel.split("/", 1)[-1])
     elif name.startswith("file://"):
-        candidates = [Path(name[len("file://"):])]
+        candidates = [Path(name[len("file://") :])]
     return candidates
 
 
@@ -99,11 +99,13 @@ def load_urdf(bullet, urdf: str | Path, *, base_position=(0, 0, 0), fixed_base=T
         target = temporary.name
     try:
         with native_stdout_to_stderr():
-            return bullet.loadURDF(target, base_position, useFixedBase=fixed_base,
-                                   flags=bullet.URDF_USE_INERTIA_FROM_FILE)
+            return bullet.loadURDF(
+                target, base_position, useFixedBase=fixed_base, flags=bullet.URDF_USE_INERTIA_FROM_FILE
+            )
     except Exception as exc:  # pybullet raises bare `error` with "Cannot load URDF file."
-        raise RobotModelError(f"{path}: PyBullet cannot load this URDF ({exc}); check that it is valid XML "
-                              "with one root link") from exc
+        raise RobotModelError(
+            f"{path}: PyBullet cannot load this URDF ({exc}); check that it is valid XML with one root link"
+        ) from exc
     finally:
         if temporary is not None:
             Path(temporary.name).unlink(missing_ok=True)
@@ -136,9 +138,13 @@ class Robot:
         self.set_joints(dict(platform.head_posture), reset=True)
         # Joints with no command hold still against gravity.
         for j in self.movable:
-            self.bullet.setJointMotorControl2(self.body, j, bullet.POSITION_CONTROL,
-                                              targetPosition=self.bullet.getJointState(self.body, j)[0],
-                                              force=self._effort(j))
+            self.bullet.setJointMotorControl2(
+                self.body,
+                j,
+                bullet.POSITION_CONTROL,
+                targetPosition=self.bullet.getJointState(self.body, j)[0],
+                force=self._effort(j),
+            )
 
     # --- joints -------------------------------------------------------------------------------------
 
@@ -160,8 +166,9 @@ class Robot:
             if reset:
                 self.bullet.resetJointState(self.body, j, value)
             kwargs = {"maxVelocity": max_velocity} if max_velocity else {}
-            self.bullet.setJointMotorControl2(self.body, j, self.bullet.POSITION_CONTROL, targetPosition=value,
-                                              force=self._effort(j), **kwargs)
+            self.bullet.setJointMotorControl2(
+                self.body, j, self.bullet.POSITION_CONTROL, targetPosition=value, force=self._effort(j), **kwargs
+            )
 
     def all_positions(self) -> list[float]:
         return [s[0] for s in self.bullet.getJointStates(self.body, self.movable)]
@@ -182,8 +189,9 @@ class Robot:
 
     # --- inverse kinematics ---------------------------------------------------------------------------
 
-    def solve_ik(self, arm: ArmSpec, position, rotation=None, *, iterations=150,
-                 use_lift=True, seed=None, collision_bodies=None) -> IkResult:
+    def solve_ik(
+        self, arm: ArmSpec, position, rotation=None, *, iterations=150, use_lift=True, seed=None, collision_bodies=None
+    ) -> IkResult:
         """Damped least squares on position (and orientation if given), within joint limits."""
         chain = [self.joint(n) for n in arm.joints]
         lift = self.joint(arm.lift_joint) if (arm.lift_joint and use_lift) else None
@@ -209,7 +217,7 @@ class Robot:
         rest = np.array(list(posture))
         q = np.array([saved[j] for j in dofs])
         if seed is not None:
-            q[:len(chain)] = seed
+            q[: len(chain)] = seed
         best = None
         clash = None
         stalled = 0
@@ -242,7 +250,7 @@ class Robot:
                 free = np.ones(len(dofs))
                 for _attempt in range(3):
                     jf = jac * free
-                    jjt = jf @ jf.T + 0.02 ** 2 * np.eye(jac.shape[0])
+                    jjt = jf @ jf.T + 0.02**2 * np.eye(jac.shape[0])
                     pinv = jf.T @ np.linalg.inv(jjt)
                     dq = pinv @ step
                     null = (np.eye(len(dofs)) - pinv @ jf) * free
@@ -262,7 +270,7 @@ class Robot:
             for j, v in saved.items():
                 self.bullet.resetJointState(self.body, j, v)
         q, (pe, oe), _ = best
-        return IkResult(tuple(float(v) for v in q[:len(chain)]), lift_value, pe, oe, clash)
+        return IkResult(tuple(float(v) for v in q[: len(chain)]), lift_value, pe, oe, clash)
 
     def collisions(self, links: set[int], bodies, margin: float = 0.005) -> int | None:
         """The first of ``bodies`` that any of ``links`` touches (within ``margin``), or None."""

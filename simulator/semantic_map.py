@@ -22,10 +22,24 @@ from .errors import SemanticMapError
 from .geometry import Pose
 
 # Classes whose instances are things a robot picks up: they become dynamic bodies.
-MANIPULABLE_TYPES = frozenset({
-    "drink", "cup", "mug", "bottle", "can", "drinkingglass", "foodordrink", "foodordrinkoringredient",
-    "box-container", "plate", "bowl", "spatula", "pancakemaker", "food",
-})
+MANIPULABLE_TYPES = frozenset(
+    {
+        "drink",
+        "cup",
+        "mug",
+        "bottle",
+        "can",
+        "drinkingglass",
+        "foodordrink",
+        "foodordrinkoringredient",
+        "box-container",
+        "plate",
+        "bowl",
+        "spatula",
+        "pancakemaker",
+        "food",
+    }
+)
 # Parts too small or too abstract to be worth a collision body in the simulator.
 IGNORED_TYPES = frozenset({"hinge", "hingedjoint", "handle", "controlknob", "semanticenvironmentmap"})
 FLOOR_TYPES = frozenset({"area", "room", "roominaconstruction", "floor"})
@@ -102,7 +116,8 @@ class SemanticMap:
         except KeyError:
             raise SemanticMapError(
                 f"{self.source}: no object named {name!r} in the semantic map "
-                f"(known: {', '.join(sorted(self.objects)) or 'none'})") from None
+                f"(known: {', '.join(sorted(self.objects)) or 'none'})"
+            ) from None
 
     def passage_between(self, a: str, b: str) -> DoorPassage | None:
         for passage in self.passages:
@@ -147,8 +162,7 @@ class _Triples:
         return [s for s, props in self.by_subject.items() if prop in props]
 
     def types(self, s) -> tuple[str, ...]:
-        return tuple(local_name(t) for t in self.graph.objects(s, RDF.type)
-                     if local_name(t) != "NamedIndividual")
+        return tuple(local_name(t) for t in self.graph.objects(s, RDF.type) if local_name(t) != "NamedIndividual")
 
 
 def _number(term, where: str) -> float:
@@ -174,8 +188,10 @@ def read_semantic_map(source: str | Path) -> SemanticMap:
     """Parse a semantic map file (RDF/XML ``.owl``/``.rdf`` or Turtle ``.ttl``)."""
     path = Path(source)
     if not path.is_file():
-        raise SemanticMapError(f"{path}: semantic map file not found; pass an OWL file with a KnowRob "
-                               "semantic map (e.g. fixtures/environment/paper-world.owl)")
+        raise SemanticMapError(
+            f"{path}: semantic map file not found; pass an OWL file with a KnowRob "
+            "semantic map (e.g. fixtures/environment/paper-world.owl)"
+        )
     fmt = "turtle" if path.suffix in (".ttl", ".turtle") else "xml"
     graph = rdflib.Graph()
     try:
@@ -210,8 +226,16 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
             continue
         types = t.types(s)
         lowered = {x.lower() for x in types}
-        if not types or lowered & {"rotationmatrix3d", "semanticmapperception", "timepoint", "class",
-                                   "objectproperty", "datatypeproperty", "ontology", "annotationproperty"}:
+        if not types or lowered & {
+            "rotationmatrix3d",
+            "semanticmapperception",
+            "timepoint",
+            "class",
+            "objectproperty",
+            "datatypeproperty",
+            "ontology",
+            "annotationproperty",
+        }:
             continue
         size = None
         w, d, h = (t.value(s, k) for k in ("widthOfObject", "depthOfObject", "heightOfObject"))
@@ -221,8 +245,9 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
         on = t.value(s, "on-Physical")
         if s not in poses and size is None:
             continue
-        objects[symbol(s)] = MapObject(symbol(s), str(s), types, poses.get(s), size,
-                                       symbol(on) if on is not None else None)
+        objects[symbol(s)] = MapObject(
+            symbol(s), str(s), types, poses.get(s), size, symbol(on) if on is not None else None
+        )
 
     regions: dict[str, Region] = {}
     region_subjects = {s for s in t.by_subject if "region" in {x.lower() for x in t.types(s)}}
@@ -230,12 +255,15 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
     for s in region_subjects:
         pose = poses.get(s)
         if pose is None:
-            raise SemanticMapError(f"{source}: region {local_name(s)} ({s}) has no pose; give it a "
-                                   "SemanticMapPerception with a RotationMatrix3D (the robot's base pose)")
+            raise SemanticMapError(
+                f"{source}: region {local_name(s)} ({s}) has no pose; give it a "
+                "SemanticMapPerception with a RotationMatrix3D (the robot's base pose)"
+            )
         area = t.value(s, "inArea") or t.value(s, "partOf") or t.value(s, "regionInArea")
         reach = t.value(s, "inReachOf")
-        regions[symbol(s)] = Region(symbol(s), pose, symbol(area) if area is not None else None,
-                                    symbol(reach) if reach is not None else None)
+        regions[symbol(s)] = Region(
+            symbol(s), pose, symbol(area) if area is not None else None, symbol(reach) if reach is not None else None
+        )
         objects.pop(symbol(s), None)
 
     adjacency = set()
@@ -248,8 +276,9 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
     for s in t.subjects_with("passageFrom"):
         src, dst, door = t.value(s, "passageFrom"), t.value(s, "passageTo"), t.value(s, "throughDoor")
         if dst is None or door is None:
-            raise SemanticMapError(f"{source}: door passage {local_name(s)} needs passageFrom, passageTo "
-                                   "and throughDoor")
+            raise SemanticMapError(
+                f"{source}: door passage {local_name(s)} needs passageFrom, passageTo and throughDoor"
+            )
         passages.append(DoorPassage(symbol(s), symbol(src), symbol(dst), symbol(door)))
         objects.pop(symbol(s), None)
 
@@ -261,9 +290,11 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
         stay = t.value(s, "staysOpenFor")
         state = t.value(s, "doorState")
         doors[symbol(s)] = Door(
-            symbol(s), symbol(button) if button is not None else None,
+            symbol(s),
+            symbol(button) if button is not None else None,
             _number(stay, f"{source}: staysOpenFor of {local_name(s)}") if stay is not None else math.inf,
-            state is not None and "open" in symbol(state))
+            state is not None and "open" in symbol(state),
+        )
 
     symbolic = {}
     for prop, relation in (("inCenterOf", "in-center-of"), ("onTopOf", "on-top-of")):

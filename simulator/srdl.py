@@ -20,9 +20,14 @@ CORE = Namespace("http://roboearth-deliberation.org/kb/core.owl#")
 KNOWROB = Namespace("http://ias.cs.tum.edu/kb/knowrob.owl#")
 COMP = Namespace("http://ias.cs.tum.edu/kb/srdl2-comp.owl#")
 CAP = Namespace("http://ias.cs.tum.edu/kb/srdl2-cap.owl#")
-JOINT_CLASSES = {"revolute": "RevoluteUrdfJoint", "continuous": "ContinuousUrdfJoint",
-                 "prismatic": "PrismaticUrdfJoint", "fixed": "FixedUrdfJoint", "planar": "PlanarUrdfJoint",
-                 "floating": "FloatingUrdfJoint"}
+JOINT_CLASSES = {
+    "revolute": "RevoluteUrdfJoint",
+    "continuous": "ContinuousUrdfJoint",
+    "prismatic": "PrismaticUrdfJoint",
+    "fixed": "FixedUrdfJoint",
+    "planar": "PlanarUrdfJoint",
+    "floating": "FloatingUrdfJoint",
+}
 
 
 @dataclass(frozen=True)
@@ -32,7 +37,7 @@ class SrdlNames:
     robot_individual: str
 
     @classmethod
-    def for_robot(cls, robot_name: str, namespace: str | None = None) -> "SrdlNames":
+    def for_robot(cls, robot_name: str, namespace: str | None = None) -> SrdlNames:
         slug = _slug(robot_name)
         ns = namespace or f"http://roboearth-deliberation.org/kb/{slug}.owl#"
         return cls(ns, slug[:1].upper() + slug[1:], f"{slug}-robot1")
@@ -58,21 +63,38 @@ def urdf_to_srdl(model: UrdfModel, structure: RobotStructure, names: SrdlNames |
     ns = Namespace(names.namespace)
     slug = _slug(model.name)
     g = Graph()
-    for prefix, n in (("core", CORE), ("knowrob", KNOWROB), ("srdl2-comp", COMP), ("srdl2-cap", CAP),
-                      ("owl", OWL), (slug, ns)):
+    for prefix, n in (
+        ("core", CORE),
+        ("knowrob", KNOWROB),
+        ("srdl2-comp", COMP),
+        ("srdl2-cap", CAP),
+        ("owl", OWL),
+        (slug, ns),
+    ):
         g.bind(prefix, n)
     onto = URIRef(names.namespace.rstrip("#"))
     g.add((onto, RDF.type, OWL.Ontology))
-    g.add((onto, RDFS.comment, Literal(f"SRDL of {model.name}, generated from {model.source.rsplit('/', 1)[-1]} "
-                                      "by `python -m simulator urdf2srdl`.")))
+    g.add(
+        (
+            onto,
+            RDFS.comment,
+            Literal(
+                f"SRDL of {model.name}, generated from {model.source.rsplit('/', 1)[-1]} "
+                "by `python -m simulator urdf2srdl`."
+            ),
+        )
+    )
 
     link_names = set(model.links)
+
     def link_iri(link: str) -> URIRef:
         return ns[f"{slug}-{_slug(link)}"]
 
     def joint_iri(joint: str) -> URIRef:
         local = f"{slug}-{_slug(joint)}"
-        return ns[local + "-joint"] if joint in link_names or _slug(joint) in {_slug(l) for l in link_names} else ns[local]
+        return (
+            ns[local + "-joint"] if joint in link_names or _slug(joint) in {_slug(l) for l in link_names} else ns[local]
+        )
 
     # Robot class with its capabilities, as an intersection of someValuesFrom restrictions.
     robot_class = ns[names.robot_class]
@@ -133,8 +155,9 @@ def urdf_to_srdl(model: UrdfModel, structure: RobotStructure, names: SrdlNames |
             g.add((a, COMP.linkInComposition, link_iri(model.joint(jn).child)))
         g.add((robot, COMP.subComponent, a))
         if arm.finger_links:
-            gripper_name = arm.gripper_name or (arm_name.replace("arm", "gripper") if "arm" in arm_name
-                                                else f"{arm_name}-gripper")
+            gripper_name = arm.gripper_name or (
+                arm_name.replace("arm", "gripper") if "arm" in arm_name else f"{arm_name}-gripper"
+            )
             gr = ns[_slug(gripper_name)]
             for t in (OWL.NamedIndividual, COMP.ComponentComposition, COMP.GripperComponent, CORE.Gripper):
                 g.add((gr, RDF.type, t))
@@ -166,7 +189,7 @@ def srdl_text(graph: Graph) -> str:
     def qname(iri) -> str:
         for prefix, ns in sorted(prefixes.items(), key=lambda kv: -len(kv[1])):
             if str(iri).startswith(ns) and prefix:
-                local = str(iri)[len(ns):]
+                local = str(iri)[len(ns) :]
                 if local and (local[0].isalpha() or local[0] == "_") and all(c.isalnum() or c in "_-." for c in local):
                     used.add(prefix)
                     return f"{prefix}:{local}"

@@ -43,10 +43,14 @@ def platform_from_srdl(path: str | Path) -> Platform:
         if platform.robot_symbol in found["robots"]:
             missing = {a.symbol for a in platform.arms} - found["arms"]
             if missing:
-                raise RobotModelError(f"{path}: describes {platform.robot_symbol} but not its arm(s) "
-                                      f"{', '.join(sorted(missing))}; regenerate it with "
-                                      "`python -m simulator urdf2srdl`")
+                raise RobotModelError(
+                    f"{path}: describes {platform.robot_symbol} but not its arm(s) "
+                    f"{', '.join(sorted(missing))}; regenerate it with "
+                    "`python -m simulator urdf2srdl`"
+                )
             return platform
-    raise RobotModelError(f"{path}: no robot individual of a simulated platform (found "
-                          f"{', '.join(sorted(found['robots'])) or 'none'}; expected one of "
-                          f"{', '.join(p.robot_symbol for p in PLATFORMS.values())})")
+    raise RobotModelError(
+        f"{path}: no robot individual of a simulated platform (found "
+        f"{', '.join(sorted(found['robots'])) or 'none'}; expected one of "
+        f"{', '.join(p.robot_symbol for p in PLATFORMS.values())})"
+    )

@@ -92,8 +92,9 @@ def read_urdf(path: str | Path) -> UrdfModel:
         limit = j.find("limit")
         lower = float(limit.get("lower")) if limit is not None and limit.get("lower") is not None else None
         upper = float(limit.get("upper")) if limit is not None and limit.get("upper") is not None else None
-        joints.append(UrdfJoint(j.get("name"), j.get("type", "fixed"), parent.get("link"), child.get("link"),
-                                lower, upper))
+        joints.append(
+            UrdfJoint(j.get("name"), j.get("type", "fixed"), parent.get("link"), child.get("link"), lower, upper)
+        )
     known = set(links)
     for j in joints:
         for link in (j.parent, j.child):

@@ -5,8 +5,8 @@ bodies. The world owns simulated time: everything that moves advances through ``
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 from pybullet_utils import bullet_client
@@ -19,8 +19,12 @@ from .semantic_map import FLOOR_TYPES, IGNORED_TYPES, MapObject, SemanticMap
 TIME_STEP = 1.0 / 120.0  # s: coarse but stable for boxes, a can and position-controlled arms
 DOOR_SPEED = 0.5  # m/s, a sliding door's leaf
 COLOURS = {
-    "wall": (0.85, 0.85, 0.8, 1), "door": (0.55, 0.35, 0.2, 1), "doorbutton": (0.9, 0.1, 0.1, 1),
-    "drink": (0.8, 0.05, 0.05, 1), "bed-pieceoffurniture": (0.4, 0.55, 0.8, 1), "area": (0.75, 0.75, 0.7, 1),
+    "wall": (0.85, 0.85, 0.8, 1),
+    "door": (0.55, 0.35, 0.2, 1),
+    "doorbutton": (0.9, 0.1, 0.1, 1),
+    "drink": (0.8, 0.05, 0.05, 1),
+    "bed-pieceoffurniture": (0.4, 0.55, 0.8, 1),
+    "area": (0.75, 0.75, 0.7, 1),
 }
 FURNITURE_COLOUR = (0.7, 0.55, 0.4, 1)
 
@@ -99,7 +103,7 @@ class World:
         self.doors: dict[str, DoorMechanism] = {}
         self.robot = None
         self.gripper_links: set[int] = set()  # links whose touch presses a button
-        self.observers: list[Callable[["World"], None]] = []
+        self.observers: list[Callable[[World], None]] = []
         self._build()
 
     # --- building -------------------------------------------------------------------------------------
@@ -135,8 +139,10 @@ class World:
                 self._static(obj, "button" if obj.name in buttons else "static")
         for door in self.doors.values():
             if door.button and door.button not in self.bodies:
-                raise SemanticMapError(f"{self.map.source}: door {door.name} is opened by {door.button}, "
-                                       "which has no pose or size in the map")
+                raise SemanticMapError(
+                    f"{self.map.source}: door {door.name} is opened by {door.button}, "
+                    "which has no pose or size in the map"
+                )
             door.button_body = self.bodies.get(door.button)
 
     def _colour(self, obj: MapObject):
@@ -155,8 +161,9 @@ class World:
 
     def _floor_patch(self, obj):
         w, d, _ = obj.size
-        vis = self.bullet.createVisualShape(self.bullet.GEOM_BOX, halfExtents=[w / 2, d / 2, 0.002],
-                                            rgbaColor=self._colour(obj))
+        vis = self.bullet.createVisualShape(
+            self.bullet.GEOM_BOX, halfExtents=[w / 2, d / 2, 0.002], rgbaColor=self._colour(obj)
+        )
         x, y, _ = obj.pose.position
         body = self.bullet.createMultiBody(0, -1, vis, [x, y, -0.002], obj.pose.orientation)
         self._add(obj.name, body, "floor", obj.types)
@@ -201,8 +208,9 @@ class World:
             if off < 0.3 and abs(along) < best:
                 best, direction = abs(along), (axis if along > 0 else -axis)
         opened = closed + direction * obj.size[axis_index]
-        self.doors[obj.name] = DoorMechanism(obj.name, body, door.button, None, closed, opened,
-                                             obj.pose.orientation, door.stays_open_for)
+        self.doors[obj.name] = DoorMechanism(
+            obj.name, body, door.button, None, closed, opened, obj.pose.orientation, door.stays_open_for
+        )
         if door.initially_open:
             self.doors[obj.name].opening = 1.0
             self.bullet.resetBasePositionAndOrientation(body, opened.tolist(), obj.pose.orientation)

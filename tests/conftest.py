@@ -7,6 +7,7 @@
 - ``celery_worker``: a real ``celery worker`` process on Redis whose database is this run's test
   database, started here unless ``CELERY_EXTERNAL_WORKER`` says one is already running (``.ci/run``).
 """
+
 from __future__ import annotations
 
 import os
@@ -74,9 +75,17 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:  # no
 
 # Debian's chromium through Playwright, never a downloaded browser; without the background-networking
 # flags it floods the closed network with refused connections; swiftshader gives WebGL headless.
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--no-first-run", "--disable-quic", "--use-angle=swiftshader",
-                 "--enable-unsafe-swiftshader"]
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
 
 
 @pytest.fixture(scope="module")
@@ -118,10 +127,23 @@ def celery_worker(django_db_setup, django_db_blocker):  # noqa: ARG001
         env = dict(os.environ, DATABASE_URL=db_url, DJANGO_SETTINGS_MODULE="roboearth_web.settings.base")
         celery = shutil.which("celery", path=str(Path(sys.executable).parent)) or "celery"
         proc = subprocess.Popen(
-            [celery, "-A", "roboearth_web", "worker", "--pool=solo", "--concurrency=1", "--without-gossip",
-             "--without-mingle", "-Q", app.conf.task_default_queue, "-n", f"pytest-{os.getpid()}@%h",
-             "--loglevel=WARNING"],
-            cwd=REPO, env=env,
+            [
+                celery,
+                "-A",
+                "roboearth_web",
+                "worker",
+                "--pool=solo",
+                "--concurrency=1",
+                "--without-gossip",
+                "--without-mingle",
+                "-Q",
+                app.conf.task_default_queue,
+                "-n",
+                f"pytest-{os.getpid()}@%h",
+                "--loglevel=WARNING",
+            ],
+            cwd=REPO,
+            env=env,
         )
     deadline = time.monotonic() + 60
     while True:

@@ -1,4 +1,5 @@
 """The kinds that ``fixtures/corpus/README.md`` gives the corpus OWL files, as knowledge-base kinds."""
+
 from __future__ import annotations
 
 import re

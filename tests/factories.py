@@ -1,5 +1,6 @@
 """Factories for tests of every area: users, and documents made through the real services
 (so a factory-made document has revisions, entities and imports exactly like an uploaded one)."""
+
 from __future__ import annotations
 
 import factory
@@ -46,10 +47,12 @@ class UserFactory(factory.django.DjangoModelFactory):
             obj.save()
 
 
-def make_document(*, owner=None, slug="tiago", kind="robot", title="TIAGo", source=ROBOT_TTL, format=None,
-                  is_public=True, **kwargs):
+def make_document(
+    *, owner=None, slug="tiago", kind="robot", title="TIAGo", source=ROBOT_TTL, format=None, is_public=True, **kwargs
+):
     from roboearth_web.knowledge.services import document_create
 
     owner = owner or UserFactory()
-    return document_create(owner=owner, kind=kind, slug=slug, title=title, source=source, format=format,
-                           is_public=is_public, **kwargs)
+    return document_create(
+        owner=owner, kind=kind, slug=slug, title=title, source=source, format=format, is_public=is_public, **kwargs
+    )

@@ -4,6 +4,7 @@ Operators, methods and axioms are individuals of ``plan:Operator``/``plan:Method
 An element with ``plan:forPlatform C`` is for robots of class C only, and for such a robot it replaces
 the common elements with the same name: swapping the robot swaps decompositions, never the recipe.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -90,7 +91,8 @@ class AnnotationReader:
             return ForAll(vs, *operands)
         raise AnnotationError(
             f"{where}: {node} is neither a plan:PlannerPredicate nor a plan:And/Or/Not/Imply/ForAll/"
-            f"FirstSatisfier expression; give it a type or a plan:predicateName")
+            f"FirstSatisfier expression; give it a type or a plan:predicateName"
+        )
 
     def precondition(self, node, where):
         pre = self.kb.graph.value(node, PLAN.hasPrecondition)
@@ -124,12 +126,20 @@ class AnnotationReader:
         try:
             cost = float(cost)
         except (TypeError, ValueError):
-            raise AnnotationError(f"{where}: plan:hasCost {str(cost)!r} is not a number (an xsd:double, e.g. 1.0)") from None
+            raise AnnotationError(
+                f"{where}: plan:hasCost {str(cost)!r} is not a number (an xsd:double, e.g. 1.0)"
+            ) from None
         head = self.head(node, where)
         if not head.name.startswith("!"):
             raise AnnotationError(f"{where}: an operator's head must start with '!' (found {head.name})")
-        return Operator(head, self.precondition(node, where), self.atom_list(node, PLAN.hasDeleteEffects, where),
-                        self.atom_list(node, PLAN.hasAddEffects, where), cost, where)
+        return Operator(
+            head,
+            self.precondition(node, where),
+            self.atom_list(node, PLAN.hasDeleteEffects, where),
+            self.atom_list(node, PLAN.hasAddEffects, where),
+            cost,
+            where,
+        )
 
     def method(self, node) -> Method:
         where = str(node)
@@ -167,8 +177,11 @@ def compile_domain(kb: Knowledge, robot, *, name: str | None = None) -> Compiled
     """The SHOP2 domain for ``robot`` from every annotation in ``kb``."""
     reader = AnnotationReader(kb)
     chosen: dict[str, dict[str, list]] = {"operator": {}, "method": {}, "axiom": {}}
-    kinds = (("operator", PLAN.Operator, reader.operator), ("method", PLAN.Method, reader.method),
-             ("axiom", PLAN.Axiom, reader.axiom))
+    kinds = (
+        ("operator", PLAN.Operator, reader.operator),
+        ("method", PLAN.Method, reader.method),
+        ("axiom", PLAN.Axiom, reader.axiom),
+    )
     links = []
     for kind, cls, read in kinds:
         groups: dict[str, list] = {}
@@ -208,7 +221,8 @@ def _check_references(spec: DomainSpec) -> None:
                     kind = "operator" if st.name.startswith("!") else "method"
                     raise AnnotationError(
                         f"{m.iri} branch {b.name}: subtask ({st.name} ...) has no {kind} for this robot; "
-                        f"define one, or check its plan:forPlatform")
+                        f"define one, or check its plan:forPlatform"
+                    )
 
 
 __all__ = ["compile_domain", "CompiledDomain", "MethodLink", "AnnotationReader"]

@@ -18,6 +18,7 @@ joint tree, and the compositions built on it) is an instance of K.
 Rules 1 and 2 are exactly what an OWL-RL closure entails (see knowledge.py); the tests compare them
 with owlrl on a small case.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,8 +29,7 @@ from .knowledge import Knowledge
 from .namespaces import KNOWROB, SRDL_CAP, SRDL_COMP, local_name
 
 SUB_ACTION = KNOWROB.subAction
-COMPONENT_LINKS = (SRDL_COMP.subComponent, SRDL_COMP.succeedingLink, SRDL_COMP.succeedingJoint,
-                   SRDL_COMP.hasComponent)
+COMPONENT_LINKS = (SRDL_COMP.subComponent, SRDL_COMP.succeedingLink, SRDL_COMP.succeedingJoint, SRDL_COMP.hasComponent)
 
 
 @dataclass(frozen=True)
@@ -50,18 +50,24 @@ class CapabilityReport:
         return self.missing_capabilities + self.missing_components
 
     def to_dict(self) -> dict:
-        return {"action": self.action, "robot": self.robot, "executable": self.executable,
-                "required_capabilities": list(self.required_capabilities),
-                "required_components": list(self.required_components),
-                "missing_capabilities": list(self.missing_capabilities),
-                "missing_components": list(self.missing_components)}
+        return {
+            "action": self.action,
+            "robot": self.robot,
+            "executable": self.executable,
+            "required_capabilities": list(self.required_capabilities),
+            "required_components": list(self.required_components),
+            "missing_capabilities": list(self.missing_capabilities),
+            "missing_components": list(self.missing_components),
+        }
 
     def explain(self) -> str:
         if self.executable:
             return f"{local_name(self.robot)} can execute {local_name(self.action)}"
         names = ", ".join(local_name(m) for m in self.missing)
-        return (f"{local_name(self.robot)} cannot execute {local_name(self.action)}: it lacks {names} "
-                f"(required by the recipe or its sub-actions; add them to the robot's SRDL if it has them)")
+        return (
+            f"{local_name(self.robot)} cannot execute {local_name(self.action)}: it lacks {names} "
+            f"(required by the recipe or its sub-actions; add them to the robot's SRDL if it has them)"
+        )
 
 
 def named_members(kb: Knowledge, cls) -> list:
@@ -164,8 +170,13 @@ class RobotCapabilities:
         kb = self.kb
         comps = _fillers(kb, cap, SRDL_COMP.dependsOnComponent)
         subcaps = _fillers(kb, cap, SRDL_CAP.dependsOnCapability)
-        ok = (cap != SRDL_CAP.Capability and kb.is_subclass(cap, SRDL_CAP.Capability) and bool(comps or subcaps)
-              and all(self.has_component(c) for c in comps) and all(self.has(s) for s in subcaps))
+        ok = (
+            cap != SRDL_CAP.Capability
+            and kb.is_subclass(cap, SRDL_CAP.Capability)
+            and bool(comps or subcaps)
+            and all(self.has_component(c) for c in comps)
+            and all(self.has(s) for s in subcaps)
+        )
         self._memo[cap] = ok
         return ok
 
@@ -176,8 +187,14 @@ def match(kb: Knowledge, action, robot, robot_caps: RobotCapabilities | None = N
     caps, comps = required(kb, action)
     missing_caps = sorted(str(c) for c in caps if not rc.has(c))
     missing_comps = sorted(str(c) for c in comps if not rc.has_component(c))
-    return CapabilityReport(str(action), str(robot), tuple(sorted(map(str, caps))), tuple(sorted(map(str, comps))),
-                            tuple(missing_caps), tuple(missing_comps))
+    return CapabilityReport(
+        str(action),
+        str(robot),
+        tuple(sorted(map(str, caps))),
+        tuple(sorted(map(str, comps))),
+        tuple(missing_caps),
+        tuple(missing_comps),
+    )
 
 
 def robots_in(kb: Knowledge) -> list:
@@ -197,6 +214,10 @@ def recipes_in(kb: Knowledge) -> list:
     for r in kb.all_restrictions():
         if r.on_property == SUB_ACTION:
             for cls in kb.direct_subclasses(r.node):
-                for c in ([cls] if isinstance(cls, URIRef) else [d for d in kb.direct_subclasses(cls) if isinstance(d, URIRef)]):
+                for c in (
+                    [cls]
+                    if isinstance(cls, URIRef)
+                    else [d for d in kb.direct_subclasses(cls) if isinstance(d, URIRef)]
+                ):
                     out.add(c)
     return sorted(out, key=str)

@@ -4,6 +4,7 @@ Exit codes follow ``python -m planner shop``: 0 a plan was found, 1 no plan (or 
 the recipe needs), 2 the search hit its time limit without a plan, 3 bad input (a message names the
 file, line or IRI).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,10 +22,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", required=True, help="IRI of the recipe (action class), e.g. recipe:TransportADrink")
     parser.add_argument("--robot", required=True, help="IRI of the robot individual in its SRDL")
     parser.add_argument("--environment", required=True, help="IRI of the semantic map individual")
-    parser.add_argument("--kb", required=True, nargs="+", metavar="DIR_OR_FILE",
-                        help="OWL documents, or folders searched for them (ontologies, map, SRDL, recipe, annotations)")
-    parser.add_argument("--param", action="append", default=[], metavar="PROPERTY=IRI",
-                        help="a task parameter, e.g. objectActedOn=world:coke1 (repeatable)")
+    parser.add_argument(
+        "--kb",
+        required=True,
+        nargs="+",
+        metavar="DIR_OR_FILE",
+        help="OWL documents, or folders searched for them (ontologies, map, SRDL, recipe, annotations)",
+    )
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="PROPERTY=IRI",
+        help="a task parameter, e.g. objectActedOn=world:coke1 (repeatable)",
+    )
     parser.add_argument("--shop-out", metavar="DIR", help="write the compiled domain.lisp and problem.lisp here")
     parser.add_argument("--cpl-out", metavar="FILE", help="write the chosen plan's CPL program here")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -44,8 +55,9 @@ def _params(items: list[str]) -> dict:
 def run(args) -> int:
     try:
         sources = sources_from_paths(args.kb)
-        result = DEFAULT.instantiate(args.task, args.robot, args.environment, sources, params=_params(args.param),
-                                     time_limit=args.timeout)
+        result = DEFAULT.instantiate(
+            args.task, args.robot, args.environment, sources, params=_params(args.param), time_limit=args.timeout
+        )
     except DeliberationError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 3

@@ -7,6 +7,7 @@ so it depends on their designators; all designators are emitted in a topological
 dependency graph, as ``with-designators`` binds sequentially like ``LET*``. Every comma sits inside a
 backquote, so the text is valid Common Lisp.
 """
+
 from __future__ import annotations
 
 import heapq
@@ -32,8 +33,10 @@ class Designator:
 
 def _check_symbol(s: str) -> str:
     if not _LISP_SYMBOL.match(s) or re.fullmatch(r"[0-9.+-]+", s):
-        raise DeliberationError(f"symbol {s!r} cannot be a CPL designator name; rename the individual "
-                                f"(letters, digits and hyphens, not only digits)")
+        raise DeliberationError(
+            f"symbol {s!r} cannot be a CPL designator name; rename the individual "
+            f"(letters, digits and hyphens, not only digits)"
+        )
     return s
 
 
@@ -58,7 +61,9 @@ def designators_for(steps, facts, symbols: dict[str, SymbolInfo]) -> list[Design
         else:
             form = f"(object '((name {_check_symbol(name)}) (type {_check_symbol(info.type_name)})))"
             deps = ()
-        wanted[name] = Designator(_check_symbol(name), "location" if form.startswith("(location") else "object", form, deps)
+        wanted[name] = Designator(
+            _check_symbol(name), "location" if form.startswith("(location") else "object", form, deps
+        )
         pending.extend(d for d in deps if d not in wanted)
     return _topological(wanted)
 
@@ -81,8 +86,10 @@ def _topological(designators: dict[str, Designator]) -> list[Designator]:
             if indeg[u] == 0:
                 heapq.heappush(ready, u)
     if len(out) != len(designators):
-        raise DeliberationError("designators depend on each other in a cycle: "
-                                + ", ".join(sorted(n for n in designators if n not in {d.name for d in out})))
+        raise DeliberationError(
+            "designators depend on each other in a cycle: "
+            + ", ".join(sorted(n for n in designators if n not in {d.name for d in out}))
+        )
     return out
 
 
@@ -107,8 +114,9 @@ def _step_form(step, defined: frozenset = frozenset()) -> str:
     return "(achieve-operator `(" + " ".join([step.name, *args]) + "))"
 
 
-def write_cpl(steps, facts: tuple[Atom, ...], symbols: dict[str, SymbolInfo], *, name: str = "generated-plan",
-              comment: str = "") -> str:
+def write_cpl(
+    steps, facts: tuple[Atom, ...], symbols: dict[str, SymbolInfo], *, name: str = "generated-plan", comment: str = ""
+) -> str:
     """The CPL program for ``steps`` (internal ``!!`` operators are left out: they move nothing)."""
     actions = [s for s in steps if not s.name.startswith("!!")]
     designators = designators_for(actions, facts, symbols)

@@ -1,5 +1,6 @@
 """Errors a knowledge author or a caller of the pipeline can cause, each with a message a person can
 act on: what is wrong, where (document, IRI), and what to do about it."""
+
 from __future__ import annotations
 
 

@@ -12,6 +12,7 @@ the entailments the deliberation layer uses, and computes them the way OWL-RL's 
 
 Each index is built on first use and kept, so a warm request is a dictionary lookup.
 """
+
 from __future__ import annotations
 
 from collections import defaultdict
@@ -37,8 +38,12 @@ class Restriction:
 
 
 _RESTRICTION_KINDS = (
-    (OWL.someValuesFrom, "some"), (OWL.hasValue, "value"), (OWL.allValuesFrom, "all"),
-    (OWL.minQualifiedCardinality, "min"), (OWL.minCardinality, "min"), (OWL.cardinality, "exactly"),
+    (OWL.someValuesFrom, "some"),
+    (OWL.hasValue, "value"),
+    (OWL.allValuesFrom, "all"),
+    (OWL.minQualifiedCardinality, "min"),
+    (OWL.minCardinality, "min"),
+    (OWL.cardinality, "exactly"),
     (OWL.qualifiedCardinality, "exactly"),
 )
 
@@ -51,7 +56,7 @@ class Knowledge:
         self.names = names
 
     @classmethod
-    def merge(cls, graphs, names=()) -> "Knowledge":
+    def merge(cls, graphs, names=()) -> Knowledge:
         merged = Graph()
         for g in graphs:
             for triple in g:
@@ -221,7 +226,8 @@ class Knowledge:
             shown = ", ".join(self.names[:6]) + (" ..." if len(self.names) > 6 else "")
             raise UnknownIdentifierError(
                 f"{what} {iri} is not described in the knowledge given ({shown or 'no documents'}); "
-                f"check the IRI (a typo in the namespace is common) or add the document that defines it")
+                f"check the IRI (a typo in the namespace is common) or add the document that defines it"
+            )
         return iri
 
     def value(self, s, p, default=None):

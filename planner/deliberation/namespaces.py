@@ -3,6 +3,7 @@
 The project's own namespaces are the ones `fixtures/README.md` fixes; KnowRob and SRDL keep the
 ``ias.cs.tum.edu`` IRIs the real corpus files use, so the fixtures and the corpus share one vocabulary.
 """
+
 from __future__ import annotations
 
 from rdflib import Namespace
@@ -20,9 +21,20 @@ SRDL_COMP = Namespace("http://ias.cs.tum.edu/kb/srdl2-comp.owl#")
 SRDL_CAP = Namespace("http://ias.cs.tum.edu/kb/srdl2-cap.owl#")
 
 PREFIXES = {
-    "core": CORE, "plan": PLAN, "world": WORLD, "amigo": AMIGO, "cob": COB, "recipe": RECIPE,
-    "knowrob": KNOWROB, "srdl2": SRDL2, "srdl2-comp": SRDL_COMP, "srdl2-cap": SRDL_CAP,
-    "owl": OWL, "rdf": RDF, "rdfs": RDFS, "xsd": XSD,
+    "core": CORE,
+    "plan": PLAN,
+    "world": WORLD,
+    "amigo": AMIGO,
+    "cob": COB,
+    "recipe": RECIPE,
+    "knowrob": KNOWROB,
+    "srdl2": SRDL2,
+    "srdl2-comp": SRDL_COMP,
+    "srdl2-cap": SRDL_CAP,
+    "owl": OWL,
+    "rdf": RDF,
+    "rdfs": RDFS,
+    "xsd": XSD,
 }
 
 

@@ -6,13 +6,14 @@ knowledge comes as `Source` values (or ``(name, bytes, format)`` triples), so th
 document revisions without files. Everything before planning is cached per set of source hashes and
 request, so a second request on unchanged knowledge skips parsing and compiling.
 """
+
 from __future__ import annotations
 
 import threading
 import time
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 from rdflib import URIRef
 
@@ -94,7 +95,9 @@ class InstantiationResult:
             "chosen": self.chosen,
             "cpl": self.cpl,
             "timings": dict(self.timings),
-            "task": self.task, "robot": self.robot, "environment": self.environment,
+            "task": self.task,
+            "robot": self.robot,
+            "environment": self.environment,
             "capabilities": self.report.to_dict(),
             "tasks": [t.task.text() for t in self.network],
             "explanation": self.explanation,
@@ -149,8 +152,13 @@ class Deliberation:
         return kb
 
     def compile(self, task, robot, environment, sources, params, timings, progress) -> tuple[Compiled, bool]:
-        key = (tuple(sorted(s.digest for s in sources)), str(task), str(robot), str(environment),
-               tuple(sorted(params.items())))
+        key = (
+            tuple(sorted(s.digest for s in sources)),
+            str(task),
+            str(robot),
+            str(environment),
+            tuple(sorted(params.items())),
+        )
         with self._lock:
             hit = self._compiled.get(key)
         if hit is not None:
@@ -178,26 +186,44 @@ class Deliberation:
         domain = compile_domain(kb, robot, name=f"deliberation-{symbol(robot)}")
         members = [URIRef(i.iri) for i in state.symbols.values() if i.kind in ("object", "location")]
         network = tuple(task_network(kb, task, domain.links, robot=robot, params=params, environment_members=members))
-        problem = ProblemSpec(f"{symbol(task)}-{symbol(robot)}-{symbol(environment)}", domain.spec.name,
-                              state.facts, tuple(a.task for a in network))
+        problem = ProblemSpec(
+            f"{symbol(task)}-{symbol(robot)}-{symbol(environment)}",
+            domain.spec.name,
+            state.facts,
+            tuple(a.task for a in network),
+        )
         about = f"task {task}\nrobot {robot}\nenvironment {environment}"
         domain_text = domain.spec.text("SHOP2 domain compiled from the HTN annotations for\n" + about)
         problem_text = problem.text("SHOP2 problem compiled from the semantic map, the SRDL and the recipe:\n" + about)
         shop = _shop()
         try:
-            parsed = (shop.parse_domain(domain_text, source=f"<domain compiled for {local_name(robot)}>"),
-                      shop.parse_problems(problem_text, source=f"<problem {problem.name}>")[0])
+            parsed = (
+                shop.parse_domain(domain_text, source=f"<domain compiled for {local_name(robot)}>"),
+                shop.parse_problems(problem_text, source=f"<problem {problem.name}>")[0],
+            )
         except shop.ShopError as exc:  # the annotations compiled to something the planner refuses
-            raise AnnotationError(f"the HTN annotations compile to a domain the planner refuses: {exc} "
-                                  f"(write it out with --shop-out to see the line)") from exc
+            raise AnnotationError(
+                f"the HTN annotations compile to a domain the planner refuses: {exc} "
+                f"(write it out with --shop-out to see the line)"
+            ) from exc
         timings["compile"] = time.perf_counter() - t2
         compiled = Compiled(kb, report, state, domain, network, domain_text, problem_text, parsed)
         self._remember(self._compiled, key, compiled)
         return compiled, False
 
-    def instantiate(self, task_iri, robot_iri, environment_iri, sources, *, params=None, progress: Progress | None = None,
-                    time_limit: float | None = 30.0, max_nodes: int | None = None, cpl_name: str = "generated-plan",
-                    ) -> InstantiationResult:
+    def instantiate(
+        self,
+        task_iri,
+        robot_iri,
+        environment_iri,
+        sources,
+        *,
+        params=None,
+        progress: Progress | None = None,
+        time_limit: float | None = 30.0,
+        max_nodes: int | None = None,
+        cpl_name: str = "generated-plan",
+    ) -> InstantiationResult:
         started = time.perf_counter()
         progress = progress or (lambda stage, info: None)
         sources = as_sources(sources)
@@ -205,30 +231,56 @@ class Deliberation:
         resolved = resolve_params(params or {})
         timings: dict = {}
         compiled, cached = self.compile(task, robot, environment, sources, resolved, timings, progress)
-        common = dict(task=str(task), robot=str(robot), environment=str(environment), report=compiled.report,
-                      domain_text=compiled.domain_text, problem_text=compiled.problem_text,
-                      network=compiled.network, cached=cached)
+        common = dict(
+            task=str(task),
+            robot=str(robot),
+            environment=str(environment),
+            report=compiled.report,
+            domain_text=compiled.domain_text,
+            problem_text=compiled.problem_text,
+            network=compiled.network,
+            cached=cached,
+        )
         if compiled.parsed is None:
             timings["total"] = time.perf_counter() - started
-            return InstantiationResult(plans=(), chosen=None, cpl="", explanation=None,
-                                       explanation_text=compiled.report.explain(), tree=None, limit=None,
-                                       timings=timings, **common)
+            return InstantiationResult(
+                plans=(),
+                chosen=None,
+                cpl="",
+                explanation=None,
+                explanation_text=compiled.report.explain(),
+                tree=None,
+                limit=None,
+                timings=timings,
+                **common,
+            )
         shop = _shop()
         t0 = time.perf_counter()
         progress("plan", {})
-        result = shop.find_plans(*compiled.parsed, which="all", time_limit=time_limit, max_nodes=max_nodes,
-                                 progress=lambda n: progress("plan", {"nodes_expanded": n}))
+        result = shop.find_plans(
+            *compiled.parsed,
+            which="all",
+            time_limit=time_limit,
+            max_nodes=max_nodes,
+            progress=lambda n: progress("plan", {"nodes_expanded": n}),
+        )
         timings["plan"] = time.perf_counter() - t0
-        plans = tuple(PlanSummary(tuple((s.name, *s.args) for s in p.steps), float(p.cost), len(p.actions))
-                      for p in result.plans)
+        plans = tuple(
+            PlanSummary(tuple((s.name, *s.args) for s in p.steps), float(p.cost), len(p.actions)) for p in result.plans
+        )
         chosen = min(range(len(plans)), key=lambda i: (plans[i].actions, i)) if plans else None
         cpl, tree, explanation, text = "", None, None, ""
         if chosen is not None:
             t1 = time.perf_counter()
             progress("cpl", {})
-            cpl = write_cpl(result.plans[chosen].steps, compiled.state.facts, compiled.state.symbols, name=cpl_name,
-                            comment=f"CRAM plan for {local_name(task)} on {local_name(robot)} in {local_name(environment)}\n"
-                                    f"plan {chosen + 1} of {len(plans)}, {plans[chosen].actions} actions")
+            cpl = write_cpl(
+                result.plans[chosen].steps,
+                compiled.state.facts,
+                compiled.state.symbols,
+                name=cpl_name,
+                comment=f"CRAM plan for {local_name(task)} on {local_name(robot)} in {local_name(environment)}\n"
+                f"plan {chosen + 1} of {len(plans)}, {plans[chosen].actions} actions",
+            )
             timings["cpl"] = time.perf_counter() - t1
             try:
                 tree = result.plans[chosen].tree.to_dict()
@@ -248,8 +300,17 @@ class Deliberation:
                     before = ("after " + ", ".join(done) + " (which can be achieved), ") if done else ""
                     text = f"no plan: {before}the task {task} cannot be achieved.\n" + text
         timings["total"] = time.perf_counter() - started
-        return InstantiationResult(plans=plans, chosen=chosen, cpl=cpl, explanation=explanation,
-                                   explanation_text=text, tree=tree, limit=result.limit, timings=timings, **common)
+        return InstantiationResult(
+            plans=plans,
+            chosen=chosen,
+            cpl=cpl,
+            explanation=explanation,
+            explanation_text=text,
+            tree=tree,
+            limit=result.limit,
+            timings=timings,
+            **common,
+        )
 
 
 def _first_failing_task(shop, compiled: Compiled, time_limit) -> tuple[list[str], str] | None:
@@ -261,12 +322,13 @@ def _first_failing_task(shop, compiled: Compiled, time_limit) -> tuple[list[str]
     facts = compiled.state.facts
     for k in range(1, len(tasks) + 1):
         problem = ProblemSpec("prefix", compiled.domain.spec.name, facts, tuple(tasks[:k]))
-        found = shop.find_plans(compiled.parsed[0], shop.parse_problems(problem.text())[0], which="first",
-                                time_limit=time_limit)
+        found = shop.find_plans(
+            compiled.parsed[0], shop.parse_problems(problem.text())[0], which="first", time_limit=time_limit
+        )
         if found.limit:
             return None
         if not found.plans:
-            return [t.text() for t in tasks[:k - 1]], tasks[k - 1].text()
+            return [t.text() for t in tasks[: k - 1]], tasks[k - 1].text()
     return None
 
 
@@ -284,6 +346,7 @@ def resolve_params(params: dict) -> dict:
 def _shop():
     try:
         import planner.shop as shop
+
         shop.find_plans  # noqa: B018 - the API must be complete
     except (ImportError, AttributeError) as exc:
         raise PlanningUnavailable(f"the HTN planner planner.shop is not available: {exc}") from exc
@@ -293,14 +356,39 @@ def _shop():
 DEFAULT = Deliberation()
 
 
-def instantiate(task_iri, robot_iri, environment_iri, graphs_or_sources, *, params=None, progress=None,
-                time_limit: float | None = 30.0, max_nodes: int | None = None) -> InstantiationResult:
+def instantiate(
+    task_iri,
+    robot_iri,
+    environment_iri,
+    graphs_or_sources,
+    *,
+    params=None,
+    progress=None,
+    time_limit: float | None = 30.0,
+    max_nodes: int | None = None,
+) -> InstantiationResult:
     """The service entry point: plan ``task`` for ``robot`` in ``environment`` from the given sources
     (`Source` values or ``(name, bytes, format)`` triples). Raises `DeliberationError` subclasses for
     input a person must fix; "no plan" and "robot cannot" are results, not errors."""
-    return DEFAULT.instantiate(task_iri, robot_iri, environment_iri, graphs_or_sources, params=params,
-                               progress=progress, time_limit=time_limit, max_nodes=max_nodes)
+    return DEFAULT.instantiate(
+        task_iri,
+        robot_iri,
+        environment_iri,
+        graphs_or_sources,
+        params=params,
+        progress=progress,
+        time_limit=time_limit,
+        max_nodes=max_nodes,
+    )
 
 
-__all__ = ["instantiate", "Deliberation", "InstantiationResult", "PlanSummary", "as_sources", "resolve_params",
-           "PlanningUnavailable", "UnknownIdentifierError"]
+__all__ = [
+    "instantiate",
+    "Deliberation",
+    "InstantiationResult",
+    "PlanSummary",
+    "as_sources",
+    "resolve_params",
+    "PlanningUnavailable",
+    "UnknownIdentifierError",
+]

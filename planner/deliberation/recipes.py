@@ -3,6 +3,7 @@
 ``occursAfterInOrdering``), recursively through sub-recipes, each action becoming the task of the
 HTN method that decomposes it, with its parameters bound through the method's variable mappings.
 """
+
 from __future__ import annotations
 
 import heapq
@@ -53,7 +54,8 @@ def ordered_sub_actions(kb: Knowledge, recipe) -> list:
                     raise RecipeStructureError(
                         f"recipe {recipe}: ordering constraint {o} refers to {end}, which is not one of its "
                         f"sub-actions ({', '.join(local_name(s) for s in subs)}); fix the constraint or add "
-                        f"a 'subAction some {local_name(end) if end is not None else '?'}' restriction")
+                        f"a 'subAction some {local_name(end) if end is not None else '?'}' restriction"
+                    )
             pairs.append((before, after))
     succ = {s: set() for s in subs}
     indeg = {s: 0 for s in subs}
@@ -76,7 +78,8 @@ def ordered_sub_actions(kb: Knowledge, recipe) -> list:
         stuck = sorted(local_name(s) for s in subs if s not in out)
         raise RecipeStructureError(
             f"recipe {recipe}: its ordering constraints form a cycle among {', '.join(stuck)}; "
-            f"remove one occursBeforeInOrdering/occursAfterInOrdering pair")
+            f"remove one occursBeforeInOrdering/occursAfterInOrdering pair"
+        )
     return out
 
 
@@ -85,9 +88,11 @@ def _method_for(kb: Knowledge, action, links: tuple[MethodLink, ...]) -> MethodL
     candidates = [link for link in links for c in link.decomposes if URIRef(c) in supers]
     if not candidates:
         return None
+
     # the most specific concept wins (a method for PickingUpAnObject beats one for Action)
     def depth(link):
         return max(len(kb.superclasses(URIRef(c))) for c in link.decomposes if URIRef(c) in supers)
+
     return max(candidates, key=lambda link: (depth(link), link.platform_specific, -len(link.iri)))
 
 
@@ -100,11 +105,21 @@ def _infer(kb: Knowledge, action, prop, environment_members) -> URIRef | None:
     return None
 
 
-def task_network(kb: Knowledge, recipe, links: tuple[MethodLink, ...], *, robot, params: dict,
-                 environment_members=(), _depth: int = 0) -> list[PlannedAction]:
+def task_network(
+    kb: Knowledge,
+    recipe,
+    links: tuple[MethodLink, ...],
+    *,
+    robot,
+    params: dict,
+    environment_members=(),
+    _depth: int = 0,
+) -> list[PlannedAction]:
     """The ordered tasks for ``recipe``. ``params`` maps property IRIs to individuals."""
     if _depth > 32:
-        raise RecipeStructureError(f"recipe {recipe}: sub-recipes nest deeper than 32 levels (a recipe containing itself?)")
+        raise RecipeStructureError(
+            f"recipe {recipe}: sub-recipes nest deeper than 32 levels (a recipe containing itself?)"
+        )
     own = _method_for(kb, recipe, links) if _depth > 0 else None
     subs = [] if own else ordered_sub_actions(kb, recipe)
     if not subs:
@@ -112,7 +127,8 @@ def task_network(kb: Knowledge, recipe, links: tuple[MethodLink, ...], *, robot,
         if link is None:
             raise AnnotationError(
                 f"no HTN method decomposes {recipe} or any of its superclasses; add a plan:Method with "
-                f"'plan:decomposes' one of them, or give {local_name(recipe)} sub-actions")
+                f"'plan:decomposes' one of them, or give {local_name(recipe)} sub-actions"
+            )
         return [_bind(kb, recipe, link, robot, params, environment_members)]
     out = []
     for sub in subs:
@@ -120,13 +136,15 @@ def task_network(kb: Knowledge, recipe, links: tuple[MethodLink, ...], *, robot,
         if link is not None:
             out.append(_bind(kb, sub, link, robot, params, environment_members))
         elif ordered_sub_actions(kb, sub):
-            out += task_network(kb, sub, links, robot=robot, params=params,
-                                environment_members=environment_members, _depth=_depth + 1)
+            out += task_network(
+                kb, sub, links, robot=robot, params=params, environment_members=environment_members, _depth=_depth + 1
+            )
         else:
             raise AnnotationError(
                 f"sub-action {sub} of recipe {recipe} has no HTN method (no plan:Method decomposes it or a "
                 f"superclass) and no sub-actions of its own; annotate it, e.g. 'plan:decomposes "
-                f"{local_name(sub)}' on a method")
+                f"{local_name(sub)}' on a method"
+            )
     return out
 
 
@@ -143,7 +161,8 @@ def _bind(kb: Knowledge, action, link: MethodLink, robot, params, members) -> Pl
         if prop is None:
             raise AnnotationError(
                 f"{link.iri}: head variable ?{a.name} has no plan:VariableMapping, so the recipe action "
-                f"{local_name(action)} cannot fill it; map it from a recipe property")
+                f"{local_name(action)} cannot fill it; map it from a recipe property"
+            )
         p = URIRef(prop)
         value = None
         for r in kb.restrictions(action, p, "value"):
@@ -157,7 +176,8 @@ def _bind(kb: Knowledge, action, link: MethodLink, robot, params, members) -> Pl
         if value is None:
             raise ParameterError(
                 f"the task needs a value for {local_name(prop)} ({prop}) for {local_name(action)}; pass "
-                f"--param {local_name(prop)}=IRI (the map has no single individual that fits)")
+                f"--param {local_name(prop)}=IRI (the map has no single individual that fits)"
+            )
         args.append(symbol(value))
         bindings.append((prop, symbol(value)))
     return PlannedAction(str(action), link.iri, Atom(link.head.name, tuple(args)), tuple(bindings))

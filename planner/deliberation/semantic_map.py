@@ -6,6 +6,7 @@ of the scale benchmark come from the same writer, so both look like the real Kno
 `generated_world` builds a corridor of rooms separated by doors with buttons, with the drink in the
 first room and the bed in the last: the paper's problem, scaled.
 """
+
 from __future__ import annotations
 
 import math
@@ -78,9 +79,11 @@ def write_semantic_map(smap: SemanticMap) -> str:
         out.append(f"        <rdfs:comment>{escape(smap.label)}</rdfs:comment>\n")
     out.append(f'        <owl:imports rdf:resource="{str(CORE).rstrip("#")}"/>\n    </owl:Ontology>\n\n')
     if all(t.name != smap.map_name for t in smap.things):
-        out.append(f'    <owl:NamedIndividual rdf:about="&{smap.prefix};{smap.map_name}">\n'
-                   f'        <rdf:type rdf:resource="&knowrob;SemanticEnvironmentMap"/>\n'
-                   f"    </owl:NamedIndividual>\n\n")
+        out.append(
+            f'    <owl:NamedIndividual rdf:about="&{smap.prefix};{smap.map_name}">\n'
+            f'        <rdf:type rdf:resource="&knowrob;SemanticEnvironmentMap"/>\n'
+            f"    </owl:NamedIndividual>\n\n"
+        )
     for thing in smap.things:
         out.append(f"    <!-- {smap.namespace}{thing.name} -->\n\n")
         out.append(f'    <owl:NamedIndividual rdf:about="&{smap.prefix};{thing.name}">\n')
@@ -89,7 +92,9 @@ def write_semantic_map(smap: SemanticMap) -> str:
         if thing.name != smap.map_name:
             out.append(f'        <knowrob:describedInMap rdf:resource="&{smap.prefix};{smap.map_name}"/>\n')
         if thing.size is not None:
-            for prop, v in zip(("knowrob:widthOfObject", "knowrob:depthOfObject", "knowrob:heightOfObject"), thing.size):
+            for prop, v in zip(
+                ("knowrob:widthOfObject", "knowrob:depthOfObject", "knowrob:heightOfObject"), thing.size
+            ):
                 out.append(_literal(prop, v))
         for prop, value in thing.facts:
             if isinstance(value, str) and not value.startswith('"'):
@@ -109,13 +114,15 @@ def _pose(prefix: str, thing: MapThing) -> str:
     c = 0.0 if abs(c) < 1e-12 else c
     s = 0.0 if abs(s) < 1e-12 else s
     m = [[c, -s, 0.0, x], [s, c, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]]
-    rows = [f'    <owl:NamedIndividual rdf:about="&{prefix};{thing.name}-perception">\n'
-            f'        <rdf:type rdf:resource="&knowrob;SemanticMapPerception"/>\n'
-            f'        <knowrob:objectActedOn rdf:resource="&{prefix};{thing.name}"/>\n'
-            f'        <knowrob:eventOccursAt rdf:resource="&{prefix};{thing.name}-rotation-matrix"/>\n'
-            f"    </owl:NamedIndividual>\n\n"
-            f'    <owl:NamedIndividual rdf:about="&{prefix};{thing.name}-rotation-matrix">\n'
-            f'        <rdf:type rdf:resource="&knowrob;RotationMatrix3D"/>\n']
+    rows = [
+        f'    <owl:NamedIndividual rdf:about="&{prefix};{thing.name}-perception">\n'
+        f'        <rdf:type rdf:resource="&knowrob;SemanticMapPerception"/>\n'
+        f'        <knowrob:objectActedOn rdf:resource="&{prefix};{thing.name}"/>\n'
+        f'        <knowrob:eventOccursAt rdf:resource="&{prefix};{thing.name}-rotation-matrix"/>\n'
+        f"    </owl:NamedIndividual>\n\n"
+        f'    <owl:NamedIndividual rdf:about="&{prefix};{thing.name}-rotation-matrix">\n'
+        f'        <rdf:type rdf:resource="&knowrob;RotationMatrix3D"/>\n'
+    ]
     for i in range(4):
         for j in range(4):
             rows.append(_literal(f"knowrob:m{i}{j}", round(m[i][j], 6) + 0.0))
@@ -146,16 +153,37 @@ def generated_world(regions: int, *, namespace: str | None = None) -> SemanticMa
             things.append(MapThing(name, ("core:Region",), tuple(facts), (x, y, 0.0), 0.0))
         if r < rooms:
             door, button = f"door{r}", f"button{r}"
-            things.append(MapThing(door, ("knowrob:Door",), (
-                ("core:openedBy", button), ("core:staysOpenFor", 45.0),
-                ("core:doorState", "core:object-state-closed"),
-                ("core:connects", f"area{r}"), ("core:connects", f"area{r + 1}")),
-                (x0 + 6.5, 4.25, 1.0), 0.0, (0.1, 1.5, 2.0)))
+            things.append(
+                MapThing(
+                    door,
+                    ("knowrob:Door",),
+                    (
+                        ("core:openedBy", button),
+                        ("core:staysOpenFor", 45.0),
+                        ("core:doorState", "core:object-state-closed"),
+                        ("core:connects", f"area{r}"),
+                        ("core:connects", f"area{r + 1}"),
+                    ),
+                    (x0 + 6.5, 4.25, 1.0),
+                    0.0,
+                    (0.1, 1.5, 2.0),
+                )
+            )
             things.append(MapThing(button, ("core:DoorButton",), (), (x0 + 6.35, 3.2, 1.1), 0.0, (0.05, 0.08, 0.08)))
-            things.append(MapThing(f"{door}-passage-we", ("core:DoorPassage",), (
-                ("core:passageFrom", east), ("core:passageTo", f"room{r + 1}-west"), ("core:throughDoor", door))))
-            things.append(MapThing(f"{door}-passage-ew", ("core:DoorPassage",), (
-                ("core:passageFrom", f"room{r + 1}-west"), ("core:passageTo", east), ("core:throughDoor", door))))
+            things.append(
+                MapThing(
+                    f"{door}-passage-we",
+                    ("core:DoorPassage",),
+                    (("core:passageFrom", east), ("core:passageTo", f"room{r + 1}-west"), ("core:throughDoor", door)),
+                )
+            )
+            things.append(
+                MapThing(
+                    f"{door}-passage-ew",
+                    ("core:DoorPassage",),
+                    (("core:passageFrom", f"room{r + 1}-west"), ("core:passageTo", east), ("core:throughDoor", door)),
+                )
+            )
     # what the robot reaches from where
     reach = {"room1-west": "cabinet1", f"room{rooms}-east": "bed1"}
     reach.update({f"room{r}-east": f"button{r}" for r in range(1, rooms)})
@@ -170,11 +198,29 @@ def generated_world(regions: int, *, namespace: str | None = None) -> SemanticMa
     things = updated
     xl = (rooms - 1) * 7.0
     things += [
-        MapThing("cabinet1", ("knowrob:Cupboard",), (("core:inArea", "area1"),), (1.0, 1.0, 0.45), 0.0, (0.6, 0.5, 0.9)),
-        MapThing("drink1", ("knowrob:Drink",), (("knowrob:on-Physical", "cabinet1"),), (1.0, 1.0, 0.96), 0.0, (0.066, 0.066, 0.12)),
+        MapThing(
+            "cabinet1", ("knowrob:Cupboard",), (("core:inArea", "area1"),), (1.0, 1.0, 0.45), 0.0, (0.6, 0.5, 0.9)
+        ),
+        MapThing(
+            "drink1",
+            ("knowrob:Drink",),
+            (("knowrob:on-Physical", "cabinet1"),),
+            (1.0, 1.0, 0.96),
+            0.0,
+            (0.066, 0.066, 0.12),
+        ),
         MapThing("drink1-pose", ("core:SymbolicPose",), (("core:inCenterOf", "drink1"),)),
-        MapThing("bed1", ("knowrob:Bed-PieceOfFurniture",), (("core:inArea", f"area{rooms}"),), (xl + 4.0, 1.5, 0.3), 0.0, (1.0, 2.0, 0.6)),
+        MapThing(
+            "bed1",
+            ("knowrob:Bed-PieceOfFurniture",),
+            (("core:inArea", f"area{rooms}"),),
+            (xl + 4.0, 1.5, 0.3),
+            0.0,
+            (1.0, 2.0, 0.6),
+        ),
         MapThing("bed1-top", ("core:SymbolicPose",), (("core:onTopOf", "bed1"),), (xl + 4.0, 1.5, 0.65), 0.0),
         MapThing("world-map", ("knowrob:SemanticEnvironmentMap",), (("core:robotStartRegion", start),)),
     ]
-    return SemanticMap(ns, "world", "world-map", tuple(things), f"generated corridor of {rooms} rooms, {rooms * 4} regions")
+    return SemanticMap(
+        ns, "world", "world-map", tuple(things), f"generated corridor of {rooms} rooms, {rooms * 4} regions"
+    )

@@ -5,6 +5,7 @@ reader (`planner.shop.parse_domain`) receives and what ``--shop-out`` writes, so
 command line can read it back. Kept separate from the planner's internal model on purpose: the text
 is the interface between the two.
 """
+
 from __future__ import annotations
 
 import re
@@ -130,8 +131,10 @@ class Operator:
     iri: str = ""
 
     def text(self) -> str:
-        return (f"  (:operator {self.head.text()}\n    {precondition_text(self.precondition)}\n"
-                f"    {atoms_text(self.deletes)}\n    {atoms_text(self.adds)}\n    {term_text(self.cost)})")
+        return (
+            f"  (:operator {self.head.text()}\n    {precondition_text(self.precondition)}\n"
+            f"    {atoms_text(self.deletes)}\n    {atoms_text(self.adds)}\n    {term_text(self.cost)})"
+        )
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ The site passes document revisions it holds in its database; the command line pa
 become `Source` values, and each source is parsed at most once per content hash (parsing is the
 slowest part of a cold run), so a second plan request on unchanged knowledge reuses the graphs.
 """
+
 from __future__ import annotations
 
 import hashlib

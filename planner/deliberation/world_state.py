@@ -7,6 +7,7 @@ vocabulary reaches the planner without code changes; the HTN annotations' axioms
 the robot's own configuration (which arms and tray it has, where it starts, what it holds) needs
 rules, and those follow fixtures/README.md.
 """
+
 from __future__ import annotations
 
 import re
@@ -112,11 +113,13 @@ def build_initial_state(kb: Knowledge, robot, environment) -> InitialState:
     if not members:
         raise UnknownIdentifierError(
             f"environment {environment} has no objects (nothing is knowrob:describedInMap it); "
-            f"pass the IRI of a knowrob:SemanticEnvironmentMap individual")
+            f"pass the IRI of a knowrob:SemanticEnvironmentMap individual"
+        )
     start = g.value(environment, CORE.robotStartRegion)
     if start is None:
-        raise UnknownIdentifierError(f"environment {environment} does not say where the robot starts "
-                                     f"(core:robotStartRegion); add it to the map")
+        raise UnknownIdentifierError(
+            f"environment {environment} does not say where the robot starts (core:robotStartRegion); add it to the map"
+        )
     model = robot_model(kb, robot)
     symmetric = set(g.subjects(RDF.type, OWL.SymmetricProperty)) | {CORE.adjacentTo}
     facts: list[Atom] = []
@@ -126,8 +129,9 @@ def build_initial_state(kb: Knowledge, robot, environment) -> InitialState:
     for m in sorted(members, key=str):
         facts += _type_facts(kb, m)
         is_location = kb.is_instance(m, CORE.Region) or kb.is_instance(m, CORE.SymbolicPose)
-        symbols[symbol(m)] = SymbolInfo(symbol(m), str(m), "location" if is_location else "object",
-                                        _most_specific_type(kb, m))
+        symbols[symbol(m)] = SymbolInfo(
+            symbol(m), str(m), "location" if is_location else "object", _most_specific_type(kb, m)
+        )
         for p, o in sorted(g.predicate_objects(m), key=lambda po: (str(po[0]), str(po[1]))):
             if p in _SKIP_PROPERTIES or str(p).startswith(_META):
                 continue
@@ -162,8 +166,12 @@ def build_initial_state(kb: Knowledge, robot, environment) -> InitialState:
         facts += [Atom("tray-of", (t, r)), Atom("tray-config", (t, "tray-down"))]
         facts += [Atom("on-tray", (symbol(o), t)) for o in g.objects(tray, CORE.holds)]
         symbols[t] = SymbolInfo(t, str(tray), "robot-part", "tray")
-    for const, kind in (("object-state-open", "object-state"), ("object-state-closed", "object-state"),
-                        ("tray-up", "tray-configuration"), ("tray-down", "tray-configuration")):
+    for const, kind in (
+        ("object-state-open", "object-state"),
+        ("object-state-closed", "object-state"),
+        ("tray-up", "tray-configuration"),
+        ("tray-down", "tray-configuration"),
+    ):
         symbols.setdefault(const, SymbolInfo(const, str(CORE[const]), "state", kind))
     unique = tuple(dict.fromkeys(facts))
     return InitialState(unique, symbols, model, symbol(start))

@@ -14,12 +14,13 @@ and the triples of changed statements are kept as N-Triples with content-derived
 so a revision can store exactly which triples it added and removed. Blank-node cycles (not
 produced by OWL's RDF mapping) fall back to a per-node label and show as changed, never lost.
 """
+
 from __future__ import annotations
 
 import difflib
 import hashlib
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
 
 import rdflib
 from rdflib import OWL, RDF, RDFS, BNode, Literal
@@ -37,9 +38,12 @@ _MAX_KEY_CHARS = 512
 # Readable renderings of blank nodes nested deeper than this are abbreviated to "[...]".
 _MAX_READABLE_DEPTH = 64
 _CARDINALITIES = {
-    OWL.cardinality: "exactly", OWL.qualifiedCardinality: "exactly",
-    OWL.minCardinality: "min", OWL.minQualifiedCardinality: "min",
-    OWL.maxCardinality: "max", OWL.maxQualifiedCardinality: "max",
+    OWL.cardinality: "exactly",
+    OWL.qualifiedCardinality: "exactly",
+    OWL.minCardinality: "min",
+    OWL.minQualifiedCardinality: "min",
+    OWL.maxCardinality: "max",
+    OWL.maxQualifiedCardinality: "max",
 }
 
 
@@ -76,8 +80,15 @@ def graph_statements(graph: rdflib.Graph) -> dict[str, list[Statement]]:
     return _Renderer(graph).statements()
 
 
-def graph_diff(old: rdflib.Graph | None, new: rdflib.Graph, *, old_text: str | None = None,
-               new_text: str | None = None, old_name: str = "old", new_name: str = "new") -> GraphDiff:
+def graph_diff(
+    old: rdflib.Graph | None,
+    new: rdflib.Graph,
+    *,
+    old_text: str | None = None,
+    new_text: str | None = None,
+    old_name: str = "old",
+    new_name: str = "new",
+) -> GraphDiff:
     """The statements and triples ``new`` adds to and removes from ``old`` (None: an empty graph).
 
     When both texts are given, ``text_diff`` is their unified line diff.
@@ -146,8 +157,15 @@ def _unified_range(start: int, stop: int) -> str:
     return f"{beginning},{length}"
 
 
-def unified_text_diff(old_text: str, new_text: str, *, old_name: str = "old", new_name: str = "new",
-                      context: int = 3, budget: int | None = None) -> str:
+def unified_text_diff(
+    old_text: str,
+    new_text: str,
+    *,
+    old_name: str = "old",
+    new_name: str = "new",
+    context: int = 3,
+    budget: int | None = None,
+) -> str:
     """``difflib.unified_diff`` of the two texts, or a one-line note when that would cost more than
     ``budget`` (default :data:`TEXT_DIFF_BUDGET`) -- the triple-level diff is exact either way."""
     a, b = old_text.splitlines(keepends=True), new_text.splitlines(keepends=True)
@@ -155,9 +173,11 @@ def unified_text_diff(old_text: str, new_text: str, *, old_name: str = "old", ne
     try:
         groups = list(matcher.get_grouped_opcodes(context))
     except TextDiffTooLarge:
-        return (f"--- {old_name}\n+++ {new_name}\n"
-                f"(no text diff: {len(a):,} and {len(b):,} lines with changes scattered throughout are too "
-                "many to compare line by line; the triple-level diff lists every change)\n")
+        return (
+            f"--- {old_name}\n+++ {new_name}\n"
+            f"(no text diff: {len(a):,} and {len(b):,} lines with changes scattered throughout are too "
+            "many to compare line by line; the triple-level diff lists every change)\n"
+        )
     if not groups:
         return ""
     lines = [f"--- {old_name}\n", f"+++ {new_name}\n"]
@@ -185,8 +205,7 @@ class _Renderer:
 
     def __init__(self, graph: rdflib.Graph) -> None:
         self.graph = graph
-        self.prefixes = sorted(((str(ns), prefix) for prefix, ns in graph.namespaces()),
-                               key=lambda item: -len(item[0]))
+        self.prefixes = sorted(((str(ns), prefix) for prefix, ns in graph.namespaces()), key=lambda item: -len(item[0]))
         self._canonical: dict[BNode, str] = {}
         self._readable: dict[BNode, str] = {}
         self._labels: dict[BNode, str] = {}
@@ -214,8 +233,9 @@ class _Renderer:
         for node in graph.subjects(unique=True):
             if isinstance(node, BNode) and node not in self._covered:
                 key = f"cycle {self._label(node)}"
-                result[key] = [Statement(key, f"(blank-node cycle at _:{self._label(node)})",
-                                         tuple(self._closure_of(node)))]
+                result[key] = [
+                    Statement(key, f"(blank-node cycle at _:{self._label(node)})", tuple(self._closure_of(node)))
+                ]
         return result
 
     def _closure(self, triple) -> list[str]:
@@ -319,14 +339,21 @@ class _Renderer:
         iri = str(term)
         for vocabulary in _READABLE_VOCABULARIES:
             if iri.startswith(vocabulary) and len(iri) > len(vocabulary):
-                return iri[len(vocabulary):]
+                return iri[len(vocabulary) :]
         for namespace, prefix in self.prefixes:
             if iri.startswith(namespace) and len(iri) > len(namespace):
-                return f"{prefix}:{iri[len(namespace):]}" if prefix else iri[len(namespace):]
+                return f"{prefix}:{iri[len(namespace) :]}" if prefix else iri[len(namespace) :]
         return f"<{iri}>"
 
-    def _expression(self, node: BNode, cache: dict[BNode, str], term: Callable[[Node], str], *,
-                    canonical: bool, stack: tuple[BNode, ...]) -> str:
+    def _expression(
+        self,
+        node: BNode,
+        cache: dict[BNode, str],
+        term: Callable[[Node], str],
+        *,
+        canonical: bool,
+        stack: tuple[BNode, ...],
+    ) -> str:
         cached = cache.get(node)
         if cached is not None:
             return cached

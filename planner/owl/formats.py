@@ -3,6 +3,7 @@
 One table decides names, media types and file extensions, so uploads, downloads and content
 negotiation cannot disagree about what "turtle" means.
 """
+
 from __future__ import annotations
 
 import re
@@ -168,5 +169,6 @@ def serialize_graph(graph, fmt: RdfFormat) -> bytes:
             return pretty
         return graph.serialize(format="xml", encoding="utf-8")
     except Exception as exc:  # noqa: BLE001 - rdflib's serializers raise assorted types
-        raise SerializationError(f"the graph cannot be written as {fmt.label}: {exc}; "
-                                 "download it as Turtle or N-Triples instead") from exc
+        raise SerializationError(
+            f"the graph cannot be written as {fmt.label}: {exc}; download it as Turtle or N-Triples instead"
+        ) from exc

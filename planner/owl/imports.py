@@ -8,6 +8,7 @@ imported file declares (``http://ias.cs.tum.edu/kb/roboearth.owl`` for
 ontology IRI first (ignoring a trailing '#' or '/'), then by file name: the last path segment of
 the import against the last path segment of each document's ontology IRI.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

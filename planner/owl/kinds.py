@@ -12,6 +12,7 @@ ontologies apart; files do not say which they are, so ``import_owl`` guesses:
   ``toLocation``/``fromLocation`` restrictions;
 - anything else: ontology.
 """
+
 from __future__ import annotations
 
 import rdflib

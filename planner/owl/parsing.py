@@ -24,6 +24,7 @@ Turtle and N-Triples cannot refer to anything outside themselves. JSON-LD can (a
 ``@context`` or ``@import``), so such documents are refused with a message that says to inline
 the context. Every failure is an :class:`OwlParseError` naming source, line and column.
 """
+
 from __future__ import annotations
 
 import io
@@ -56,8 +57,9 @@ class OwlParseError(ValueError):
     ``line`` and ``column`` are 1-based and None when the parser could not tell.
     """
 
-    def __init__(self, message: str, *, source: str = "<string>", line: int | None = None,
-                 column: int | None = None) -> None:
+    def __init__(
+        self, message: str, *, source: str = "<string>", line: int | None = None, column: int | None = None
+    ) -> None:
         self.message = message
         self.source = source
         self.line = line
@@ -101,9 +103,15 @@ DEFAULT_LIMITS = EntityLimits()
 # public entry point
 
 
-def parse_rdf(data: bytes | str, *, format: str | None = None, source: str = "<string>",
-              base_iri: str | None = None, max_bytes: int | None = None,
-              limits: EntityLimits = DEFAULT_LIMITS) -> rdflib.Graph:
+def parse_rdf(
+    data: bytes | str,
+    *,
+    format: str | None = None,
+    source: str = "<string>",
+    base_iri: str | None = None,
+    max_bytes: int | None = None,
+    limits: EntityLimits = DEFAULT_LIMITS,
+) -> rdflib.Graph:
     """Parse ``data`` into a new graph, refusing anything unsafe.
 
     ``format`` is a name from :data:`planner.owl.formats.FORMATS` (or an alias); when None it is
@@ -119,8 +127,7 @@ def parse_rdf(data: bytes | str, *, format: str | None = None, source: str = "<s
             source=source,
         )
     if not raw.strip():
-        raise OwlParseError("the document is empty; expected RDF/XML, Turtle, N-Triples or JSON-LD",
-                            source=source)
+        raise OwlParseError("the document is empty; expected RDF/XML, Turtle, N-Triples or JSON-LD", source=source)
     if format is None:
         name = guess_format(raw, source if source != "<string>" else None)
     else:
@@ -153,11 +160,14 @@ def _parse_with(graph: rdflib.Graph, raw: bytes, plugin: str, source: str, base_
         raise _from_bad_syntax(exc, raw, source) from None
     except xml.sax.SAXParseException as exc:
         column = exc.getColumnNumber()
-        raise OwlParseError(f"malformed RDF/XML: {exc.getMessage()}", source=source,
-                            line=exc.getLineNumber(), column=None if column is None else column + 1) from None
+        raise OwlParseError(
+            f"malformed RDF/XML: {exc.getMessage()}",
+            source=source,
+            line=exc.getLineNumber(),
+            column=None if column is None else column + 1,
+        ) from None
     except json.JSONDecodeError as exc:
-        raise OwlParseError(f"malformed JSON-LD: {exc.msg}", source=source, line=exc.lineno,
-                            column=exc.colno) from None
+        raise OwlParseError(f"malformed JSON-LD: {exc.msg}", source=source, line=exc.lineno, column=exc.colno) from None
     except ParserError as exc:
         raise _from_rdflib_parser_error(exc, raw, plugin, source) from None
     except RecursionError:
@@ -200,21 +210,31 @@ def _screen_xml(raw: bytes, source: str, limits: EntityLimits) -> None:
 
     def entity_decl(name, is_parameter, value, base, system_id, public_id, notation):  # noqa: ARG001
         if is_parameter:
-            raise _Refusal(f"parameter entity %{name}; is not allowed (only simple internal entities "
-                           'such as <!ENTITY owl "http://www.w3.org/2002/07/owl#"> are accepted)')
+            raise _Refusal(
+                f"parameter entity %{name}; is not allowed (only simple internal entities "
+                'such as <!ENTITY owl "http://www.w3.org/2002/07/owl#"> are accepted)'
+            )
         if system_id or public_id or notation or value is None:
-            raise _Refusal(f"external entity &{name}; ({system_id or public_id or notation}) is not allowed: "
-                           "external entities are never read. Replace it by its text.")
+            raise _Refusal(
+                f"external entity &{name}; ({system_id or public_id or notation}) is not allowed: "
+                "external entities are never read. Replace it by its text."
+            )
         state["entities"] += 1
         if state["entities"] > limits.max_entities:
-            raise _Refusal(f"more than {limits.max_entities} entity declarations; this looks like an "
-                           "entity-expansion attack, not an ontology")
+            raise _Refusal(
+                f"more than {limits.max_entities} entity declarations; this looks like an "
+                "entity-expansion attack, not an ontology"
+            )
         if "&" in _HARMLESS_REFERENCES.sub("", value) or "%" in value or "<" in value:
-            raise _Refusal(f"entity &{name}; refers to another entity or contains markup; nested entities "
-                           "are refused because they allow exponential expansion ('billion laughs')")
+            raise _Refusal(
+                f"entity &{name}; refers to another entity or contains markup; nested entities "
+                "are refused because they allow exponential expansion ('billion laughs')"
+            )
         if len(value) > limits.max_value_chars:
-            raise _Refusal(f"entity &{name}; is {len(value):,} characters long (limit "
-                           f"{limits.max_value_chars}); long entities allow quadratic blowup attacks")
+            raise _Refusal(
+                f"entity &{name}; is {len(value):,} characters long (limit "
+                f"{limits.max_value_chars}); long entities allow quadratic blowup attacks"
+            )
 
     def unparsed_entity_decl(name, base, system_id, public_id, notation):  # noqa: ARG001
         raise _Refusal(f"unparsed external entity &{name}; ({system_id}) is not allowed")
@@ -229,8 +249,10 @@ def _screen_xml(raw: bytes, source: str, limits: EntityLimits) -> None:
     def spend(amount: int) -> None:
         state["chars"] += amount
         if state["chars"] > budget:
-            raise _Refusal(f"entity references expand the document beyond {budget:,} characters "
-                           f"({limits.expansion_factor}x its size); refused as an expansion attack")
+            raise _Refusal(
+                f"entity references expand the document beyond {budget:,} characters "
+                f"({limits.expansion_factor}x its size); refused as an expansion attack"
+            )
 
     def start(name, attrs):
         open_elements.append((name, parser.CurrentLineNumber))
@@ -250,11 +272,16 @@ def _screen_xml(raw: bytes, source: str, limits: EntityLimits) -> None:
     try:
         parser.Parse(raw, True)
     except _Refusal as refusal:
-        raise OwlParseError(f"unsafe XML refused: {refusal}", source=source, line=parser.CurrentLineNumber,
-                            column=parser.CurrentColumnNumber + 1) from None
+        raise OwlParseError(
+            f"unsafe XML refused: {refusal}",
+            source=source,
+            line=parser.CurrentLineNumber,
+            column=parser.CurrentColumnNumber + 1,
+        ) from None
     except expat.ExpatError as exc:
-        raise OwlParseError(_describe_expat_error(exc, raw, open_elements), source=source, line=exc.lineno,
-                            column=exc.offset + 1) from None
+        raise OwlParseError(
+            _describe_expat_error(exc, raw, open_elements), source=source, line=exc.lineno, column=exc.offset + 1
+        ) from None
 
 
 def _describe_expat_error(exc: expat.ExpatError, raw: bytes, open_elements: list[tuple[str, int]]) -> str:
@@ -274,9 +301,9 @@ def _describe_expat_error(exc: expat.ExpatError, raw: bytes, open_elements: list
     elif message == expat.errors.XML_ERROR_UNCLOSED_TOKEN and open_elements:
         hint = f"; expected the end of <{open_elements[-1][0]}>"
     elif message == expat.errors.XML_ERROR_UNDEFINED_ENTITY:
-        hint = "; declare the entity in the DOCTYPE, e.g. <!ENTITY owl \"http://www.w3.org/2002/07/owl#\">"
+        hint = '; declare the entity in the DOCTYPE, e.g. <!ENTITY owl "http://www.w3.org/2002/07/owl#">'
     elif message == expat.errors.XML_ERROR_UNBOUND_PREFIX:
-        hint = "; declare the prefix with xmlns:prefix=\"...\""
+        hint = '; declare the prefix with xmlns:prefix="..."'
     elif message == expat.errors.XML_ERROR_INVALID_TOKEN:
         hint = "; expected a tag, a comment (<!-- ... -->) or text"
     near = _excerpt(raw, exc.lineno, exc.offset)
@@ -288,7 +315,7 @@ def _excerpt(raw: bytes, line: int, column: int, width: int = 40) -> str:
     if not 1 <= line <= len(lines):
         return ""
     text = lines[line - 1].decode("utf-8", errors="replace").rstrip("\r")
-    return text[max(0, column - 5): column + width].strip()
+    return text[max(0, column - 5) : column + width].strip()
 
 
 # --------------------------------------------------------------------------------------------
@@ -347,8 +374,7 @@ def _screen_json_ld(raw: bytes, source: str) -> None:
     except UnicodeDecodeError as exc:
         raise OwlParseError(f"JSON-LD must be UTF-8: {exc}", source=source) from None
     except json.JSONDecodeError as exc:
-        raise OwlParseError(f"malformed JSON-LD: {exc.msg}", source=source, line=exc.lineno,
-                            column=exc.colno) from None
+        raise OwlParseError(f"malformed JSON-LD: {exc.msg}", source=source, line=exc.lineno, column=exc.colno) from None
     except RecursionError:
         raise _too_deep("json-ld", source) from None
     try:
@@ -359,14 +385,18 @@ def _screen_json_ld(raw: bytes, source: str) -> None:
         raise OwlParseError(
             f"JSON-LD refers to a remote context ({remote}); remote contexts are never fetched. "
             "Inline the context object in the document.",
-            source=source, line=_line_of(raw, remote),
+            source=source,
+            line=_line_of(raw, remote),
         )
 
 
 def _too_deep(plugin: str, source: str) -> OwlParseError:
     label = {"json-ld": "JSON-LD", "turtle": "Turtle", "nt": "N-Triples"}.get(plugin, "RDF/XML")
-    return OwlParseError(f"the {label} document nests blank nodes, lists or objects too deeply to be read; "
-                         "give deeply nested nodes names (IRIs) instead of nesting them", source=source)
+    return OwlParseError(
+        f"the {label} document nests blank nodes, lists or objects too deeply to be read; "
+        "give deeply nested nodes names (IRIs) instead of nesting them",
+        source=source,
+    )
 
 
 def _remote_context(node: Any) -> str | None:
@@ -411,7 +441,7 @@ def _from_bad_syntax(exc: BadSyntax, raw: bytes, source: str) -> OwlParseError:
             index = len(text.rstrip())
         line = text.count("\n", 0, index) + 1
         column = index - (text.rfind("\n", 0, index) + 1) + 1
-        near = text[index: index + 40].split("\n", 1)[0].strip()
+        near = text[index : index + 40].split("\n", 1)[0].strip()
         if near:
             why = f"{why} (near {near!r})"
     return OwlParseError(f"malformed Turtle: {why}", source=source, line=line, column=column)
@@ -438,9 +468,10 @@ def _from_turtle_assertion(exc: AssertionError, raw: bytes, plugin: str, source:
     index = found + len(before)
     line = text.count("\n", 0, index) + 1
     column = index - (text.rfind("\n", 0, index) + 1) + 1
-    near = text[max(0, index - 1): index + 40].split("\n", 1)[0].strip()
-    return OwlParseError(f"malformed Turtle: {why}" + (f" (near {near!r})" if near else ""), source=source,
-                         line=line, column=column)
+    near = text[max(0, index - 1) : index + 40].split("\n", 1)[0].strip()
+    return OwlParseError(
+        f"malformed Turtle: {why}" + (f" (near {near!r})" if near else ""), source=source, line=line, column=column
+    )
 
 
 _LOCATED = re.compile(r":(\d+):(\d+): (.*)$", re.S)
@@ -451,8 +482,12 @@ def _from_rdflib_parser_error(exc: ParserError, raw: bytes, plugin: str, source:
     if plugin == _SAFE_XML_PLUGIN:
         match = _LOCATED.search(message)
         if match:
-            return OwlParseError(f"invalid RDF/XML: {match.group(3)}", source=source, line=int(match.group(1)),
-                                 column=int(match.group(2)) + 1)
+            return OwlParseError(
+                f"invalid RDF/XML: {match.group(3)}",
+                source=source,
+                line=int(match.group(1)),
+                column=int(match.group(2)) + 1,
+            )
         return OwlParseError(f"invalid RDF/XML: {message}", source=source)
     if plugin == "nt":
         return _locate_ntriples_error(raw, message, source)
@@ -473,6 +508,8 @@ def _locate_ntriples_error(raw: bytes, message: str, source: str) -> OwlParseErr
             detail = str(getattr(exc, "msg", exc))
             return OwlParseError(
                 f"malformed N-Triples: {detail}; expected <subject> <predicate> <object> . on one line",
-                source=source, line=number, column=1,
+                source=source,
+                line=number,
+                column=1,
             )
     return OwlParseError(f"malformed N-Triples: {message}", source=source)

@@ -6,6 +6,7 @@ individuals and properties it defines, with their rdfs:labels.
 triple. An entity counts as defined here when its IRI is in the document's own namespace or the
 document says something about it besides its type. This is what search and the summary page show.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -14,16 +15,43 @@ import rdflib
 from rdflib import OWL, RDF, RDFS, BNode, URIRef
 
 CLASS_TYPES = frozenset({OWL.Class, RDFS.Class})
-PROPERTY_TYPES = frozenset({
-    RDF.Property, OWL.ObjectProperty, OWL.DatatypeProperty, OWL.AnnotationProperty, OWL.OntologyProperty,
-    OWL.TransitiveProperty, OWL.SymmetricProperty, OWL.AsymmetricProperty, OWL.FunctionalProperty,
-    OWL.InverseFunctionalProperty, OWL.ReflexiveProperty, OWL.IrreflexiveProperty,
-})
+PROPERTY_TYPES = frozenset(
+    {
+        RDF.Property,
+        OWL.ObjectProperty,
+        OWL.DatatypeProperty,
+        OWL.AnnotationProperty,
+        OWL.OntologyProperty,
+        OWL.TransitiveProperty,
+        OWL.SymmetricProperty,
+        OWL.AsymmetricProperty,
+        OWL.FunctionalProperty,
+        OWL.InverseFunctionalProperty,
+        OWL.ReflexiveProperty,
+        OWL.IrreflexiveProperty,
+    }
+)
 # Types that make a node part of the ontology's machinery rather than an individual.
-_STRUCTURAL_TYPES = CLASS_TYPES | PROPERTY_TYPES | frozenset({
-    OWL.Ontology, OWL.Restriction, OWL.AllDisjointClasses, OWL.AllDifferent, OWL.AllDisjointProperties,
-    OWL.Axiom, OWL.Annotation, RDF.List, RDF.Statement, OWL.DataRange, RDFS.Datatype, OWL.NegativePropertyAssertion,
-})
+_STRUCTURAL_TYPES = (
+    CLASS_TYPES
+    | PROPERTY_TYPES
+    | frozenset(
+        {
+            OWL.Ontology,
+            OWL.Restriction,
+            OWL.AllDisjointClasses,
+            OWL.AllDifferent,
+            OWL.AllDisjointProperties,
+            OWL.Axiom,
+            OWL.Annotation,
+            RDF.List,
+            RDF.Statement,
+            OWL.DataRange,
+            RDFS.Datatype,
+            OWL.NegativePropertyAssertion,
+        }
+    )
+)
 
 ENTITY_KINDS = ("class", "individual", "property")
 _PRIORITY = {"class": 0, "property": 1, "individual": 2}
@@ -71,8 +99,10 @@ def local_name(iri: str) -> str:
 
 def ontology_iri(graph: rdflib.Graph) -> str:
     """The IRI of the document's owl:Ontology (the one with imports first when there are several)."""
-    candidates = sorted({s for s in graph.subjects(RDF.type, OWL.Ontology) if isinstance(s, URIRef)},
-                        key=lambda s: (graph.value(s, OWL.imports) is None, str(s)))
+    candidates = sorted(
+        {s for s in graph.subjects(RDF.type, OWL.Ontology) if isinstance(s, URIRef)},
+        key=lambda s: (graph.value(s, OWL.imports) is None, str(s)),
+    )
     return str(candidates[0]) if candidates else ""
 
 
@@ -105,11 +135,15 @@ def summarize(graph: rdflib.Graph) -> OntologySummary:
             kinds[subject] = kind
 
     def label(node: URIRef) -> str:
-        labels = sorted(graph.objects(node, RDFS.label), key=lambda l: (getattr(l, "language", None) not in (None, "en"), str(l)))
+        labels = sorted(
+            graph.objects(node, RDFS.label), key=lambda l: (getattr(l, "language", None) not in (None, "en"), str(l))
+        )
         return str(labels[0]) if labels else ""
 
-    entities = sorted((Entity(str(node), kind, label(node)) for node, kind in kinds.items() if defined_here(node)),
-                      key=lambda e: e.iri)
+    entities = sorted(
+        (Entity(str(node), kind, label(node)) for node, kind in kinds.items() if defined_here(node)),
+        key=lambda e: e.iri,
+    )
     return OntologySummary(
         ontology_iri=iri,
         imports=imports,

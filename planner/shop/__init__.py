@@ -5,8 +5,15 @@ It reads SHOP domains and problems as they are written (``defdomain``, ``defprob
 cheapest plans, limits on time, nodes and depth), returns plans with their decomposition trees, and
 explains failures.  See ``python -m planner shop --help`` for the command line.
 """
-from .errors import (LispEvaluationError, ShopError, ShopSyntaxError, UnboundVariableError,
-                     UnknownTaskError, UnsupportedFunctionError)
+
+from .errors import (
+    LispEvaluationError,
+    ShopError,
+    ShopSyntaxError,
+    UnboundVariableError,
+    UnknownTaskError,
+    UnsupportedFunctionError,
+)
 from .loader import parse_domain, parse_problems
 from .model import Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
@@ -16,9 +23,33 @@ from .validate import Validation, validate_plan
 from .writer import write_domain, write_problem
 
 __all__ = [
-    "parse_domain", "parse_problems", "find_plans", "write_domain", "write_problem", "parse_plan",
-    "Domain", "Problem", "Plan", "Step", "SearchResult", "ShopError", "ShopSyntaxError",
-    "UnknownTaskError", "UnboundVariableError", "UnsupportedFunctionError", "LispEvaluationError",
-    "Operator", "Method", "Axiom", "Branch", "TaskAtom", "TaskList", "PlanTree", "TreeNode", "Stats",
-    "Planner", "validate_plan", "Validation",
+    "parse_domain",
+    "parse_problems",
+    "find_plans",
+    "write_domain",
+    "write_problem",
+    "parse_plan",
+    "Domain",
+    "Problem",
+    "Plan",
+    "Step",
+    "SearchResult",
+    "ShopError",
+    "ShopSyntaxError",
+    "UnknownTaskError",
+    "UnboundVariableError",
+    "UnsupportedFunctionError",
+    "LispEvaluationError",
+    "Operator",
+    "Method",
+    "Axiom",
+    "Branch",
+    "TaskAtom",
+    "TaskList",
+    "PlanTree",
+    "TreeNode",
+    "Stats",
+    "Planner",
+    "validate_plan",
+    "Validation",
 ]

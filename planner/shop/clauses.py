@@ -6,12 +6,24 @@ Effect lists are expanded the way SHOP3's ``process-delete-list``/``process-add-
 written effect first, each atom once), because the order of state changes decides the order in which
 satisfiers are found later (see :mod:`planner.shop.state`).
 """
+
 from __future__ import annotations
 
 import itertools
 
-from .conditions import ALL, Condition, Context, Scope, _collect_all, build, compile_goal, \
-    compile_pattern, match, normalize, tuple_builder
+from .conditions import (
+    ALL,
+    Condition,
+    Context,
+    Scope,
+    _collect_all,
+    build,
+    compile_goal,
+    compile_pattern,
+    match,
+    normalize,
+    tuple_builder,
+)
 from .errors import ShopError, UnboundVariableError
 from .lisp import UNBOUND, LispCompiler, strip
 from .model import TaskAtom, TaskList
@@ -43,6 +55,7 @@ def _unbound_names(p, env, scope: Scope) -> list[str]:
             for r in q[1]:
                 walk(r)
             walk(q[2])
+
     walk(p)
     return out
 
@@ -64,12 +77,14 @@ class _Effects:
         # no forall, no list variable: build the items directly, last written first
         self.plain = None
         if self.items is not None and all(i[0] != 2 for i in self.items):
-            self.plain = [(kind, pat, form, tuple_builder(pat[1]) if pat[0] == "l" else None)
-                          for kind, pat, form in reversed(self.items)]
+            self.plain = [
+                (kind, pat, form, tuple_builder(pat[1]) if pat[0] == "l" else None)
+                for kind, pat, form in reversed(self.items)
+            ]
 
     def _compile_item(self, e):
         e = strip(e)
-        if isinstance(e, Var):        # (:op (!!assert ?fact) :add (?fact)): an atom given at run time
+        if isinstance(e, Var):  # (:op (!!assert ?fact) :add (?fact)): an atom given at run time
             return (ATOM, compile_pattern(e, self.scope), e)
         if not isinstance(e, tuple) or not e:
             raise ShopError(f"{e!r} is not an effect (an atom, (:protection atom) or (forall ...)){self.where}")
@@ -81,7 +96,7 @@ class _Effects:
             bounds = compile_goal(normalize(e[2]), self.scope, ALL, self.ctx, self.where)
             body = e[3]
             if not (isinstance(body, tuple) and body and isinstance(body[0], tuple)):
-                body = (body,)          # a single effect written without its list
+                body = (body,)  # a single effect written without its list
             subs = [self._compile_item(x) for x in body]
             return (2, bounds, subs)
         return (ATOM, compile_pattern(e, self.scope), e)
@@ -102,7 +117,8 @@ class _Effects:
                     names = ", ".join(_unbound_names(pat, env, self.scope))
                     raise UnboundVariableError(
                         f"unbound variable {names} in the {self.what} effect {format_term(form)}"
-                        f"{self.where}: bind it in the precondition or the operator's head")
+                        f"{self.where}: bind it in the precondition or the operator's head"
+                    )
                 if pat[0] == "v" and isinstance(value, tuple) and value and value[0] == ":protection":
                     kind, value = PROT, value[1]
                 item = (kind, value)
@@ -116,8 +132,9 @@ class _Effects:
             if value is UNBOUND:
                 raise UnboundVariableError(f"the {self.what} list variable has no value{self.where}")
             if not isinstance(value, tuple):
-                raise ShopError(f"the {self.what} list variable holds {format_term(value)}, not a list of "
-                                f"atoms{self.where}")
+                raise ShopError(
+                    f"the {self.what} list variable holds {format_term(value)}, not a list of atoms{self.where}"
+                )
             for atom in value:
                 if isinstance(atom, tuple) and atom and atom[0] == ":protection":
                     seq.append((PROT, atom[1]))
@@ -145,7 +162,8 @@ class _Effects:
                 names = ", ".join(_unbound_names(pat, env, self.scope))
                 raise UnboundVariableError(
                     f"unbound variable {names} in the {self.what} effect {format_term(form)}{self.where}: "
-                    f"bind it in the precondition or the operator's head")
+                    f"bind it in the precondition or the operator's head"
+                )
             seq.append((kind, value))
 
 
@@ -174,7 +192,8 @@ def _check_effect_variables(op, where):
         if v not in known:
             raise UnboundVariableError(
                 f"unbound variable {v.name} in the effect {format_term(e)}{where}: it appears in neither "
-                f"the operator's head nor its precondition")
+                f"the operator's head nor its precondition"
+            )
 
 
 class CompiledOperator:
@@ -219,6 +238,7 @@ def _compile_tasks(tl: TaskList, scope: Scope):
             pats = [compile_pattern(strip(a), scope) for a in item.args]
             return ("t", item.name, pats, item.immediate, tuple_builder(pats))
         return ("s", item.ordered, [comp(i) for i in item.items])
+
     return comp(tl)
 
 
@@ -261,8 +281,7 @@ def instantiate(tmpl, env, fresh, ground_env):
         made = [False]
         args = tuple(build_fresh(p, env, fresh, made) for p in tmpl[2])
         return Leaf(tmpl[1], args, tmpl[3], (not made[0]) if ground_env else None)
-    return seq(tmpl[1], tuple(c for c in (instantiate(x, env, fresh, ground_env) for x in tmpl[2])
-                              if c is not None))
+    return seq(tmpl[1], tuple(c for c in (instantiate(x, env, fresh, ground_env) for x in tmpl[2]) if c is not None))
 
 
 def network_of(tl: TaskList):
@@ -270,6 +289,7 @@ def network_of(tl: TaskList):
         if isinstance(item, TaskAtom):
             return Leaf(item.name, tuple(strip(a) for a in item.args), item.immediate)
         return seq(item.ordered, tuple(c for c in (conv(i) for i in item.items) if c is not None))
+
     return conv(tl)
 
 
@@ -315,7 +335,7 @@ def bind_aliases(aliases, env, bindings):
         value = build(hp, env)
         if value is UNBOUND:
             if hp[0] == "v":
-                env[hp[1]] = var   # the variable travels on, still free
+                env[hp[1]] = var  # the variable travels on, still free
             continue
         current = (new or bindings).get(var)
         if current is not None:

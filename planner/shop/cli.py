@@ -3,6 +3,7 @@
 Exit status: 0 plans found, 1 no plan exists, 2 a limit (time, nodes, depth) stopped the search,
 3 bad input (the message names file, line and what is wrong).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -29,10 +30,18 @@ class ArgumentParser(argparse.ArgumentParser):
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("domain", help="a file with a (defdomain ...) form")
     parser.add_argument("problem", help="a file with (defproblem ...) or (make-problem ...) forms")
-    parser.add_argument("--problem", dest="problem_name", metavar="NAME",
-                        help="which problem of the file to plan for (default: the first)")
-    parser.add_argument("--which", choices=WHICH, default="first",
-                        help="first plan, all plans, the shortest (fewest actions) or the cheapest")
+    parser.add_argument(
+        "--problem",
+        dest="problem_name",
+        metavar="NAME",
+        help="which problem of the file to plan for (default: the first)",
+    )
+    parser.add_argument(
+        "--which",
+        choices=WHICH,
+        default="first",
+        help="first plan, all plans, the shortest (fewest actions) or the cheapest",
+    )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--tree", action="store_true", help="also print each plan's decomposition tree")
     parser.add_argument("--timeout", type=float, metavar="S", help="stop after S seconds (exit 2)")
@@ -60,16 +69,27 @@ def run(args: argparse.Namespace, out=None, err=None) -> int:
             wanted = args.problem_name.lower()
             chosen = [p for p in problems if p.name == wanted]
             if not chosen:
-                raise ShopError(f"no problem named {wanted} in {args.problem}; it defines: "
-                                + ", ".join(p.name for p in problems), source=args.problem)
+                raise ShopError(
+                    f"no problem named {wanted} in {args.problem}; it defines: " + ", ".join(p.name for p in problems),
+                    source=args.problem,
+                )
             problem = chosen[0]
         else:
             problem = problems[0]
         if problem.domain_name and problem.domain_name != domain.name:
-            print(f"note: problem {problem.name} names domain {problem.domain_name}; planning with "
-                  f"{domain.name} from {args.domain}", file=err)
-        result = find_plans(domain, problem, which=args.which, time_limit=args.timeout,
-                            max_nodes=args.max_nodes, max_depth=args.max_depth)
+            print(
+                f"note: problem {problem.name} names domain {problem.domain_name}; planning with "
+                f"{domain.name} from {args.domain}",
+                file=err,
+            )
+        result = find_plans(
+            domain,
+            problem,
+            which=args.which,
+            time_limit=args.timeout,
+            max_nodes=args.max_nodes,
+            max_depth=args.max_depth,
+        )
     except ShopError as exc:
         if getattr(args, "json", False):
             print(json.dumps(exc.to_dict()), file=out)
@@ -89,11 +109,17 @@ def run(args: argparse.Namespace, out=None, err=None) -> int:
                 for line in plan.tree.to_text().splitlines():
                     print(";; " + line, file=out)
         s = result.stats
-        print(f";; problem {problem.name}: {s.plans_found} plan(s), {s.nodes_expanded} nodes expanded, "
-              f"{s.backtracks} backtracks, {s.seconds:.3f} s", file=out)
+        print(
+            f";; problem {problem.name}: {s.plans_found} plan(s), {s.nodes_expanded} nodes expanded, "
+            f"{s.backtracks} backtracks, {s.seconds:.3f} s",
+            file=out,
+        )
     if result.limit is not None:
-        print(f"{problem.name}: search stopped by the {result.limit} limit"
-              + (" (plans shown are the best found so far)" if result.plans else ""), file=err)
+        print(
+            f"{problem.name}: search stopped by the {result.limit} limit"
+            + (" (plans shown are the best found so far)" if result.plans else ""),
+            file=err,
+        )
         return EXIT_LIMIT
     if not result.plans:
         print(f"{problem.name}: no plan exists", file=err)
@@ -104,7 +130,8 @@ def run(args: argparse.Namespace, out=None, err=None) -> int:
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="python -m planner shop", description=__doc__,
-                            formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = ArgumentParser(
+        prog="python -m planner shop", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     add_arguments(parser)
     return run(parser.parse_args(argv))

@@ -15,6 +15,7 @@ Satisfier order follows SHOP3 exactly, because SHOP's plans depend on it:
   axioms before facts and reverse the whole list, dropping repeated answers (SHOP keeps each answer
   once, by the values of the query's variables).
 """
+
 from __future__ import annotations
 
 import functools
@@ -153,14 +154,14 @@ def match(p, value, env, trail) -> bool:
         for q, v in zip(items, value):
             if not match(q, v, env, trail):
                 return False
-        return match(p[2], value[len(items):], env, trail)
+        return match(p[2], value[len(items) :], env, trail)
     if isinstance(value, DottedList):
         if len(value.items) < len(items):
             return False
         for q, v in zip(items, value.items):
             if not match(q, v, env, trail):
                 return False
-        rest = value.items[len(items):]
+        rest = value.items[len(items) :]
         return match(p[2], DottedList(rest, value.tail) if rest else value.tail, env, trail)
     return False
 
@@ -199,7 +200,7 @@ class Context:
         entry = self._dynamic.get(key)
         if entry is None:
             if len(self._dynamic) >= _DYNAMIC_CACHE:
-                self._dynamic.clear()     # a compiled domain lives long; keep its caches bounded
+                self._dynamic.clear()  # a compiled domain lives long; keep its caches bounded
             scope = Scope()
             solve = compile_goal(normalize(value), scope, mode, self, " in a goal bound at run time")
             entry = self._dynamic[key] = (solve, len(scope))
@@ -233,8 +234,10 @@ class AxiomProc:
     def branches(self, mode):
         br = self._branches.get(mode)
         if br is None:
-            br = [compile_goal(normalize(b.precondition), self.scope, mode, self.ctx, self.where)
-                  for b in self.axiom.branches]
+            br = [
+                compile_goal(normalize(b.precondition), self.scope, mode, self.ctx, self.where)
+                for b in self.axiom.branches
+            ]
             self._branches[mode] = br
         return br
 
@@ -258,8 +261,10 @@ class AxiomProc:
             value = build(cp, env)
             if value is UNBOUND:
                 undo(env, ctrail)
-                raise ShopError(f"axiom {self.axiom.name} called with a partly bound structured argument "
-                                f"{format_term(strip_pattern(cp))}; bind its variables first{self.where}")
+                raise ShopError(
+                    f"axiom {self.axiom.name} called with a partly bound structured argument "
+                    f"{format_term(strip_pattern(cp))}; bind its variables first{self.where}"
+                )
             if not match(hp, value, axenv, []):
                 undo(env, ctrail)
                 return False
@@ -338,6 +343,7 @@ def _compile_and(goal, scope, mode, ctx, where):
 
         def and2(env, k):
             return a(env, lambda: b(env, k))
+
         return and2
 
     def chain(i):
@@ -345,6 +351,7 @@ def _compile_and(goal, scope, mode, ctx, where):
             return parts[i]
         first, rest = parts[i], chain(i + 1)
         return lambda env, k: first(env, lambda: rest(env, k))
+
     return chain(0)
 
 
@@ -360,6 +367,7 @@ def _compile_or(goal, scope, mode, ctx, where):
             if snaps and _restore_each(snaps, env, k):
                 return True
         return False
+
     return solve
 
 
@@ -372,6 +380,7 @@ def _compile_not(goal, scope, mode, ctx, where):
         if inner(env, _true_k):
             return False
         return k()
+
     return solve
 
 
@@ -395,12 +404,17 @@ def _compile_enforce(goal, scope, mode, ctx, where):
         def k1():
             held.append(True)
             return k()
+
         if inner(env, k1):
             return True
         if not held:
-            raise ShopError(f"enforce failed: {format_term(strip(goal[1]))} does not hold"
-                            + (f" ({message})" if message else "") + where)
+            raise ShopError(
+                f"enforce failed: {format_term(strip(goal[1]))} does not hold"
+                + (f" ({message})" if message else "")
+                + where
+            )
         return False
+
     return solve
 
 
@@ -418,8 +432,10 @@ def _compile_forall(goal, scope, mode, ctx, where):
                 violated.append(True)
                 return True
             return False
+
         bounds(env, each)
         return False if violated else k()
+
     return solve
 
 
@@ -433,6 +449,7 @@ def _compile_exists(goal, scope, mode, ctx, where):
         if bounds(env, lambda: conds(env, _true_k)):
             return k()
         return False
+
     return solve
 
 
@@ -450,6 +467,7 @@ def _compile_eval(goal, scope, mode, ctx, where):
         if truthy(fn(env)):
             return k()
         return False
+
     return solve
 
 
@@ -462,6 +480,7 @@ def _compile_call(goal, scope, mode, ctx, where):
         if truthy(fn(env)):
             return k()
         return False
+
     return solve
 
 
@@ -484,6 +503,7 @@ def _compile_assign(goal, scope, mode, ctx, where):
             env[slot] = UNBOUND
             return r
         return k() if cur == value else False
+
     return solve
 
 
@@ -506,6 +526,7 @@ def _compile_assign_star(goal, scope, mode, ctx, where):
             elif cur == value and k():
                 return True
         return False
+
     return solve
 
 
@@ -516,6 +537,7 @@ def _collect_all(inner, env):
     def k():
         natural.append(tuple(env))
         return False
+
     inner(env, k)
     seen = set()
     out = []
@@ -539,8 +561,9 @@ def _compile_setof(goal, scope, mode, ctx, where):
         for snap in _collect_all(inner, env):
             v = build(term, snap)
             if v is UNBOUND:
-                raise UnboundVariableError(f"{goal[0]}: the collected term {format_term(goal[1])} "
-                                           f"is not bound by its goal{where}")
+                raise UnboundVariableError(
+                    f"{goal[0]}: the collected term {format_term(goal[1])} is not bound by its goal{where}"
+                )
             if distinct and v in values:
                 continue
             values.append(v)
@@ -554,6 +577,7 @@ def _compile_setof(goal, scope, mode, ctx, where):
             env[out_slot] = UNBOUND
             return r
         return k() if cur == result else False
+
     return solve
 
 
@@ -577,10 +601,12 @@ def _compile_first(goal, scope, mode, ctx, where):
         def k1():
             found.append(tuple(env))
             return True
+
         inner(env, k1)
         if not found:
             return False
         return _restore_each(found, env, k)
+
     return solve
 
 
@@ -609,7 +635,8 @@ def sorted_solutions(key_fn, less, inner, env):
         if truthy(less(b[0], a[0])):
             return 1
         return 0
-    keyed.sort(key=functools.cmp_to_key(cmp))   # stable, like SBCL's list merge sort
+
+    keyed.sort(key=functools.cmp_to_key(cmp))  # stable, like SBCL's list merge sort
     return [s for _, s in keyed]
 
 
@@ -618,6 +645,7 @@ def _compile_sort_by(goal, scope, mode, ctx, where):
 
     def solve(env, k):
         return _restore_each(sorted_solutions(key_fn, less, inner, env), env, k)
+
     return solve
 
 
@@ -631,10 +659,10 @@ def _compile_dynamic(var, scope, mode, ctx, where):
     def solve(env, k):
         value = env[slot]
         if value is UNBOUND:
-            raise UnboundVariableError(f"the goal variable {var.name} has no value when it is "
-                                       f"proved{where}")
+            raise UnboundVariableError(f"the goal variable {var.name} has no value when it is proved{where}")
         inner, n = ctx.dynamic_goal(value, mode)
         return inner([UNBOUND] * n, k)
+
     return solve
 
 
@@ -701,6 +729,7 @@ def _compile_atom(goal, scope, mode, ctx, where):
                     env[s] = UNBOUND
             return False
     else:
+
         def from_state(env, k):
             pi = ctx.state.index.get(key)
             if pi is None:
@@ -757,11 +786,14 @@ def _compile_atom(goal, scope, mode, ctx, where):
         return False
 
     if mode == FIRST:
+
         def solve(env, k):
             return from_state(env, k) or from_axioms(env, k)
     else:
+
         def solve(env, k):
             return from_axioms(env, k) or from_state(env, k)
+
     return solve
 
 
@@ -822,6 +854,7 @@ class Condition:
         def k():
             found.append(tuple(env))
             return True
+
         self._first(env, k)
         return found[0] if found else None
 

@@ -1,13 +1,13 @@
 """Errors a domain author can cause, each with the place it happened (file, line, column) and a
 message that says what to do: the planner reads hand-written Lisp, so a bare traceback is useless."""
+
 from __future__ import annotations
 
 
 class ShopError(Exception):
     """Base class for every problem in a SHOP domain, problem or plan that a person can fix."""
 
-    def __init__(self, message: str, *, source: str | None = None, line: int | None = None,
-                 column: int | None = None):
+    def __init__(self, message: str, *, source: str | None = None, line: int | None = None, column: int | None = None):
         self.message = message
         self.source = source
         self.line = line
@@ -28,8 +28,13 @@ class ShopError(Exception):
         return f"{self.where()}: {self.message}"
 
     def to_dict(self) -> dict:
-        return {"error": type(self).__name__, "message": self.message, "source": self.source,
-                "line": self.line, "column": self.column}
+        return {
+            "error": type(self).__name__,
+            "message": self.message,
+            "source": self.source,
+            "line": self.line,
+            "column": self.column,
+        }
 
 
 class ShopSyntaxError(ShopError):

@@ -4,15 +4,16 @@ Two views: for each top task of the problem, every method branch (or the operato
 precondition literal that fails in the initial state; and the deepest dead end the search reached,
 replayed from its steps, with the same report for the tasks it could not continue with there.
 Literals are shown with the task's values substituted."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .clauses import unify_head
 from .conditions import Condition, Scope, TimeUp, compile_pattern, normalize
 from .errors import ShopError
 from .lisp import UNBOUND, strip
 from .network import top_tasks
-from .clauses import unify_head
 from .terms import Var, format_term
 
 
@@ -20,13 +21,18 @@ from .terms import Var, format_term
 class BranchReport:
     method: str
     branch: str
-    outcome: str             # "head-mismatch" | "precondition-failed" | "applicable" | "not-evaluated"
+    outcome: str  # "head-mismatch" | "precondition-failed" | "applicable" | "not-evaluated"
     failed_literal: str | None = None
     line: int | None = None
 
     def to_dict(self) -> dict:
-        return {"method": self.method, "branch": self.branch, "outcome": self.outcome,
-                "failed_literal": self.failed_literal, "line": self.line}
+        return {
+            "method": self.method,
+            "branch": self.branch,
+            "outcome": self.outcome,
+            "failed_literal": self.failed_literal,
+            "line": self.line,
+        }
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,8 +54,11 @@ class DeadEnd:
     pending: tuple
 
     def to_dict(self) -> dict:
-        return {"steps_done": self.steps_done, "last_steps": list(self.last_steps),
-                "pending": [t.to_dict() for t in self.pending]}
+        return {
+            "steps_done": self.steps_done,
+            "last_steps": list(self.last_steps),
+            "pending": [t.to_dict() for t in self.pending],
+        }
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,16 +67,20 @@ class Explanation:
     deepest: DeadEnd | None = None
 
     def to_dict(self) -> dict:
-        return {"tasks": [t.to_dict() for t in self.tasks],
-                "deepest": self.deepest.to_dict() if self.deepest is not None else None}
+        return {
+            "tasks": [t.to_dict() for t in self.tasks],
+            "deepest": self.deepest.to_dict() if self.deepest is not None else None,
+        }
 
     def to_text(self) -> str:
         lines = _report_lines(self.tasks)
         if self.deepest is not None:
             d = self.deepest
-            lines.append(f"deepest point reached: after {d.steps_done} step(s)"
-                         + (f" (last: {', '.join(d.last_steps)})" if d.last_steps else "")
-                         + ", nothing could be done for:")
+            lines.append(
+                f"deepest point reached: after {d.steps_done} step(s)"
+                + (f" (last: {', '.join(d.last_steps)})" if d.last_steps else "")
+                + ", nothing could be done for:"
+            )
             lines += ["  " + line for line in _report_lines(d.pending)]
         return "\n".join(lines)
 
@@ -89,8 +102,10 @@ def _report_lines(tasks) -> list:
             elif b.branch == "operator":
                 lines.append(f"  {b.method}{where}: applicable here; the plan fails after it")
             else:
-                lines.append(f"  {b.method} / {b.branch}{where}: precondition holds; the failure "
-                             f"is further down its decomposition")
+                lines.append(
+                    f"  {b.method} / {b.branch}{where}: precondition holds; the failure "
+                    f"is further down its decomposition"
+                )
     return lines
 
 
@@ -158,6 +173,7 @@ def _dead_end_report(planner, problem, node) -> DeadEnd | None:
     """Replay the steps that led to the deepest dead end and explain its pending tasks there."""
     from .network import resolve
     from .state import State
+
     steps = planner.steps_of(node)
     state = State(problem.state)
     planner.ctx.state = state
@@ -165,20 +181,22 @@ def _dead_end_report(planner, problem, node) -> DeadEnd | None:
         for step in steps:
             cop = planner.operator(step.name)
             if cop is None or planner.apply(cop, step.args, {}, state) is None:
-                return None   # cannot happen for steps the search applied; be safe rather than wrong
+                return None  # cannot happen for steps the search applied; be safe rather than wrong
     except TimeUp:
         return None
     top = node[1]
     immediate = [leaf for leaf in top if leaf.immediate]
     pending = immediate[:1] or list(top[:5])
-    reports = tuple(_task_report(planner, leaf, leaf.args if leaf.ground else resolve(leaf.args, node[6]))
-                    for leaf in pending)
+    reports = tuple(
+        _task_report(planner, leaf, leaf.args if leaf.ground else resolve(leaf.args, node[6])) for leaf in pending
+    )
     return DeadEnd(len(steps), tuple(s.to_text() for s in steps[-3:]), reports)
 
 
 def explain_failure(planner, problem, dead_end=None) -> Explanation:
     from .clauses import network_of
     from .state import State
+
     planner.ctx.state = State(problem.state)
     net = network_of(problem.tasks)
     reports = tuple(_task_report(planner, leaf, leaf.args) for leaf in top_tasks(net))

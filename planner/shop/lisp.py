@@ -7,6 +7,7 @@ list access ...) and nothing else: an unknown function is an :class:`Unsupported
 it, never a Python ``eval``.  Lisp truth is kept: ``nil`` is the empty tuple, true is the symbol ``t``.
 Expressions are compiled once into closures over an environment (a list of variable slots).
 """
+
 from __future__ import annotations
 
 import math
@@ -47,6 +48,7 @@ def _arith(fname, op, unit):
         for a in args[1:]:
             acc = op(acc, a)
         return acc
+
     return f
 
 
@@ -63,6 +65,7 @@ def _compare(fname, op):
     def f(*args):
         args = [_num(a, fname) for a in args]
         return _b(all(op(x, y) for x, y in zip(args, args[1:])))
+
     return f
 
 
@@ -70,7 +73,7 @@ def _eql(a, b) -> bool:
     if isinstance(a, (int, float)) and isinstance(b, (int, float)):
         return type(a) is type(b) and a == b
     if isinstance(a, tuple) and isinstance(b, tuple):
-        return a == () and b == ()   # only nil is eq to nil; other lists are distinct conses
+        return a == () and b == ()  # only nil is eq to nil; other lists are distinct conses
     return type(a) is type(b) and a == b
 
 
@@ -135,8 +138,9 @@ def _nth(n, lst):
 
 
 def _error(*args):
-    raise LispEvaluationError("domain called (error ...): " + " ".join(
-        str(a) if isinstance(a, LispString) else format_term(a) for a in args))
+    raise LispEvaluationError(
+        "domain called (error ...): " + " ".join(str(a) if isinstance(a, LispString) else format_term(a) for a in args)
+    )
 
 
 def _rem(a, b):
@@ -152,10 +156,9 @@ _MAX_EXPT_BITS = 100_000
 
 
 def _expt(a, b):
-    if isinstance(a, int) and isinstance(b, int) and b > 0 and abs(a) > 1 \
-            and b * abs(a).bit_length() > _MAX_EXPT_BITS:
+    if isinstance(a, int) and isinstance(b, int) and b > 0 and abs(a) > 1 and b * abs(a).bit_length() > _MAX_EXPT_BITS:
         raise LispEvaluationError(f"expt: ({a} ^ {b}) has more than {_MAX_EXPT_BITS} bits")
-    result = a ** b
+    result = a**b
     if isinstance(result, complex):
         raise LispEvaluationError(f"expt: ({a} ^ {b}) is a complex number")
     return result
@@ -214,8 +217,10 @@ FUNCTIONS = {
     "list-length": lambda x: len(_as_list(x, "list-length")),
     "list": lambda *a: tuple(a),
     "cons": _cons,
-    "car": _car, "first": _car,
-    "cdr": _cdr, "rest": _cdr,
+    "car": _car,
+    "first": _car,
+    "cdr": _cdr,
+    "rest": _cdr,
     "second": lambda x: _nth(1, x),
     "third": lambda x: _nth(2, x),
     "nth": _nth,
@@ -237,7 +242,9 @@ class LispCompiler:
     def unsupported(self, name) -> UnsupportedFunctionError:
         return UnsupportedFunctionError(
             f"Lisp function {name!r} is not in the planner's safe set{self.where}; supported: "
-            + ", ".join(sorted(FUNCTIONS)) + " (plus quote, function, if, and, or, when, unless)")
+            + ", ".join(sorted(FUNCTIONS))
+            + " (plus quote, function, if, and, or, when, unless)"
+        )
 
     def compile(self, form):
         """``fn(env) -> value`` that evaluates ``form`` as SHOP would after substitution."""
@@ -247,9 +254,11 @@ class LispCompiler:
             def var(env, slot=slot, name=form.name):
                 value = env[slot]
                 if value is UNBOUND:
-                    raise LispEvaluationError(f"the variable {name} has no value when the expression "
-                                              f"is evaluated{self.where}")
+                    raise LispEvaluationError(
+                        f"the variable {name} has no value when the expression is evaluated{self.where}"
+                    )
                 return eval_value(value)
+
             return var
         if isinstance(form, LispString) or isinstance(form, (int, float)):
             return lambda env, v=form: v
@@ -259,8 +268,10 @@ class LispCompiler:
             sym = form
 
             def unbound(env):
-                raise LispEvaluationError(f"the Lisp variable {sym} is unbound{self.where}: "
-                                          f"quote symbols that are data, e.g. '{sym}")
+                raise LispEvaluationError(
+                    f"the Lisp variable {sym} is unbound{self.where}: quote symbols that are data, e.g. '{sym}"
+                )
+
             return unbound
         if isinstance(form, DottedList):
             raise LispEvaluationError(f"cannot evaluate the dotted list {form!r}{self.where}")
@@ -283,6 +294,7 @@ class LispCompiler:
         if head in ("and", "or", "when", "unless"):
             parts = [self.compile(a) for a in args]
             if head == "and":
+
                 def land(env):
                     value = T
                     for p in parts:
@@ -290,14 +302,17 @@ class LispCompiler:
                         if not truthy(value):
                             return NIL
                     return value
+
                 return land
             if head == "or":
+
                 def lor(env):
                     for p in parts:
                         value = p(env)
                         if truthy(value):
                             return value
                     return NIL
+
                 return lor
             test, body = parts[0], parts[1:]
             want = head == "when"
@@ -309,10 +324,13 @@ class LispCompiler:
                         value = p(env)
                     return value
                 return NIL
+
             return guarded
         if not isinstance(head, str):
-            raise LispEvaluationError(f"cannot call {format_term(head) if not isinstance(head, Var) else head}"
-                                      f"{self.where}: the head of a call must be a function name")
+            raise LispEvaluationError(
+                f"cannot call {format_term(head) if not isinstance(head, Var) else head}"
+                f"{self.where}: the head of a call must be a function name"
+            )
         if head not in FUNCTIONS:
             raise self.unsupported(head)
         fn = FUNCTIONS[head]
@@ -328,6 +346,7 @@ class LispCompiler:
                 # (mod 1 0), (sqrt -1), (max), (expt 0 -1): a domain error, never a traceback
                 call_text = "(" + " ".join([head, *(format_term(a) for a in args)]) + ")"
                 raise LispEvaluationError(f"{head}: cannot evaluate {call_text}: {exc}{self.where}") from None
+
         return call
 
     def template(self, term):
@@ -338,6 +357,7 @@ class LispCompiler:
             def var(env, slot=slot, v=term):
                 value = env[slot]
                 return v if value is UNBOUND else value
+
             return var
         if isinstance(term, tuple):
             if not any_var(term):
@@ -387,8 +407,10 @@ def eval_value(value):
     if isinstance(value, str):
         if value == T or value.startswith(":"):
             return value
-        raise LispEvaluationError(f"the Lisp variable {value} is unbound: a variable's value is "
-                                  f"evaluated as Lisp, so quote it ('?var) when it is a symbol")
+        raise LispEvaluationError(
+            f"the Lisp variable {value} is unbound: a variable's value is "
+            f"evaluated as Lisp, so quote it ('?var) when it is a symbol"
+        )
     if isinstance(value, Var):
         raise LispEvaluationError(f"the variable {value.name} has no value when the expression is evaluated")
     if isinstance(value, tuple):

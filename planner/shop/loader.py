@@ -1,6 +1,7 @@
 """From Lisp forms to the domain model: ``defdomain``, ``defproblem`` and ``make-problem`` as they
 are written in the wild (inside ``defun``/``let``/``eval-when``, quoted, SHOP2 and SHOP3 argument
 forms).  Shape errors name the form, its line and what a correct form looks like."""
+
 from __future__ import annotations
 
 from .errors import ShopSyntaxError
@@ -8,8 +9,24 @@ from .model import EMPTY_TASKS, Axiom, Branch, Domain, Method, Operator, Problem
 from .sexpr import read_all
 from .terms import DottedList, Var
 
-_ARITHMETIC_HEADS = {"+", "-", "*", "/", "max", "min", "abs", "1+", "1-", "expt", "sqrt", "float",
-                     "if", "eval", "quote", "length"}
+_ARITHMETIC_HEADS = {
+    "+",
+    "-",
+    "*",
+    "/",
+    "max",
+    "min",
+    "abs",
+    "1+",
+    "1-",
+    "expt",
+    "sqrt",
+    "float",
+    "if",
+    "eval",
+    "quote",
+    "length",
+}
 
 
 def _pos(form, source):
@@ -37,15 +54,13 @@ def parse_domain(text: str, source: str = "<domain>") -> Domain:
     forms = read_all(text, source)
     for form in _walk(forms, ("defdomain",)):
         return domain_from_form(form, source)
-    raise ShopSyntaxError("no (defdomain name (...)) form found; a SHOP domain file must contain one",
-                          source=source)
+    raise ShopSyntaxError("no (defdomain name (...)) form found; a SHOP domain file must contain one", source=source)
 
 
 def parse_problems(text: str, source: str = "<problem>") -> tuple[Problem, ...]:
     """Every ``defproblem`` / ``make-problem`` form in ``text``, in order."""
     forms = read_all(text, source)
-    problems = tuple(problem_from_form(f, source)
-                     for f in _walk(forms, ("defproblem", "make-problem")))
+    problems = tuple(problem_from_form(f, source) for f in _walk(forms, ("defproblem", "make-problem")))
     if not problems:
         raise ShopSyntaxError("no (defproblem ...) or (make-problem ...) form found", source=source)
     return problems
@@ -53,10 +68,11 @@ def parse_problems(text: str, source: str = "<problem>") -> tuple[Problem, ...]:
 
 def domain_from_form(form, source: str) -> Domain:
     if len(form) < 3:
-        raise ShopSyntaxError("defdomain needs a name and a list of items: (defdomain name (items...))",
-                              **_pos(form, source))
+        raise ShopSyntaxError(
+            "defdomain needs a name and a list of items: (defdomain name (items...))", **_pos(form, source)
+        )
     name = form[1]
-    if isinstance(name, tuple):   # (defdomain (name :redefine-ok t) ...)
+    if isinstance(name, tuple):  # (defdomain (name :redefine-ok t) ...)
         name = name[0] if name else None
     if not isinstance(name, str):
         raise ShopSyntaxError("the domain name must be a symbol", **_pos(form, source))
@@ -66,8 +82,9 @@ def domain_from_form(form, source: str) -> Domain:
     operators, methods, axioms = [], [], []
     for item in items:
         if not isinstance(item, tuple) or not item:
-            raise ShopSyntaxError(f"a domain item must be a list such as (:operator ...), got {item!r}",
-                                  **_pos(form, source))
+            raise ShopSyntaxError(
+                f"a domain item must be a list such as (:operator ...), got {item!r}", **_pos(form, source)
+            )
         kind = item[0]
         if kind == ":operator":
             operators.append(operator_from_form(item, source))
@@ -80,20 +97,20 @@ def domain_from_form(form, source: str) -> Domain:
         else:
             raise ShopSyntaxError(
                 f"unsupported domain item {kind!r}: the planner reads :operator, :op, :method and :- items",
-                **_pos(item, source))
-    return Domain(name=name, operators=tuple(operators), methods=tuple(methods), axioms=tuple(axioms),
-                  source=source)
+                **_pos(item, source),
+            )
+    return Domain(name=name, operators=tuple(operators), methods=tuple(methods), axioms=tuple(axioms), source=source)
 
 
 def _check_head(head, item, source, what, bang: bool | None):
     if not isinstance(head, tuple) or not head or not isinstance(head[0], str):
-        raise ShopSyntaxError(f"{what} head must be a list starting with a symbol, got {head!r}",
-                              **_pos(item, source))
+        raise ShopSyntaxError(f"{what} head must be a list starting with a symbol, got {head!r}", **_pos(item, source))
     if bang is True and not head[0].startswith("!"):
         raise ShopSyntaxError(f"operator name {head[0]!r} must start with '!'", **_pos(item, source))
     if bang is False and head[0].startswith("!"):
-        raise ShopSyntaxError(f"method name {head[0]!r} must not start with '!' (that marks operators)",
-                              **_pos(item, source))
+        raise ShopSyntaxError(
+            f"method name {head[0]!r} must not start with '!' (that marks operators)", **_pos(item, source)
+        )
     return tuple(head)
 
 
@@ -108,7 +125,7 @@ def _effects(form):
     if isinstance(form, Var):
         return form
     if isinstance(form, tuple) and form and isinstance(form[0], str) and form[0] not in (":protection", "forall"):
-        return (tuple(form),)   # a single atom written without the enclosing list
+        return (tuple(form),)  # a single atom written without the enclosing list
     if isinstance(form, tuple) and form and form[0] in (":protection", "forall"):
         return (tuple(form),)
     return tuple(form) if isinstance(form, tuple) else form
@@ -119,8 +136,9 @@ def operator_from_form(item, source) -> Operator:
     which SHOP3 still accepts and the logistics and blocks domains use."""
     parts = item[1:]
     if not parts:
-        raise ShopSyntaxError("(:operator (!name ?args) precondition delete add [cost]) needs a head",
-                              **_pos(item, source))
+        raise ShopSyntaxError(
+            "(:operator (!name ?args) precondition delete add [cost]) needs a head", **_pos(item, source)
+        )
     head = _check_head(parts[0], item, source, "an operator", True)
     rest = parts[1:]
     if len(rest) == 2:
@@ -135,9 +153,17 @@ def operator_from_form(item, source) -> Operator:
     else:
         raise ShopSyntaxError(
             f"operator {head[0]} has {len(rest)} parts after its head; expected "
-            "precondition, delete list, add list and an optional cost", **_pos(item, source))
-    return Operator(head=head, precondition=pre, delete=_effects(dele), add=_effects(add), cost=cost,
-                    line=getattr(item, "line", None))
+            "precondition, delete list, add list and an optional cost",
+            **_pos(item, source),
+        )
+    return Operator(
+        head=head,
+        precondition=pre,
+        delete=_effects(dele),
+        add=_effects(add),
+        cost=cost,
+        line=getattr(item, "line", None),
+    )
 
 
 _OP_KEYS = {":precond": "precondition", ":delete": "delete", ":add": "add", ":cost": "cost"}
@@ -147,29 +173,40 @@ def op_from_form(item, source) -> Operator:
     """SHOP3's keyword form ``(:op (!name ?args) :precond P :delete D :add A :cost C)``; every
     keyword is optional."""
     if len(item) < 2:
-        raise ShopSyntaxError("(:op (!name ?args) [:precond P] [:delete D] [:add A] [:cost C]) needs a head",
-                              **_pos(item, source))
+        raise ShopSyntaxError(
+            "(:op (!name ?args) [:precond P] [:delete D] [:add A] [:cost C]) needs a head", **_pos(item, source)
+        )
     head = _check_head(item[1], item, source, "an operator", True)
     parts = {"precondition": (), "delete": (), "add": (), "cost": 1.0}
     rest = item[2:]
     if len(rest) % 2:
-        raise ShopSyntaxError(f"operator {head[0]}: (:op ...) takes keyword/value pairs after the head",
-                              **_pos(item, source))
+        raise ShopSyntaxError(
+            f"operator {head[0]}: (:op ...) takes keyword/value pairs after the head", **_pos(item, source)
+        )
     for key, value in zip(rest[::2], rest[1::2]):
         field_name = _OP_KEYS.get(key)
         if field_name is None:
-            raise ShopSyntaxError(f"operator {head[0]}: unknown keyword {key!r}; (:op ...) accepts "
-                                  + ", ".join(_OP_KEYS), **_pos(item, source))
+            raise ShopSyntaxError(
+                f"operator {head[0]}: unknown keyword {key!r}; (:op ...) accepts " + ", ".join(_OP_KEYS),
+                **_pos(item, source),
+            )
         parts[field_name] = value
-    return Operator(head=head, precondition=parts["precondition"], delete=_effects(parts["delete"]),
-                    add=_effects(parts["add"]), cost=parts["cost"], line=getattr(item, "line", None))
+    return Operator(
+        head=head,
+        precondition=parts["precondition"],
+        delete=_effects(parts["delete"]),
+        add=_effects(parts["add"]),
+        cost=parts["cost"],
+        line=getattr(item, "line", None),
+    )
 
 
 def method_from_form(item, source) -> Method:
     parts = item[1:]
     if not parts:
-        raise ShopSyntaxError("(:method (name ?args) [branch-name] precondition tasks ...) needs a head",
-                              **_pos(item, source))
+        raise ShopSyntaxError(
+            "(:method (name ?args) [branch-name] precondition tasks ...) needs a head", **_pos(item, source)
+        )
     head = _check_head(parts[0], item, source, "a method", False)
     rest = list(parts[1:])
     branches = []
@@ -180,7 +217,9 @@ def method_from_form(item, source) -> Method:
         if len(rest) < 2:
             raise ShopSyntaxError(
                 f"method {head[0]}: each branch needs a precondition and a task list "
-                f"(branch {len(branches) + 1} is incomplete)", **_pos(item, source))
+                f"(branch {len(branches) + 1} is incomplete)",
+                **_pos(item, source),
+            )
         pre = rest.pop(0)
         tasks = task_list_from_form(rest.pop(0), item, source)
         branches.append(Branch(name, pre, tasks))
@@ -247,8 +286,7 @@ def task_list_from_form(form, item, source) -> TaskList:
                 items.append(tl)
         else:
             if not isinstance(sub, tuple):
-                raise ShopSyntaxError(f"a task must be a list (name args...), got {sub!r}",
-                                      **_pos(item, source))
+                raise ShopSyntaxError(f"a task must be a list (name args...), got {sub!r}", **_pos(item, source))
             items.append(task_from_form(sub, item, source))
     return TaskList(True, tuple(items))
 
@@ -267,25 +305,29 @@ def problem_from_form(form, source) -> Problem:
         domain_name = None
     else:
         raise ShopSyntaxError(
-            f"({form[0]} name [domain] state tasks) takes 3 or 4 arguments, got {len(args)}",
-            **_pos(form, source))
-    if isinstance(name, tuple) and name:   # SHOP3: (defproblem (name :keys...) ...)
+            f"({form[0]} name [domain] state tasks) takes 3 or 4 arguments, got {len(args)}", **_pos(form, source)
+        )
+    if isinstance(name, tuple) and name:  # SHOP3: (defproblem (name :keys...) ...)
         name = name[0]
     if isinstance(domain_name, tuple):
         domain_name = domain_name[0] if domain_name else None
     if not isinstance(name, str):
         raise ShopSyntaxError("a problem name must be a symbol", **_pos(form, source))
     if not isinstance(state, tuple):
-        raise ShopSyntaxError(f"problem {name}: the initial state must be a list of atoms",
-                              **_pos(form, source))
+        raise ShopSyntaxError(f"problem {name}: the initial state must be a list of atoms", **_pos(form, source))
     atoms = []
     for atom in state:
         if not isinstance(atom, tuple) or not atom or not isinstance(atom[0], str):
-            raise ShopSyntaxError(f"problem {name}: {atom!r} is not an atom (pred args...)",
-                                  **_pos(form, source))
+            raise ShopSyntaxError(f"problem {name}: {atom!r} is not an atom (pred args...)", **_pos(form, source))
         atoms.append(_plain(atom))
-    return Problem(name=name, domain_name=domain_name, state=tuple(atoms),
-                   tasks=task_list_from_form(tasks, form, source), source=source, line=line)
+    return Problem(
+        name=name,
+        domain_name=domain_name,
+        state=tuple(atoms),
+        tasks=task_list_from_form(tasks, form, source),
+        source=source,
+        line=line,
+    )
 
 
 def _plain(term):

@@ -6,6 +6,7 @@ domains compare equal exactly when they say the same thing.  Task lists are norm
 ``process-task-list`` does (a bare task or a list of tasks becomes an ``:ordered`` list), because the
 search depends on that structure.  Source positions are carried for error messages but never compared.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -153,7 +154,7 @@ class Domain:
 class Problem:
     name: str
     domain_name: str | None
-    state: tuple          # ground atoms, in the order written
+    state: tuple  # ground atoms, in the order written
     tasks: TaskList
     source: str | None = field(default=None, compare=False)
     line: int | None = field(default=None, compare=False)

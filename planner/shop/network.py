@@ -8,6 +8,7 @@ the end (``delete-task-top-list`` / ``find-next-main-list``), and a reduced task
 top tasks of its reduction, also appended (``replace-task-top-list``).  These functions reproduce that
 behaviour, including ``force-immediate-reduction``, which makes SHOP descend into a reduction at once.
 """
+
 from __future__ import annotations
 
 from .terms import Var, is_ground
@@ -26,7 +27,7 @@ class Leaf:
         self.ground = is_ground(args) if ground is None else ground
         self.k = (name, args, immediate)
 
-    def as_immediate(self) -> "Leaf":
+    def as_immediate(self) -> Leaf:
         return Leaf(self.name, self.args, True, self.ground)
 
     def key(self):
@@ -34,6 +35,7 @@ class Leaf:
 
     def __repr__(self):
         from .terms import format_term
+
         body = format_term((self.name,) + tuple(self.args))
         return f"(:immediate {body[1:]}" if self.immediate else body
 
@@ -44,7 +46,7 @@ class Seq:
     def __init__(self, ordered: bool, children: tuple):
         self.ordered = ordered
         self.children = children
-        self._tk = None   # keys of the top tasks below, computed on demand (the Seq is immutable)
+        self._tk = None  # keys of the top tasks below, computed on demand (the Seq is immutable)
 
     def key(self):
         return (self.ordered, tuple(c.key() for c in self.children))
@@ -133,9 +135,9 @@ def _delete(net, task):
         new_sub, found = _delete(sub, task)
         if found:
             if new_sub is None:
-                new_children = children[:i] + children[i + 1:]
+                new_children = children[:i] + children[i + 1 :]
             else:
-                new_children = children[:i] + (new_sub,) + children[i + 1:]
+                new_children = children[:i] + (new_sub,) + children[i + 1 :]
             return seq(False, new_children), True
     return net, False
 
@@ -154,7 +156,7 @@ def _replace(net, task, reduction):
     for i, sub in enumerate(children):
         new_sub, found = _replace(sub, task, reduction)
         if found:
-            return Seq(False, children[:i] + (new_sub,) + children[i + 1:]), True
+            return Seq(False, children[:i] + (new_sub,) + children[i + 1 :]), True
     return net, False
 
 
@@ -222,8 +224,8 @@ def complete(net, top: tuple, task):
     path = _path(net, task.k)
     if path is None:
         return net, _without(top, task)
-    nodes = _nodes_on(net, path)          # nodes[-1] is the leaf
-    indexes = path[::-1]                  # indexes[d] is the child index taken at nodes[d]
+    nodes = _nodes_on(net, path)  # nodes[-1] is the leaf
+    indexes = path[::-1]  # indexes[d] is the child index taken at nodes[d]
     released: list = []
     go_next = True
     for d in range(len(indexes) - 1, -1, -1):
@@ -243,9 +245,9 @@ def complete(net, top: tuple, task):
         i = indexes[d]
         children = parent.children
         if new is None:
-            new = seq(parent.ordered, children[:i] + children[i + 1:])
+            new = seq(parent.ordered, children[:i] + children[i + 1 :])
         else:
-            new = Seq(parent.ordered, children[:i] + (new,) + children[i + 1:])
+            new = Seq(parent.ordered, children[:i] + (new,) + children[i + 1 :])
     return new, _without(top, task) + tuple(released)
 
 
@@ -262,7 +264,7 @@ def reduce(net, top: tuple, task, reduction):
         parent = nodes[d]
         i = indexes[d]
         children = parent.children
-        new = Seq(parent.ordered, children[:i] + (new,) + children[i + 1:])
+        new = Seq(parent.ordered, children[:i] + (new,) + children[i + 1 :])
     return new, new_top
 
 
@@ -270,7 +272,7 @@ def _without(top: tuple, task) -> tuple:
     tk = task.k
     for i, t in enumerate(top):
         if t.k == tk:
-            return top[:i] + top[i + 1:]
+            return top[:i] + top[i + 1 :]
     return top
 
 
@@ -299,7 +301,7 @@ def force_immediate(red) -> list:
     out = []
     for i, c in enumerate(children):
         for f in force_immediate(c):
-            out.append(Seq(False, children[:i] + (f,) + children[i + 1:]))
+            out.append(Seq(False, children[:i] + (f,) + children[i + 1 :]))
     return out
 
 

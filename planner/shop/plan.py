@@ -1,5 +1,6 @@
 """What a search returns: plans (steps with costs and their decomposition tree), statistics, the
 limit that stopped the search, and, when nothing was found, an explanation."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -107,8 +108,7 @@ class Plan:
         return "\n".join(f"{s.to_text()} {_cost_text(s.cost)}" for s in self.steps)
 
     def to_dict(self) -> dict:
-        d = {"steps": [s.to_list() for s in self.steps], "costs": [s.cost for s in self.steps],
-             "cost": self.cost}
+        d = {"steps": [s.to_list() for s in self.steps], "costs": [s.cost for s in self.steps], "cost": self.cost}
         if self.tree is not None:
             d["tree"] = self.tree.to_dict()
         return d
@@ -130,9 +130,13 @@ class Stats:
     inferences: int = 0
 
     def to_dict(self) -> dict:
-        return {"nodes_expanded": self.nodes_expanded, "backtracks": self.backtracks,
-                "seconds": round(self.seconds, 6), "plans_found": self.plans_found,
-                "inferences": self.inferences}
+        return {
+            "nodes_expanded": self.nodes_expanded,
+            "backtracks": self.backtracks,
+            "seconds": round(self.seconds, 6),
+            "plans_found": self.plans_found,
+            "inferences": self.inferences,
+        }
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,6 +1,7 @@
 """Reading plans as SHOP prints them, e.g. ``((!op a b) 1.0 (!op2 c) 1.0)``, or one call per line
 with or without its cost, or SHOP3's ``(:problem ... :plan (((!op a) 1.0) ...))`` records, or the
 list of plans ``find-plans`` returns (the first plan is read)."""
+
 from __future__ import annotations
 
 from .errors import ShopSyntaxError
@@ -29,15 +30,16 @@ def _steps_from(items, source) -> list[Step]:
             steps.append(Step(x[0][0], tuple(strip(a) for a in x[0][1:]), float(x[1])))
         else:
             line = getattr(x, "line", None)
-            raise ShopSyntaxError(f"expected an operator call such as (!op a b) or a cost, got {x!r}",
-                                  source=source, line=line)
+            raise ShopSyntaxError(
+                f"expected an operator call such as (!op a b) or a cost, got {x!r}", source=source, line=line
+            )
         i += 1
     return steps
 
 
 def parse_plan(text: str, source: str = "<plan>") -> Plan:
     forms = read_all(text, source)
-    for f in forms:   # a SHOP3 result record: (:problem name ... :plan (...))
+    for f in forms:  # a SHOP3 result record: (:problem name ... :plan (...))
         if isinstance(f, tuple) and f and f[0] == ":problem":
             for j in range(len(f) - 1):
                 if f[j] == ":plan":
@@ -46,9 +48,15 @@ def parse_plan(text: str, source: str = "<plan>") -> Plan:
     if len(forms) == 1 and isinstance(forms[0], tuple) and not _is_call(forms[0]):
         items = forms[0]
         # find-plans returns a list of plans, ((plan1...) (plan2...)): read the first one
-        if items and isinstance(items[0], tuple) and not _is_call(items[0]) and items[0] \
-                and isinstance(items[0][0], tuple) and _is_call(items[0][0]) and not (
-                    len(items[0]) == 2 and isinstance(items[0][1], (int, float))):
+        if (
+            items
+            and isinstance(items[0], tuple)
+            and not _is_call(items[0])
+            and items[0]
+            and isinstance(items[0][0], tuple)
+            and _is_call(items[0][0])
+            and not (len(items[0]) == 2 and isinstance(items[0][1], (int, float)))
+        ):
             items = items[0]
     else:
         items = forms

@@ -8,14 +8,24 @@ first such task is tried; otherwise every top task is tried in order; methods in
 branches as if-then-else, satisfiers in SHOP's order (see :mod:`planner.shop.conditions`), and method
 reductions are forced immediate (SHOP's ``force-immediate-reduction``).
 """
+
 from __future__ import annotations
 
 import sys
 import threading
 import time
 
-from .clauses import ATOM, PROT, CompiledMethod, CompiledOperator, bind_aliases, build_fresh, instantiate, \
-    network_of, unify_head
+from .clauses import (
+    ATOM,
+    PROT,
+    CompiledMethod,
+    CompiledOperator,
+    bind_aliases,
+    build_fresh,
+    instantiate,
+    network_of,
+    unify_head,
+)
 from .conditions import Context, TimeUp
 from .errors import ShopError, UnknownTaskError, located
 from .lisp import UNBOUND
@@ -62,18 +72,23 @@ class Planner:
 
     def check(self, problem: Problem) -> None:
         """Every task the problem or a method names must be an operator or a method."""
+
         def check_atom(atom: TaskAtom, where: str, line):
             if atom.name.startswith("!"):
                 op = self.domain.operator(atom.name)
                 if op is None:
-                    raise UnknownTaskError(f"unknown operator {atom.name}{where}: the domain defines no "
-                                           f"(:operator ({atom.name} ...) ...)", source=self.domain.source
-                                           if "method" in where else problem.source, line=line)
+                    raise UnknownTaskError(
+                        f"unknown operator {atom.name}{where}: the domain defines no (:operator ({atom.name} ...) ...)",
+                        source=self.domain.source if "method" in where else problem.source,
+                        line=line,
+                    )
             elif not self.domain.methods_for(atom.name):
-                raise UnknownTaskError(f"unknown task {atom.name}{where}: the domain defines no "
-                                       f"(:method ({atom.name} ...) ...)",
-                                       source=self.domain.source if "method" in where else problem.source,
-                                       line=line)
+                raise UnknownTaskError(
+                    f"unknown task {atom.name}{where}: the domain defines no (:method ({atom.name} ...) ...)",
+                    source=self.domain.source if "method" in where else problem.source,
+                    line=line,
+                )
+
         for atom in problem.tasks.atoms():
             check_atom(atom, f" in problem {problem.name}", problem.line)
         for m in self.domain.methods:
@@ -92,6 +107,7 @@ class Planner:
             if isinstance(literal, tuple) and literal and literal[0] == "not" and len(literal) == 2:
                 positive, negate = literal[1], True
             if isinstance(positive, tuple) and positive and not self.domain.axioms_for(positive[0]):
+
                 def fn(positive=positive, negate=negate):
                     return (positive in self.ctx.state) != negate
             else:
@@ -99,6 +115,7 @@ class Planner:
 
                 def fn(solve=solve, n=n):
                     return solve([UNBOUND] * n, lambda: True)
+
             self._checkers[literal] = fn
         return fn()
 
@@ -106,9 +123,13 @@ class Planner:
         """A stored atom, or ``(not atom)``, of a predicate no axiom defines."""
         if isinstance(literal, tuple) and len(literal) == 2 and literal[0] == "not":
             literal = literal[1]
-        return (isinstance(literal, tuple) and bool(literal) and isinstance(literal[0], str)
-                and literal[0] not in ("not", "and", "or", "imply", "forall", "exists", "eval", "call")
-                and not self.domain.axioms_for(literal[0]))
+        return (
+            isinstance(literal, tuple)
+            and bool(literal)
+            and isinstance(literal[0], str)
+            and literal[0] not in ("not", "and", "or", "imply", "forall", "exists", "eval", "call")
+            and not self.domain.axioms_for(literal[0])
+        )
 
     # -- one operator application ----------------------------------------------------------------
     def apply(self, cop: CompiledOperator, args, bindings, state: State):
@@ -162,8 +183,10 @@ class Planner:
             if kind == PROT:
                 if not self._holds(x):
                     state.undo_to(mark)
-                    raise ShopError(f"operator {cop.name} adds the protection {format_term(x)}, which "
-                                    f"does not hold in the state{cop.where}")
+                    raise ShopError(
+                        f"operator {cop.name} adds the protection {format_term(x)}, which "
+                        f"does not hold in the state{cop.where}"
+                    )
                 state.protect(x, self._simple_literal(x))
         step_args = tuple(build_fresh(p, env, {}) for p in cop.head)
         return Step(cop.name, step_args, float(cost)), bindings
@@ -202,8 +225,16 @@ class Planner:
             return
 
     # -- the search --------------------------------------------------------------------------------
-    def search(self, problem: Problem, which="first", time_limit=None, max_nodes=None, max_depth=None,
-               progress=None, cost_bound=None) -> SearchResult:
+    def search(
+        self,
+        problem: Problem,
+        which="first",
+        time_limit=None,
+        max_nodes=None,
+        max_depth=None,
+        progress=None,
+        cost_bound=None,
+    ) -> SearchResult:
         if which not in WHICH:
             raise ValueError(f"which must be one of {', '.join(WHICH)}, not {which!r}")
         self.check(problem)
@@ -228,9 +259,9 @@ class Planner:
         depth_cut = False
         stack = [[self._expand(root, state), state.mark(), root, False]]
         if not root[1]:
-            plans.append(self._plan(root, net))     # nothing to do: the empty plan
+            plans.append(self._plan(root, net))  # nothing to do: the empty plan
             stack = []
-        dead_end = None      # the deepest node none of whose tasks could be done, for the explanation
+        dead_end = None  # the deepest node none of whose tasks could be done, for the explanation
         try:
             while stack:
                 entry = stack[-1]
@@ -280,23 +311,31 @@ class Planner:
         except TimeUp:
             limit = "time"
         except RecursionError:
-            raise ShopError("a precondition recurses without end (more than 200000 nested proofs): a "
-                            "recursive axiom probably calls itself before any base case can stop it",
-                            source=self.domain.source) from None
+            raise ShopError(
+                "a precondition recurses without end (more than 200000 nested proofs): a "
+                "recursive axiom probably calls itself before any base case can stop it",
+                source=self.domain.source,
+            ) from None
         finally:
             sys.setrecursionlimit(old_limit)
             self.ctx.deadline = None
             state.undo_to(0)
         if limit is None and depth_cut and not (which == "first" and plans):
-            limit = "depth"     # branches were cut: the plans (if any) may not be all there are
+            limit = "depth"  # branches were cut: the plans (if any) may not be all there are
         seconds = time.perf_counter() - started
         if progress is not None:
             progress(nodes)
-        stats = Stats(nodes_expanded=nodes, backtracks=backtracks, seconds=seconds, plans_found=len(plans),
-                      inferences=self.ctx.inferences)
+        stats = Stats(
+            nodes_expanded=nodes,
+            backtracks=backtracks,
+            seconds=seconds,
+            plans_found=len(plans),
+            inferences=self.ctx.inferences,
+        )
         explanation = None
         if not plans:
             from .explain import explain_failure
+
             # explaining re-proves preconditions, which can be as slow as the search: bound it too
             budget = 2.0 if time_limit is None else max(0.2, min(2.0, 0.2 * time_limit))
             self.ctx.deadline = time.perf_counter() + budget
@@ -320,28 +359,38 @@ class Planner:
             if leaf.primitive:
                 cop = self._ops.get(leaf.name) or self.operator(leaf.name)
                 if cop is None:
-                    raise UnknownTaskError(f"unknown operator {leaf.name}: the domain defines no "
-                                           f"(:operator ({leaf.name} ...) ...)", source=self.domain.source)
+                    raise UnknownTaskError(
+                        f"unknown operator {leaf.name}: the domain defines no (:operator ({leaf.name} ...) ...)",
+                        source=self.domain.source,
+                    )
                 res = self.apply(cop, args, bindings, state)
                 if res is None:
                     continue
                 step, nb = res
                 new_net, new_top = complete(net, top, leaf)
-                yield (new_net, new_top, (step, plan), cost + step.cost,
-                       nact + (0 if step.internal else 1), depth + 1, nb, (("s", leaf, step), events))
+                yield (
+                    new_net,
+                    new_top,
+                    (step, plan),
+                    cost + step.cost,
+                    nact + (0 if step.internal else 1),
+                    depth + 1,
+                    nb,
+                    (("s", leaf, step), events),
+                )
                 continue
             cms = self._methods.get(leaf.name) or self.methods(leaf.name)
             if not cms:
-                raise UnknownTaskError(f"unknown task {leaf.name}: the domain defines no method for it",
-                                       source=self.domain.source)
+                raise UnknownTaskError(
+                    f"unknown task {leaf.name}: the domain defines no method for it", source=self.domain.source
+                )
             for cm in cms:
                 for name, alt, nb in self.reductions(cm, args, bindings, leaf.ground):
                     if alt is None:
                         new_net, new_top = complete(net, top, leaf)
                     else:
                         new_net, new_top = reduce(net, top, leaf, alt)
-                    yield (new_net, new_top, plan, cost, nact, depth + 1, nb,
-                           (("r", leaf, cm.name, name, alt), events))
+                    yield (new_net, new_top, plan, cost, nact, depth + 1, nb, (("r", leaf, cm.name, name, alt), events))
 
     def steps_of(self, node) -> list:
         steps = []
@@ -391,7 +440,7 @@ class Planner:
 _CACHE_LOCK = threading.Lock()
 
 
-def planner_for(domain: Domain) -> "Planner":
+def planner_for(domain: Domain) -> Planner:
     """The compiled planner of ``domain``, kept on the (immutable) domain object for reuse; a
     planner in use by another thread is not shared, a new one is compiled instead."""
     with _CACHE_LOCK:
@@ -406,8 +455,16 @@ def planner_for(domain: Domain) -> "Planner":
         return planner
 
 
-def find_plans(domain: Domain, problem: Problem, which: str = "first", time_limit=None, max_nodes=None,
-               max_depth=None, progress=None, cost_bound=None) -> SearchResult:
+def find_plans(
+    domain: Domain,
+    problem: Problem,
+    which: str = "first",
+    time_limit=None,
+    max_nodes=None,
+    max_depth=None,
+    progress=None,
+    cost_bound=None,
+) -> SearchResult:
     """Search for plans of ``problem`` in ``domain`` (SHOP2 semantics).
 
     ``which``: "first", "all", "shortest" (fewest actions, ties: first found) or "cheapest"
@@ -416,7 +473,14 @@ def find_plans(domain: Domain, problem: Problem, which: str = "first", time_limi
     carries the plans found so far."""
     planner = planner_for(domain)
     try:
-        return planner.search(problem, which=which, time_limit=time_limit, max_nodes=max_nodes,
-                              max_depth=max_depth, progress=progress, cost_bound=cost_bound)
+        return planner.search(
+            problem,
+            which=which,
+            time_limit=time_limit,
+            max_nodes=max_nodes,
+            max_depth=max_depth,
+            progress=progress,
+            cost_bound=cost_bound,
+        )
     finally:
         planner.busy = False

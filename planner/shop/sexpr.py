@@ -7,6 +7,7 @@ becomes :class:`~planner.shop.terms.Var`, numbers stay numbers, ``nil`` and ``()
 list, lists become :class:`SList` (a tuple that remembers its line and column, so that later errors
 can point at the form), and ``(a . b)`` becomes :class:`~planner.shop.terms.DottedList`.
 """
+
 from __future__ import annotations
 
 import re
@@ -32,7 +33,8 @@ class SList(tuple):
         return "SList(" + repr(tuple(self)) + ")"
 
 
-_TOKEN = re.compile(r"""
+_TOKEN = re.compile(
+    r"""
     (?P<ws>[\s]+)
   | (?P<comment>;[^\n]*)
   | (?P<block>\#\|)
@@ -47,14 +49,21 @@ _TOKEN = re.compile(r"""
   | (?P<splice>,@)
   | (?P<comma>,)
   | (?P<atom>(?:\|[^|]*\||[^\s()'";`,|])+)
-""", re.VERBOSE | re.DOTALL)
+""",
+    re.VERBOSE | re.DOTALL,
+)
 
 _INT = re.compile(r"^[+-]?\d+\.?$")
 _RATIO = re.compile(r"^[+-]?\d+/\d+$")
 _FLOAT = re.compile(r"^[+-]?(\d+\.\d*|\.\d+|\d+)([eEdDfFsSlL][+-]?\d+)?$")
 
-_PREFIX_FORMS = {"quote": "quote", "function": "function", "backquote": "quasiquote",
-                 "comma": "unquote", "splice": "unquote-splicing"}
+_PREFIX_FORMS = {
+    "quote": "quote",
+    "function": "function",
+    "backquote": "quasiquote",
+    "comma": "unquote",
+    "splice": "unquote-splicing",
+}
 
 # Features a reader conditional (#+feature / #-feature) is evaluated against: we read as SHOP3 on
 # SBCL would, which is the implementation the benchmark files were last run with.
@@ -88,6 +97,7 @@ class _Reader:
 
     def where(self, pos: int) -> tuple[int, int]:
         import bisect
+
         line = bisect.bisect_right(self._line_starts, pos)
         return line, pos - self._line_starts[line - 1] + 1
 
@@ -182,7 +192,7 @@ class _Reader:
                 end = self.next_token()
                 if end is None or end[0] != "close":
                     raise self.error("a dotted list takes exactly one form after '.'", tstart)
-                if isinstance(tail, tuple):   # (a . (b c)) is just (a b c)
+                if isinstance(tail, tuple):  # (a . (b c)) is just (a b c)
                     return SList(tuple(items) + tuple(tail), line, col)
                 if isinstance(tail, DottedList):
                     return DottedList(tuple(items) + tail.items, tail.tail)

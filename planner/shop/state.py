@@ -9,10 +9,10 @@ is updated by the same insertions and removals, so the per-argument indexes enum
 exactly the relative order of the predicate's list, and using an index never changes which satisfier
 comes first.
 """
+
 from __future__ import annotations
 
-
-_DEEP = 8   # list arguments up to this length are indexed element by element
+_DEEP = 8  # list arguments up to this length are indexed element by element
 
 
 class PredicateIndex:
@@ -116,7 +116,7 @@ class State:
     def unprotect(self, literal) -> None:
         old = self.protections.get(literal)
         if old is None:
-            return          # SHOP: "protection count not decremented since it is already 0"
+            return  # SHOP: "protection count not decremented since it is already 0"
         simple = literal not in self.complex_protections
         if old == 1:
             del self.protections[literal]

@@ -5,6 +5,7 @@ empty tuple is Lisp's ``nil``), a variable is a :class:`Var`, ``(a . b)`` is a :
 and a Lisp string literal is a :class:`LispString`.  Ground atoms of a state are tuples whose first
 element is the predicate; tuples hash and compare by value, which is what the state index needs.
 """
+
 from __future__ import annotations
 
 import re

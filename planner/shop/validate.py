@@ -7,6 +7,7 @@ applied (deletes first, as SHOP does), and no protected condition may be violate
 it cannot check (Lisp calls, quantifiers) it refuses, rather than passing silently.  Axioms are proved
 naively, first branch that holds (SHOP's if-then-else).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -90,8 +91,19 @@ def _prove(goals, state, b, axioms):
             for b2 in _prove((sub,), state, b, axioms):
                 yield from _prove(rest, state, b2, axioms)
         return
-    if head in ("eval", "call", "assign", "assign*", "forall", "exists", "imply", ":first", ":sort-by",
-                "setof", "bagof"):
+    if head in (
+        "eval",
+        "call",
+        "assign",
+        "assign*",
+        "forall",
+        "exists",
+        "imply",
+        ":first",
+        ":sort-by",
+        "setof",
+        "bagof",
+    ):
         raise NotValidatable(f"the checker does not evaluate ({head} ...)")
     for atom in state:
         if atom[0] == head and len(atom) == len(g):
@@ -204,8 +216,7 @@ def validate_plan(domain, problem, steps) -> Validation:
             return Validation(False, i, f"{text}: no operator {call[0]}", frozenset(state))
         b = _unify(tuple(strip(op.head)), call, {})
         if b is None:
-            return Validation(False, i, f"{text}: does not match the head {format_term(op.head)}",
-                              frozenset(state))
+            return Validation(False, i, f"{text}: does not match the head {format_term(op.head)}", frozenset(state))
         sat = next(_prove(_conj(op.precondition), frozenset(state), b, axioms), None)
         if sat is None:
             return Validation(False, i, f"{text}: precondition does not hold", frozenset(state))
@@ -225,12 +236,14 @@ def validate_plan(domain, problem, steps) -> Validation:
                 state.add(a)
         for lit, n in protections.items():
             if n > 0 and not _holds(lit, state):
-                return Validation(False, i, f"{text}: violates the protected condition {format_term(lit)}",
-                                  frozenset(state))
+                return Validation(
+                    False, i, f"{text}: violates the protected condition {format_term(lit)}", frozenset(state)
+                )
         for a in adds:
             if a[0] == ":protection":
                 if not _holds(a[1], state):
-                    return Validation(False, i, f"{text}: protects {format_term(a[1])}, which does not hold",
-                                      frozenset(state))
+                    return Validation(
+                        False, i, f"{text}: protects {format_term(a[1])}, which does not hold", frozenset(state)
+                    )
                 protections[a[1]] = protections.get(a[1], 0) + 1
     return Validation(True, len(steps), None, frozenset(state))

@@ -3,6 +3,7 @@
 Operators are always written in SHOP2's five-part form (head, precondition, delete, add, cost), task
 lists with explicit ``:ordered``/``:unordered``, so that reading the text again gives an equal model.
 """
+
 from __future__ import annotations
 
 from .model import Domain, Problem, TaskAtom, TaskList
@@ -36,8 +37,10 @@ def _tasks(tl: TaskList) -> str:
 
 
 def write_operator(op) -> str:
-    return (f"(:operator {format_term(op.head)}\n    {_formula(op.precondition)}\n"
-            f"    {_list(op.delete)}\n    {_list(op.add)}\n    {format_term(op.cost)})")
+    return (
+        f"(:operator {format_term(op.head)}\n    {_formula(op.precondition)}\n"
+        f"    {_list(op.delete)}\n    {_list(op.add)}\n    {format_term(op.cost)})"
+    )
 
 
 def write_method(m) -> str:
@@ -70,4 +73,4 @@ def write_domain(domain: Domain) -> str:
 def write_problem(problem: Problem) -> str:
     state = "\n   ".join(format_term(a) for a in problem.state)
     dom = f" {format_term(problem.domain_name)}" if problem.domain_name else ""
-    return (f"(defproblem {format_term(problem.name)}{dom}\n  ({state})\n  {_tasks(problem.tasks)})\n")
+    return f"(defproblem {format_term(problem.name)}{dom}\n  ({state})\n  {_tasks(problem.tasks)})\n"

@@ -1,5 +1,6 @@
 """Small input and output serializers of the REST API (names are unique: they become OpenAPI
 component names)."""
+
 from __future__ import annotations
 
 from rest_framework import serializers
@@ -36,8 +37,10 @@ class DocumentSerializer(serializers.Serializer):
 
 class ImportLinkSerializer(serializers.Serializer):
     iri = serializers.CharField()
-    document = serializers.CharField(allow_null=True, help_text=(
-        "slug of the document it resolves to, or null (not in the knowledge base, or private)"))
+    document = serializers.CharField(
+        allow_null=True,
+        help_text=("slug of the document it resolves to, or null (not in the knowledge base, or private)"),
+    )
 
 
 class DocumentDetailSerializer(DocumentSerializer):
@@ -47,8 +50,12 @@ class DocumentDetailSerializer(DocumentSerializer):
 class SourceInputMixin(serializers.Serializer):
     source = serializers.CharField(required=False, trim_whitespace=False, help_text="the document text")
     file = serializers.FileField(required=False, help_text="or the document as an uploaded file")
-    format = serializers.ChoiceField(choices=FORMAT_NAMES, required=False, allow_null=True,
-                                     help_text="guessed from the content (or file name) when omitted")
+    format = serializers.ChoiceField(
+        choices=FORMAT_NAMES,
+        required=False,
+        allow_null=True,
+        help_text="guessed from the content (or file name) when omitted",
+    )
 
     def validate(self, attrs):
         if bool(attrs.get("source")) == bool(attrs.get("file")):
@@ -59,8 +66,9 @@ class SourceInputMixin(serializers.Serializer):
 class DocumentCreateInputSerializer(SourceInputMixin):
     slug = serializers.SlugField(max_length=120)
     title = serializers.CharField(max_length=300)
-    kind = serializers.ChoiceField(choices=KINDS, required=False, allow_null=True,
-                                   help_text="guessed from the content when omitted")
+    kind = serializers.ChoiceField(
+        choices=KINDS, required=False, allow_null=True, help_text="guessed from the content when omitted"
+    )
     description = serializers.CharField(required=False, default="", allow_blank=True)
     is_public = serializers.BooleanField(required=False, default=True)
     message = serializers.CharField(required=False, default="Initial revision", max_length=500)
@@ -68,8 +76,12 @@ class DocumentCreateInputSerializer(SourceInputMixin):
 
 class RevisionCreateInputSerializer(SourceInputMixin):
     message = serializers.CharField(max_length=500)
-    base_revision = serializers.IntegerField(allow_null=True, help_text=(
-        "the revision number this edit is based on; 409 if it is no longer current. null: replace whatever is current"))
+    base_revision = serializers.IntegerField(
+        allow_null=True,
+        help_text=(
+            "the revision number this edit is based on; 409 if it is no longer current. null: replace whatever is current"
+        ),
+    )
 
 
 class RevisionRevertInputSerializer(serializers.Serializer):

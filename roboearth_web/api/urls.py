@@ -1,4 +1,5 @@
 """REST API routes (included at /api/). Documents are addressed by slug, revisions by number."""
+
 from django.urls import path
 from rest_framework.authtoken.views import ObtainAuthToken
 
@@ -18,6 +19,9 @@ urlpatterns = [
     path("documents/<slug:slug>/revisions/", views.RevisionListApi.as_view(), name="revision-list"),
     path("documents/<slug:slug>/revisions/create/", views.RevisionCreateApi.as_view(), name="revision-create"),
     path("documents/<slug:slug>/revisions/<int:number>/", views.RevisionDetailApi.as_view(), name="revision-detail"),
-    path("documents/<slug:slug>/revisions/<int:number>/source/", views.RevisionSourceApi.as_view(),
-         name="revision-source"),
+    path(
+        "documents/<slug:slug>/revisions/<int:number>/source/",
+        views.RevisionSourceApi.as_view(),
+        name="revision-source",
+    ),
 ]

@@ -1,5 +1,6 @@
 """The REST API for people's scripts and robots (token auth): one view per operation, each reading
 its input, calling one service or selector, and shaping the answer."""
+
 from __future__ import annotations
 
 from django.conf import settings
@@ -19,13 +20,25 @@ from rest_framework.views import APIView
 from planner.owl.formats import FORMAT_NAMES, FORMATS, RdfFormat, format_for_content_type, format_named
 from planner.owl.parsing import OwlParseError
 from roboearth_web.knowledge import selectors, services
-from roboearth_web.knowledge.exceptions import (DocumentParseError, InvalidInputError, RevisionNotFoundError,
-                                                StaleRevisionError)
+from roboearth_web.knowledge.exceptions import (
+    DocumentParseError,
+    InvalidInputError,
+    RevisionNotFoundError,
+    StaleRevisionError,
+)
 from roboearth_web.knowledge.models import KINDS, Document
 
-from .serializers import (DiffSerializer, DocumentCreateInputSerializer, DocumentDetailSerializer,
-                          DocumentSerializer, ErrorSerializer, RevisionCreateInputSerializer,
-                          RevisionRevertInputSerializer, RevisionSummarySerializer, StaleErrorSerializer)
+from .serializers import (
+    DiffSerializer,
+    DocumentCreateInputSerializer,
+    DocumentDetailSerializer,
+    DocumentSerializer,
+    ErrorSerializer,
+    RevisionCreateInputSerializer,
+    RevisionRevertInputSerializer,
+    RevisionSummarySerializer,
+    StaleErrorSerializer,
+)
 
 BAD_OWL = OpenApiResponse(ErrorSerializer, description="the source does not parse (line and column given)")
 NOT_FOUND = OpenApiResponse(ErrorSerializer, description="no such document or revision")
@@ -38,23 +51,32 @@ class KnowledgeApi(APIView):
 
     def handle_exception(self, exc):
         if isinstance(exc, DocumentParseError):
-            return Response({"detail": str(exc), "line": exc.line, "column": exc.column},
-                            status=status.HTTP_400_BAD_REQUEST)
+            return Response(
+                {"detail": str(exc), "line": exc.line, "column": exc.column}, status=status.HTTP_400_BAD_REQUEST
+            )
         if isinstance(exc, StaleRevisionError):
-            return Response({"detail": str(exc), "base_revision": exc.base_number,
-                             "current_revision": exc.current_number}, status=status.HTTP_409_CONFLICT)
+            return Response(
+                {"detail": str(exc), "base_revision": exc.base_number, "current_revision": exc.current_number},
+                status=status.HTTP_409_CONFLICT,
+            )
         if isinstance(exc, InvalidInputError):
             return Response({"detail": str(exc), "field": exc.field}, status=status.HTTP_400_BAD_REQUEST)
         if isinstance(exc, DjangoPermissionDenied):  # keep the services' message (DRF would replace it)
             return Response({"detail": str(exc) or "permission denied"}, status=status.HTTP_403_FORBIDDEN)
         if isinstance(exc, RequestDataTooBig):  # Django would answer with its HTML error page
-            return Response({"detail": f"the request body is larger than {settings.DATA_UPLOAD_MAX_MEMORY_SIZE:,} "
-                                       "bytes; documents may be at most "
-                                       f"{settings.KB_MAX_UPLOAD_BYTES:,} bytes (KB_MAX_UPLOAD_BYTES)"},
-                            status=status.HTTP_413_REQUEST_ENTITY_TOO_LARGE)
+            return Response(
+                {
+                    "detail": f"the request body is larger than {settings.DATA_UPLOAD_MAX_MEMORY_SIZE:,} "
+                    "bytes; documents may be at most "
+                    f"{settings.KB_MAX_UPLOAD_BYTES:,} bytes (KB_MAX_UPLOAD_BYTES)"
+                },
+                status=status.HTTP_413_REQUEST_ENTITY_TOO_LARGE,
+            )
         if isinstance(exc, (Document.DoesNotExist, RevisionNotFoundError)):
-            return Response({"detail": str(exc) if isinstance(exc, RevisionNotFoundError) else "no such document"},
-                            status=status.HTTP_404_NOT_FOUND)
+            return Response(
+                {"detail": str(exc) if isinstance(exc, RevisionNotFoundError) else "no such document"},
+                status=status.HTTP_404_NOT_FOUND,
+            )
         return super().handle_exception(exc)
 
     def visible_document(self, request, slug: str) -> Document:
@@ -69,9 +91,13 @@ def _source_of(data) -> bytes | str:
         return data["source"]
     limit = getattr(settings, "KB_MAX_UPLOAD_BYTES", None)
     if limit is not None and upload.size > limit:  # refuse before reading it all into memory
-        raise DocumentParseError(OwlParseError(
-            f"the document is {upload.size:,} bytes; the upload limit is {limit:,} bytes "
-            "(KB_MAX_UPLOAD_BYTES). Split it into several documents linked by owl:imports.", source=upload.name))
+        raise DocumentParseError(
+            OwlParseError(
+                f"the document is {upload.size:,} bytes; the upload limit is {limit:,} bytes "
+                "(KB_MAX_UPLOAD_BYTES). Split it into several documents linked by owl:imports.",
+                source=upload.name,
+            )
+        )
     return upload.read()
 
 
@@ -88,10 +114,14 @@ class DocumentPagination(LimitOffsetPagination):
 class DocumentListApi(KnowledgeApi):
     @extend_schema(
         operation_id="documents_list",
-        parameters=[OpenApiParameter("kind", str, enum=list(KINDS)),
-                    OpenApiParameter("q", str, description="search title, labels and defined IRIs"),
-                    OpenApiParameter("limit", int), OpenApiParameter("offset", int)],
-        responses=DocumentSerializer(many=True))
+        parameters=[
+            OpenApiParameter("kind", str, enum=list(KINDS)),
+            OpenApiParameter("q", str, description="search title, labels and defined IRIs"),
+            OpenApiParameter("limit", int),
+            OpenApiParameter("offset", int),
+        ],
+        responses=DocumentSerializer(many=True),
+    )
     def get(self, request):
         kind = request.query_params.get("kind") or None
         if kind is not None and kind not in KINDS:
@@ -106,17 +136,28 @@ class DocumentCreateApi(KnowledgeApi):
     permission_classes = [IsAuthenticated]
     parser_classes = [JSONParser, MultiPartParser, FormParser]
 
-    @extend_schema(operation_id="documents_create", request=DocumentCreateInputSerializer,
-                   responses={201: DocumentSerializer, 400: BAD_OWL})
+    @extend_schema(
+        operation_id="documents_create",
+        request=DocumentCreateInputSerializer,
+        responses={201: DocumentSerializer, 400: BAD_OWL},
+    )
     def post(self, request):
         serializer = DocumentCreateInputSerializer(data=request.data)
         serializer.is_valid(raise_exception=True)
         data = serializer.validated_data
         upload = data.get("file")
         document = services.document_create(
-            owner=request.user, kind=data.get("kind"), slug=data["slug"], title=data["title"],
-            source=_source_of(data), format=data.get("format"), description=data["description"],
-            message=data["message"], is_public=data["is_public"], source_name=upload.name if upload else None)
+            owner=request.user,
+            kind=data.get("kind"),
+            slug=data["slug"],
+            title=data["title"],
+            source=_source_of(data),
+            format=data.get("format"),
+            description=data["description"],
+            message=data["message"],
+            is_public=data["is_public"],
+            source_name=upload.name if upload else None,
+        )
         return Response(DocumentSerializer(document).data, status=status.HTTP_201_CREATED)
 
 
@@ -127,9 +168,10 @@ class DocumentDetailApi(KnowledgeApi):
         imports = []
         if document.current_revision:
             # a private document's slug is not shown to those who may not read it
-            imports = [{"iri": iri, "document": target.slug if target and services.can_view(request.user, target)
-                        else None}
-                       for iri, target in selectors.document_imports(revision=document.current_revision)]
+            imports = [
+                {"iri": iri, "document": target.slug if target and services.can_view(request.user, target) else None}
+                for iri, target in selectors.document_imports(revision=document.current_revision)
+            ]
         data = DocumentSerializer(document).data
         data["imports"] = imports
         return Response(data)
@@ -146,32 +188,49 @@ class RevisionCreateApi(KnowledgeApi):
     permission_classes = [IsAuthenticated]
     parser_classes = [JSONParser, MultiPartParser, FormParser]
 
-    @extend_schema(operation_id="revisions_create", request=RevisionCreateInputSerializer,
-                   responses={201: RevisionSummarySerializer, 400: BAD_OWL,
-                              409: OpenApiResponse(StaleErrorSerializer, description="the base revision is stale")})
+    @extend_schema(
+        operation_id="revisions_create",
+        request=RevisionCreateInputSerializer,
+        responses={
+            201: RevisionSummarySerializer,
+            400: BAD_OWL,
+            409: OpenApiResponse(StaleErrorSerializer, description="the base revision is stale"),
+        },
+    )
     def post(self, request, slug: str):
         document = self.visible_document(request, slug)
         serializer = RevisionCreateInputSerializer(data=request.data)
         serializer.is_valid(raise_exception=True)
         data = serializer.validated_data
-        revision = services.revision_create(document=document, author=request.user, source=_source_of(data),
-                                            format=data.get("format"), message=data["message"],
-                                            base_revision_number=data["base_revision"])
+        revision = services.revision_create(
+            document=document,
+            author=request.user,
+            source=_source_of(data),
+            format=data.get("format"),
+            message=data["message"],
+            base_revision_number=data["base_revision"],
+        )
         return Response(RevisionSummarySerializer(revision).data, status=status.HTTP_201_CREATED)
 
 
 class RevisionRevertApi(KnowledgeApi):
     permission_classes = [IsAuthenticated]
 
-    @extend_schema(operation_id="revisions_revert", request=RevisionRevertInputSerializer,
-                   responses={201: RevisionSummarySerializer, 404: NOT_FOUND})
+    @extend_schema(
+        operation_id="revisions_revert",
+        request=RevisionRevertInputSerializer,
+        responses={201: RevisionSummarySerializer, 404: NOT_FOUND},
+    )
     def post(self, request, slug: str):
         document = self.visible_document(request, slug)
         serializer = RevisionRevertInputSerializer(data=request.data)
         serializer.is_valid(raise_exception=True)
-        revision = services.revision_revert(document=document, author=request.user,
-                                            to_number=serializer.validated_data["to_revision"],
-                                            message=serializer.validated_data.get("message"))
+        revision = services.revision_revert(
+            document=document,
+            author=request.user,
+            to_number=serializer.validated_data["to_revision"],
+            message=serializer.validated_data.get("message"),
+        )
         return Response(RevisionSummarySerializer(revision).data, status=status.HTTP_201_CREATED)
 
 
@@ -217,18 +276,29 @@ class RevisionSourceApi(KnowledgeApi):
 
     @extend_schema(
         operation_id="revisions_source",
-        parameters=[OpenApiParameter("format", str, enum=list(FORMAT_NAMES),
-                                     description="overrides Accept; default: the format it was uploaded in")],
-        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND})
+        parameters=[
+            OpenApiParameter(
+                "format",
+                str,
+                enum=list(FORMAT_NAMES),
+                description="overrides Accept; default: the format it was uploaded in",
+            )
+        ],
+        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND},
+    )
     def get(self, request, slug: str, number: int | None = None):
         document = self.visible_document(request, slug)
-        revision = (selectors.revision_get(document=document, number=number) if number is not None
-                    else document.current_revision)
+        revision = (
+            selectors.revision_get(document=document, number=number)
+            if number is not None
+            else document.current_revision
+        )
         if revision is None:
             raise RevisionNotFoundError(document, 1)
         try:
-            fmt = negotiated_format(request.headers.get("Accept", ""), request.query_params.get("format"),
-                                    revision.format)
+            fmt = negotiated_format(
+                request.headers.get("Accept", ""), request.query_params.get("format"), revision.format
+            )
         except ValueError as exc:
             raise InvalidInputError(str(exc), field="format") from None
         data, content_type = selectors.revision_serialize(revision=revision, format=fmt)
@@ -242,7 +312,8 @@ class DocumentDiffApi(KnowledgeApi):
     @extend_schema(
         operation_id="documents_diff",
         parameters=[OpenApiParameter("from", int, required=True), OpenApiParameter("to", int, required=True)],
-        responses={200: DiffSerializer, 404: NOT_FOUND})
+        responses={200: DiffSerializer, 404: NOT_FOUND},
+    )
     def get(self, request, slug: str):
         document = self.visible_document(request, slug)
         try:
@@ -251,11 +322,21 @@ class DocumentDiffApi(KnowledgeApi):
         except (KeyError, ValueError):
             raise InvalidInputError("give the two revision numbers as ?from=N&to=M", field="from") from None
         diff = selectors.revision_diff(document=document, from_number=from_number, to_number=to_number)
-        return Response(DiffSerializer({
-            "from_revision": from_number, "to_revision": to_number, "added": list(diff.added),
-            "removed": list(diff.removed), "added_count": diff.added_count, "removed_count": diff.removed_count,
-            "added_ntriples": diff.added_ntriples, "removed_ntriples": diff.removed_ntriples,
-            "text_diff": diff.text_diff}).data)
+        return Response(
+            DiffSerializer(
+                {
+                    "from_revision": from_number,
+                    "to_revision": to_number,
+                    "added": list(diff.added),
+                    "removed": list(diff.removed),
+                    "added_count": diff.added_count,
+                    "removed_count": diff.removed_count,
+                    "added_ntriples": diff.added_ntriples,
+                    "removed_ntriples": diff.removed_ntriples,
+                    "text_diff": diff.text_diff,
+                }
+            ).data
+        )
 
 
 class DocumentSourceApi(RevisionSourceApi):
@@ -263,8 +344,15 @@ class DocumentSourceApi(RevisionSourceApi):
 
     @extend_schema(
         operation_id="documents_source",
-        parameters=[OpenApiParameter("format", str, enum=list(FORMAT_NAMES),
-                                     description="overrides Accept; default: the format it was uploaded in")],
-        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND})
+        parameters=[
+            OpenApiParameter(
+                "format",
+                str,
+                enum=list(FORMAT_NAMES),
+                description="overrides Accept; default: the format it was uploaded in",
+            )
+        ],
+        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND},
+    )
     def get(self, request, slug: str):
         return super().get(request, slug)

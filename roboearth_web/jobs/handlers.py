@@ -4,6 +4,7 @@ failures a user caused (the message is shown as is).
 
 Handlers call library code (``planner``, ``simulator``) or knowledge-base services; they know nothing
 about Celery, so the same handler runs in a worker or in-process."""
+
 from __future__ import annotations
 
 from collections.abc import Callable

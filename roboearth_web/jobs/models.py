@@ -1,6 +1,7 @@
 """A job is one background run (planning, simulation, validation) and everything the dashboard shows
 about it. Status and progress live here, in our own rows, not only in Celery's result backend: the
 in-process mode keeps Celery results per process, and a dashboard must survive worker restarts."""
+
 from django.conf import settings
 from django.db import models
 

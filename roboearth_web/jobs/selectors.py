@@ -1,4 +1,5 @@
 """Job reads for the dashboard and the API."""
+
 from django.db.models import QuerySet
 
 from .models import Job

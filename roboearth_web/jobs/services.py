@@ -1,4 +1,5 @@
 """Job writes: create (and enqueue once the transaction commits), run, report progress, cancel."""
+
 from __future__ import annotations
 
 import os
@@ -11,7 +12,6 @@ from django.utils import timezone
 
 from . import handlers
 from .models import Job
-
 
 INTERNAL_ERROR = "internal error"
 

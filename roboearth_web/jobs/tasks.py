@@ -1,4 +1,5 @@
 """Celery tasks: load the job id, call the service. Nothing else lives here."""
+
 from celery import shared_task
 
 from . import services

@@ -1,4 +1,5 @@
 """The admin for every knowledge-base model. Revisions are read-only there, as everywhere."""
+
 from django.contrib import admin
 
 from .models import Comment, DefinedEntity, DiscussionThread, Document, DocumentRole, OntologyImport, Revision
@@ -23,8 +24,16 @@ class DocumentAdmin(admin.ModelAdmin):
 
 @admin.register(Revision)
 class RevisionAdmin(admin.ModelAdmin):
-    list_display = ("document", "number", "author", "format", "triple_count", "added_count", "removed_count",
-                    "created_at")
+    list_display = (
+        "document",
+        "number",
+        "author",
+        "format",
+        "triple_count",
+        "added_count",
+        "removed_count",
+        "created_at",
+    )
     list_filter = ("format",)
     search_fields = ("document__slug", "message", "sha256")
     list_select_related = ("document", "author")

@@ -5,6 +5,7 @@ benchmark problems. They ship in the repository under ``fixtures/corpus/`` (orig
 
 No Django here: the benchmark scripts and the planner's tests import it without settings.
 """
+
 from __future__ import annotations
 
 import os
@@ -52,15 +53,21 @@ def shop_benchmarks_dir() -> Path:
 
 
 # The paper's experiment: the project's own knowledge under fixtures/, one folder per kind.
-FIXTURE_KINDS = {"ontology": "ontology", "environment": "environment", "robots": "robot", "recipes": "recipe",
-                 "annotations": "annotation"}
+FIXTURE_KINDS = {
+    "ontology": "ontology",
+    "environment": "environment",
+    "robots": "robot",
+    "recipes": "recipe",
+    "annotations": "annotation",
+}
 
 
 def fixture_files(root: Path | None = None) -> list[Path]:
     """The project's own OWL files (``fixtures/<kind folder>/*.owl|.ttl``), not the bundled corpus."""
     fixtures = (root or REPO_ROOT) / "fixtures"
-    return sorted(p for folder in FIXTURE_KINDS for p in (fixtures / folder).glob("*")
-                  if p.suffix.lower() in (".owl", ".ttl"))
+    return sorted(
+        p for folder in FIXTURE_KINDS for p in (fixtures / folder).glob("*") if p.suffix.lower() in (".owl", ".ttl")
+    )
 
 
 def fixture_kind(path: Path) -> str | None:

@@ -3,6 +3,7 @@
 Views and API views catch these by type: DocumentParseError -> 400 with line and column,
 StaleRevisionError -> 409 / conflict page, Django's PermissionDenied -> 403.
 """
+
 from __future__ import annotations
 
 from django.core.exceptions import PermissionDenied  # noqa: F401  (re-exported: the services raise it)
@@ -25,8 +26,11 @@ class InvalidInputError(KnowledgeBaseError, ValueError):
 class SlugTakenError(InvalidInputError):
     def __init__(self, slug: str) -> None:
         self.slug = slug
-        super().__init__(f"a document with the identifier {slug!r} already exists; choose another slug "
-                         "or upload a new revision of that document", field="slug")
+        super().__init__(
+            f"a document with the identifier {slug!r} already exists; choose another slug "
+            "or upload a new revision of that document",
+            field="slug",
+        )
 
 
 class DocumentParseError(KnowledgeBaseError):
@@ -50,7 +54,8 @@ class StaleRevisionError(KnowledgeBaseError):
         self.current_number = getattr(current, "number", None)
         super().__init__(
             f"document {document.slug!r} is at revision {self.current_number}, but the edit was based on "
-            f"revision {base_number}; merge your change into revision {self.current_number} and save again")
+            f"revision {base_number}; merge your change into revision {self.current_number} and save again"
+        )
 
 
 class RevisionNotFoundError(KnowledgeBaseError, LookupError):

@@ -4,6 +4,7 @@ A Document is a stable name (slug) for a line of immutable Revisions; the curren
 what the site and the planner read by default, and a plan always names the revisions it used.
 Models hold data and integrity rules only; every write goes through ``services.py``.
 """
+
 from __future__ import annotations
 
 from django.conf import settings
@@ -43,8 +44,7 @@ class Document(models.Model):
     # package:// or file:// paths resolve by it.
     file_name = models.CharField(max_length=255, blank=True, default="", db_index=True)
     is_public = models.BooleanField(default=True)
-    current_revision = models.ForeignKey("Revision", null=True, blank=True, on_delete=models.SET_NULL,
-                                         related_name="+")
+    current_revision = models.ForeignKey("Revision", null=True, blank=True, on_delete=models.SET_NULL, related_name="+")
     created_at = models.DateTimeField(auto_now_add=True)
     updated_at = models.DateTimeField(auto_now=True)
 
@@ -64,8 +64,9 @@ class Revision(models.Model):
     document = models.ForeignKey(Document, on_delete=models.CASCADE, related_name="revisions")
     number = models.PositiveIntegerField()
     parent = models.ForeignKey("self", null=True, blank=True, on_delete=models.CASCADE, related_name="children")
-    author = models.ForeignKey(settings.AUTH_USER_MODEL, null=True, blank=True, on_delete=models.SET_NULL,
-                               related_name="revisions")
+    author = models.ForeignKey(
+        settings.AUTH_USER_MODEL, null=True, blank=True, on_delete=models.SET_NULL, related_name="revisions"
+    )
     message = models.CharField(max_length=500, blank=True, default="")
     created_at = models.DateTimeField(auto_now_add=True)
     source = models.TextField()
@@ -89,7 +90,8 @@ class Revision(models.Model):
     def save(self, *args, **kwargs):
         if not self._state.adding:
             raise ImmutableRevisionError(
-                f"revision {self.document_id}@{self.number} is immutable; create a new revision instead")
+                f"revision {self.document_id}@{self.number} is immutable; create a new revision instead"
+            )
         super().save(*args, **kwargs)
 
     @property
@@ -119,8 +121,9 @@ class OntologyImport(models.Model):
 
     revision = models.ForeignKey(Revision, on_delete=models.CASCADE, related_name="imports")
     iri = models.CharField(max_length=IRI_LENGTH)
-    resolved_document = models.ForeignKey(Document, null=True, blank=True, on_delete=models.SET_NULL,
-                                          related_name="imported_by")
+    resolved_document = models.ForeignKey(
+        Document, null=True, blank=True, on_delete=models.SET_NULL, related_name="imported_by"
+    )
     resolved_by = models.CharField(max_length=20, blank=True, default="")  # "iri" or "file name"
 
     class Meta:
@@ -134,8 +137,9 @@ class DocumentRole(models.Model):
     document = models.ForeignKey(Document, on_delete=models.CASCADE, related_name="roles")
     user = models.ForeignKey(settings.AUTH_USER_MODEL, on_delete=models.CASCADE, related_name="document_roles")
     role = models.CharField(max_length=10, choices=ROLE_CHOICES)
-    granted_by = models.ForeignKey(settings.AUTH_USER_MODEL, null=True, blank=True, on_delete=models.SET_NULL,
-                                   related_name="+")
+    granted_by = models.ForeignKey(
+        settings.AUTH_USER_MODEL, null=True, blank=True, on_delete=models.SET_NULL, related_name="+"
+    )
     created_at = models.DateTimeField(auto_now_add=True)
 
     class Meta:

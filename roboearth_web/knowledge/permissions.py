@@ -4,6 +4,7 @@ Anonymous people read public documents; viewers also read private ones; editors 
 write; owners (and the document's ``owner``) manage roles. Superusers may do everything, because
 the admin site must be able to repair anything.
 """
+
 from __future__ import annotations
 
 from django.core.exceptions import PermissionDenied
@@ -23,8 +24,9 @@ def role_of(user, document: Document) -> str | None:
     if cache is None:
         cache = document._role_cache = {}
     if user.pk not in cache:
-        cache[user.pk] = (DocumentRole.objects.filter(document=document, user=user)
-                          .values_list("role", flat=True).first())
+        cache[user.pk] = (
+            DocumentRole.objects.filter(document=document, user=user).values_list("role", flat=True).first()
+        )
     return cache[user.pk]
 
 

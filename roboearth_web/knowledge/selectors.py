@@ -1,4 +1,5 @@
 """Every read of the knowledge base that is more than ``Model.objects.get``."""
+
 from __future__ import annotations
 
 import functools
@@ -33,10 +34,15 @@ def document_list(*, user, kind: str | None = None, q: str | None = None) -> Que
     if q and q.strip():
         term = q.strip()
         defines = DefinedEntity.objects.filter(revision=OuterRef("current_revision")).filter(
-            Q(iri__icontains=term) | Q(label__icontains=term))
+            Q(iri__icontains=term) | Q(label__icontains=term)
+        )
         documents = documents.filter(
-            Q(title__icontains=term) | Q(slug__icontains=term) | Q(description__icontains=term)
-            | Q(ontology_iri__icontains=term) | Q(Exists(defines)))
+            Q(title__icontains=term)
+            | Q(slug__icontains=term)
+            | Q(description__icontains=term)
+            | Q(ontology_iri__icontains=term)
+            | Q(Exists(defines))
+        )
     return documents.order_by("title", "slug")
 
 
@@ -46,8 +52,12 @@ def document_get(*, slug: str) -> Document:
 
 
 def revision_list(*, document: Document) -> QuerySet[Revision]:
-    return (Revision.objects.filter(document=document).select_related("author", "parent")
-            .defer("source", "added_triples", "removed_triples").order_by("-number"))
+    return (
+        Revision.objects.filter(document=document)
+        .select_related("author", "parent")
+        .defer("source", "added_triples", "removed_triples")
+        .order_by("-number")
+    )
 
 
 def revision_get(*, document: Document, number: int) -> Revision:
@@ -87,16 +97,28 @@ def revision_diff(*, document: Document, from_number: int, to_number: int) -> Gr
     """Triple-level (readable, blank-node aware) and text differences between two revisions."""
     old = revision_get(document=document, number=from_number)
     new = revision_get(document=document, number=to_number)
-    return graph_diff(revision_graph(old), revision_graph(new), old_text=old.source, new_text=new.source,
-                      old_name=f"{document.slug}@{from_number}", new_name=f"{document.slug}@{to_number}")
+    return graph_diff(
+        revision_graph(old),
+        revision_graph(new),
+        old_text=old.source,
+        new_text=new.source,
+        old_name=f"{document.slug}@{from_number}",
+        new_name=f"{document.slug}@{to_number}",
+    )
 
 
 def revision_diff_with_source(*, revision: Revision, source: bytes | str, format: str | None = None) -> GraphDiff:
     """What an unsaved text changes against a stored revision (the conflict page: "your text vs
     the newer revision"). Raises DocumentParseError when the text does not parse."""
     parsed = source_parse(source=source, format=format, name="your edit", slug=revision.document.slug)
-    return graph_diff(revision_graph(revision), parsed.graph, old_text=revision.source, new_text=parsed.text,
-                      old_name=f"{revision.document.slug}@{revision.number}", new_name="your edit")
+    return graph_diff(
+        revision_graph(revision),
+        parsed.graph,
+        old_text=revision.source,
+        new_text=parsed.text,
+        old_name=f"{revision.document.slug}@{revision.number}",
+        new_name="your edit",
+    )
 
 
 def revision_serialize(*, revision: Revision, format: str | RdfFormat) -> tuple[bytes, str]:
@@ -116,8 +138,9 @@ def revision_serialize(*, revision: Revision, format: str | RdfFormat) -> tuple[
     return data, fmt.content_type
 
 
-def document_threads(*, document: Document, status: str | None = None,
-                     entity_iri: str | None = None) -> QuerySet[DiscussionThread]:
+def document_threads(
+    *, document: Document, status: str | None = None, entity_iri: str | None = None
+) -> QuerySet[DiscussionThread]:
     threads = DiscussionThread.objects.filter(document=document).select_related("author")
     if status:
         threads = threads.filter(status=status)

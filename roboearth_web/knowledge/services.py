@@ -3,6 +3,7 @@
 All functions are keyword-only. A source is validated (safely parsed) before anything is stored,
 so a parse error leaves the database untouched.
 """
+
 from __future__ import annotations
 
 import functools
@@ -20,17 +21,34 @@ from django.utils.text import slugify
 
 from planner.owl.diff import graph_diff
 from planner.owl.formats import format_named, guess_format
-from planner.owl.imports import ImportTarget, file_name as iri_file_name, normalize_iri, resolve_import
+from planner.owl.imports import ImportTarget, normalize_iri, resolve_import
+from planner.owl.imports import file_name as iri_file_name
 from planner.owl.kinds import guess_kind
 from planner.owl.parsing import OwlParseError, parse_rdf
 from planner.owl.summary import OntologySummary, summarize
 
-from .exceptions import (DocumentParseError, InvalidInputError, RevisionNotFoundError, SlugTakenError,
-                         StaleRevisionError)
-from .models import (KINDS, ROLES, Comment, DefinedEntity, DiscussionThread, Document, DocumentRole,
-                     OntologyImport, Revision)
-from .permissions import (can_admin, can_edit, can_view, check_can_admin, check_can_edit,  # noqa: F401
-                          check_can_view, role_of)
+from .exceptions import DocumentParseError, InvalidInputError, RevisionNotFoundError, SlugTakenError, StaleRevisionError
+from .models import (
+    KINDS,
+    ROLES,
+    Comment,
+    DefinedEntity,
+    DiscussionThread,
+    Document,
+    DocumentRole,
+    OntologyImport,
+    Revision,
+)
+# re-exported: callers ask the knowledge base's services, the rules live in permissions.py
+from .permissions import (  # noqa: F401
+    can_admin,
+    can_edit,
+    can_view,
+    check_can_admin,
+    check_can_edit,
+    check_can_view,
+    role_of,
+)
 
 DEFAULT_BASE_IRI = "http://roboearth-deliberation.org/kb/documents/"
 
@@ -68,8 +86,9 @@ def _decode(source: bytes | str) -> tuple[str, str, bytes]:
             return raw.decode(encoding), encoding, raw
         except (LookupError, UnicodeDecodeError):
             pass
-    raise DocumentParseError(OwlParseError(
-        "the file is not UTF-8 text (and declares no encoding that decodes it); save it as UTF-8"))
+    raise DocumentParseError(
+        OwlParseError("the file is not UTF-8 text (and declares no encoding that decodes it); save it as UTF-8")
+    )
 
 
 def document_base_iri(slug: str) -> str:
@@ -77,8 +96,9 @@ def document_base_iri(slug: str) -> str:
     return getattr(settings, "KB_DOCUMENT_BASE_IRI", DEFAULT_BASE_IRI) + slug
 
 
-def source_parse(*, source: bytes | str, format: str | None = None, name: str = "<upload>",
-                 slug: str = "document") -> ParsedSource:
+def source_parse(
+    *, source: bytes | str, format: str | None = None, name: str = "<upload>", slug: str = "document"
+) -> ParsedSource:
     """Validate ``source`` (raises DocumentParseError) and derive what a revision stores."""
     text, encoding, raw = _decode(source)
     if format:
@@ -89,12 +109,23 @@ def source_parse(*, source: bytes | str, format: str | None = None, name: str = 
     else:
         fmt = guess_format(raw, name)
     try:
-        graph = parse_rdf(raw, format=fmt, source=name, base_iri=document_base_iri(slug),
-                          max_bytes=getattr(settings, "KB_MAX_UPLOAD_BYTES", None))
+        graph = parse_rdf(
+            raw,
+            format=fmt,
+            source=name,
+            base_iri=document_base_iri(slug),
+            max_bytes=getattr(settings, "KB_MAX_UPLOAD_BYTES", None),
+        )
     except OwlParseError as exc:
         raise DocumentParseError(exc) from None
-    return ParsedSource(text=text, encoding=encoding, format=fmt, sha256=hashlib.sha256(raw).hexdigest(),
-                        graph=graph, summary=summarize(graph))
+    return ParsedSource(
+        text=text,
+        encoding=encoding,
+        format=fmt,
+        sha256=hashlib.sha256(raw).hexdigest(),
+        graph=graph,
+        summary=summarize(graph),
+    )
 
 
 def revision_graph(revision: Revision) -> rdflib.Graph:
@@ -108,8 +139,9 @@ def revision_graph(revision: Revision) -> rdflib.Graph:
 @functools.lru_cache(maxsize=16)
 def _cached_graph(sha256: str, format: str, slug: str, revision_pk: int) -> rdflib.Graph:
     revision = Revision.objects.get(pk=revision_pk)
-    return parse_rdf(revision.source_bytes, format=format, source=f"{slug}@{revision.number}",
-                     base_iri=document_base_iri(slug))
+    return parse_rdf(
+        revision.source_bytes, format=format, source=f"{slug}@{revision.number}", base_iri=document_base_iri(slug)
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -121,16 +153,27 @@ def _check_kind(kind: str) -> None:
         raise InvalidInputError(f"unknown kind {kind!r}; use one of: {', '.join(KINDS)}", field="kind")
 
 
-def document_create(*, owner, kind: str | None, slug: str, title: str, source: bytes | str,
-                    format: str | None = None, description: str = "", message: str = "Initial revision",
-                    is_public: bool = True, source_name: str | None = None) -> Document:
+def document_create(
+    *,
+    owner,
+    kind: str | None,
+    slug: str,
+    title: str,
+    source: bytes | str,
+    format: str | None = None,
+    description: str = "",
+    message: str = "Initial revision",
+    is_public: bool = True,
+    source_name: str | None = None,
+) -> Document:
     """A new document with its first revision. ``kind=None`` guesses the kind from the content."""
     if owner is None or not owner.is_authenticated:
         raise InvalidInputError("log in to create documents", field="owner")
     slug = slug.strip()
     if not slug or slugify(slug) != slug.lower() or len(slug) > 120:
-        raise InvalidInputError(f"{slug!r} is not a valid identifier: use letters, digits, '-' and '_' "
-                                "(at most 120)", field="slug")
+        raise InvalidInputError(
+            f"{slug!r} is not a valid identifier: use letters, digits, '-' and '_' (at most 120)", field="slug"
+        )
     if kind is not None:
         _check_kind(kind)
     if not title.strip():
@@ -138,20 +181,43 @@ def document_create(*, owner, kind: str | None, slug: str, title: str, source: b
     if Document.objects.filter(slug=slug).exists():
         raise SlugTakenError(slug)
     parsed = source_parse(source=source, format=format, name=source_name or slug, slug=slug)
-    return _document_store(owner=owner, kind=kind, slug=slug, title=title, parsed=parsed, description=description,
-                           message=message, is_public=is_public)
+    return _document_store(
+        owner=owner,
+        kind=kind,
+        slug=slug,
+        title=title,
+        parsed=parsed,
+        description=description,
+        message=message,
+        is_public=is_public,
+    )
 
 
-def _document_store(*, owner, kind: str | None, slug: str, title: str, parsed: ParsedSource, description: str,
-                    message: str, is_public: bool) -> Document:
+def _document_store(
+    *,
+    owner,
+    kind: str | None,
+    slug: str,
+    title: str,
+    parsed: ParsedSource,
+    description: str,
+    message: str,
+    is_public: bool,
+) -> Document:
     try:
         with transaction.atomic():
             document = Document.objects.create(
-                slug=slug, kind=kind or guess_kind(parsed.graph), title=title.strip(), description=description,
-                owner=owner, is_public=is_public)
+                slug=slug,
+                kind=kind or guess_kind(parsed.graph),
+                title=title.strip(),
+                description=description,
+                owner=owner,
+                is_public=is_public,
+            )
             DocumentRole.objects.create(document=document, user=owner, role="owner", granted_by=owner)
-            _revision_store(document=document, author=owner, parsed=parsed, message=message, parent=None,
-                            parent_graph=None)
+            _revision_store(
+                document=document, author=owner, parsed=parsed, message=message, parent=None, parent_graph=None
+            )
     except IntegrityError:
         if Document.objects.filter(slug=slug).exists():  # someone took the slug meanwhile
             raise SlugTakenError(slug) from None
@@ -159,8 +225,15 @@ def _document_store(*, owner, kind: str | None, slug: str, title: str, parsed: P
     return document
 
 
-def revision_create(*, document: Document, author, source: bytes | str, format: str | None = None,
-                    message: str, base_revision_number: int | None) -> Revision:
+def revision_create(
+    *,
+    document: Document,
+    author,
+    source: bytes | str,
+    format: str | None = None,
+    message: str,
+    base_revision_number: int | None,
+) -> Revision:
     """A new current revision of ``document``.
 
     ``base_revision_number`` is the revision the author edited. If it is not the current one the
@@ -169,19 +242,27 @@ def revision_create(*, document: Document, author, source: bytes | str, format: 
     """
     check_can_edit(author, document)
     parsed = source_parse(source=source, format=format, name=document.slug, slug=document.slug)
-    return _revision_create(document=document, author=author, parsed=parsed, message=message,
-                            base_revision_number=base_revision_number)
+    return _revision_create(
+        document=document, author=author, parsed=parsed, message=message, base_revision_number=base_revision_number
+    )
 
 
-def _revision_create(*, document: Document, author, parsed: ParsedSource, message: str,
-                     base_revision_number: int | None) -> Revision:
+def _revision_create(
+    *, document: Document, author, parsed: ParsedSource, message: str, base_revision_number: int | None
+) -> Revision:
     with transaction.atomic():
         locked = Document.objects.select_for_update().get(pk=document.pk)
         current = locked.current_revision
         if base_revision_number is not None and (current is None or current.number != base_revision_number):
             raise StaleRevisionError(locked, base_revision_number, current)
-        revision = _revision_store(document=locked, author=author, parsed=parsed, message=message,
-                                   parent=current, parent_graph=revision_graph(current) if current else None)
+        revision = _revision_store(
+            document=locked,
+            author=author,
+            parsed=parsed,
+            message=message,
+            parent=current,
+            parent_graph=revision_graph(current) if current else None,
+        )
     document.refresh_from_db()
     return revision
 
@@ -193,13 +274,25 @@ def revision_revert(*, document: Document, author, to_number: int, message: str 
     if target is None:
         raise RevisionNotFoundError(document, to_number)
     current_number = document.current_revision.number if document.current_revision_id else None
-    return revision_create(document=document, author=author, source=target.source_bytes, format=target.format,
-                           message=message or f"Revert to revision {to_number}",
-                           base_revision_number=current_number)
+    return revision_create(
+        document=document,
+        author=author,
+        source=target.source_bytes,
+        format=target.format,
+        message=message or f"Revert to revision {to_number}",
+        base_revision_number=current_number,
+    )
 
 
-def document_update(*, document: Document, user, title: str | None = None, description: str | None = None,
-                    is_public: bool | None = None, kind: str | None = None) -> Document:
+def document_update(
+    *,
+    document: Document,
+    user,
+    title: str | None = None,
+    description: str | None = None,
+    is_public: bool | None = None,
+    kind: str | None = None,
+) -> Document:
     """Change a document's metadata (not its content: that is a revision)."""
     check_can_edit(user, document)
     if kind is not None:
@@ -218,24 +311,44 @@ def document_update(*, document: Document, user, title: str | None = None, descr
     return document
 
 
-def _revision_store(*, document: Document, author, parsed: ParsedSource, message: str, parent: Revision | None,
-                    parent_graph: rdflib.Graph | None) -> Revision:
+def _revision_store(
+    *,
+    document: Document,
+    author,
+    parsed: ParsedSource,
+    message: str,
+    parent: Revision | None,
+    parent_graph: rdflib.Graph | None,
+) -> Revision:
     diff = graph_diff(parent_graph, parsed.graph)
     revision = Revision.objects.create(
-        document=document, number=(parent.number + 1) if parent else 1, parent=parent, author=author,
-        message=message[:500], source=parsed.text, source_encoding=parsed.encoding, format=parsed.format,
-        sha256=parsed.sha256, triple_count=len(parsed.graph), added_count=diff.added_count,
-        removed_count=diff.removed_count, added_triples=diff.added_ntriples, removed_triples=diff.removed_ntriples)
+        document=document,
+        number=(parent.number + 1) if parent else 1,
+        parent=parent,
+        author=author,
+        message=message[:500],
+        source=parsed.text,
+        source_encoding=parsed.encoding,
+        format=parsed.format,
+        sha256=parsed.sha256,
+        triple_count=len(parsed.graph),
+        added_count=diff.added_count,
+        removed_count=diff.removed_count,
+        added_triples=diff.added_ntriples,
+        removed_triples=diff.removed_ntriples,
+    )
     DefinedEntity.objects.bulk_create(
         DefinedEntity(document=document, revision=revision, iri=e.iri, entity_kind=e.kind, label=e.label[:500])
-        for e in parsed.summary.entities)
+        for e in parsed.summary.entities
+    )
     document.current_revision = revision
     document.ontology_iri = parsed.summary.ontology_iri
     document.file_name = iri_file_name(parsed.summary.ontology_iri)[:255] if parsed.summary.ontology_iri else ""
     document.save(update_fields=["current_revision", "ontology_iri", "file_name", "updated_at"])
     targets = import_targets()
     OntologyImport.objects.bulk_create(
-        _resolved_import(revision, iri, targets, exclude=document.pk) for iri in parsed.summary.imports)
+        _resolved_import(revision, iri, targets, exclude=document.pk) for iri in parsed.summary.imports
+    )
     _reresolve_imports_for(document, targets)
     return revision
 
@@ -247,15 +360,16 @@ def _revision_store(*, document: Document, author, parsed: ParsedSource, message
 def import_targets() -> list[ImportTarget]:
     """Every document with an ontology IRI, in resolution preference order: supporting
     ontologies first, then the oldest (the first to claim an IRI keeps it)."""
-    rows = (Document.objects.exclude(ontology_iri="").order_by("id").values_list("id", "ontology_iri", "kind"))
+    rows = Document.objects.exclude(ontology_iri="").order_by("id").values_list("id", "ontology_iri", "kind")
     ordered = sorted(rows, key=lambda r: (r[2] != "ontology", r[0]))
     return [ImportTarget(key=pk, ontology_iri=iri) for pk, iri, _ in ordered]
 
 
 def _resolved_import(revision: Revision, iri: str, targets: list[ImportTarget], exclude: int) -> OntologyImport:
     target, how = resolve_import(iri, [t for t in targets if t.key != exclude])
-    return OntologyImport(revision=revision, iri=iri[:2000], resolved_document_id=target.key if target else None,
-                          resolved_by=how)
+    return OntologyImport(
+        revision=revision, iri=iri[:2000], resolved_document_id=target.key if target else None, resolved_by=how
+    )
 
 
 def _reresolve_imports_for(document: Document, targets: list[ImportTarget]) -> None:
@@ -263,9 +377,13 @@ def _reresolve_imports_for(document: Document, targets: list[ImportTarget]) -> N
     if not document.ontology_iri:
         return
     stem = normalize_iri(document.ontology_iri)
-    candidates = OntologyImport.objects.filter(
-        Q(iri__startswith=stem) | (Q(iri__iendswith=document.file_name) if document.file_name else Q(pk__in=[])),
-    ).exclude(revision__document=document).select_related("revision")
+    candidates = (
+        OntologyImport.objects.filter(
+            Q(iri__startswith=stem) | (Q(iri__iendswith=document.file_name) if document.file_name else Q(pk__in=[])),
+        )
+        .exclude(revision__document=document)
+        .select_related("revision")
+    )
     for item in candidates:
         target, how = resolve_import(item.iri, [t for t in targets if t.key != item.revision.document_id])
         new_id = target.key if target else None
@@ -295,8 +413,16 @@ def _title_for(summary: OntologySummary, graph: rdflib.Graph, fallback: str) -> 
     return fallback
 
 
-def document_import(*, owner, source: bytes, file_name: str, kind: str | None = None, slug: str | None = None,
-                    message: str | None = None, is_public: bool = True) -> ImportResult:
+def document_import(
+    *,
+    owner,
+    source: bytes,
+    file_name: str,
+    kind: str | None = None,
+    slug: str | None = None,
+    message: str | None = None,
+    is_public: bool = True,
+) -> ImportResult:
     """Create a document from a file, or add a revision when the file changed; idempotent."""
     stem = PurePath(file_name).stem
     slug = slug or slugify(stem)[:120] or "document"
@@ -308,8 +434,15 @@ def document_import(*, owner, source: bytes, file_name: str, kind: str | None = 
         if kind is not None:
             _check_kind(kind)
         document = _document_store(
-            owner=owner, kind=kind, slug=slug, title=_title_for(parsed.summary, parsed.graph, stem), parsed=parsed,
-            description="", message=message or f"Imported from {file_name}", is_public=is_public)
+            owner=owner,
+            kind=kind,
+            slug=slug,
+            title=_title_for(parsed.summary, parsed.graph, stem),
+            parsed=parsed,
+            description="",
+            message=message or f"Imported from {file_name}",
+            is_public=is_public,
+        )
         return ImportResult(document, document.current_revision, created=True, changed=True)
     current = existing.current_revision
     relabel = kind is not None and existing.kind != kind
@@ -322,9 +455,13 @@ def document_import(*, owner, source: bytes, file_name: str, kind: str | None = 
             existing.save(update_fields=["kind", "updated_at"])
         return ImportResult(existing, current, created=False, changed=False)
     check_can_edit(owner, existing)
-    revision = _revision_create(document=existing, author=owner, parsed=parsed,
-                                message=message or f"Re-imported from {file_name}",
-                                base_revision_number=current.number if current else None)
+    revision = _revision_create(
+        document=existing,
+        author=owner,
+        parsed=parsed,
+        message=message or f"Re-imported from {file_name}",
+        base_revision_number=current.number if current else None,
+    )
     existing.refresh_from_db()
     if relabel:  # the kind asked for holds for a changed file as for an unchanged one
         existing.kind = kind
@@ -340,8 +477,9 @@ def role_grant(*, document: Document, user, role: str, granted_by) -> DocumentRo
     check_can_admin(granted_by, document)
     if role not in ROLES:
         raise InvalidInputError(f"unknown role {role!r}; use one of: {', '.join(ROLES)}", field="role")
-    grant, _ = DocumentRole.objects.update_or_create(document=document, user=user,
-                                                     defaults={"role": role, "granted_by": granted_by})
+    grant, _ = DocumentRole.objects.update_or_create(
+        document=document, user=user, defaults={"role": role, "granted_by": granted_by}
+    )
     document._role_cache = {}
     return grant
 
@@ -368,8 +506,9 @@ def thread_create(*, document: Document, author, title: str, body: str, entity_i
     if not body.strip():
         raise InvalidInputError("say something in the first comment", field="body")
     with transaction.atomic():
-        thread = DiscussionThread.objects.create(document=document, author=author, title=title.strip()[:300],
-                                                 entity_iri=entity_iri.strip()[:2000])
+        thread = DiscussionThread.objects.create(
+            document=document, author=author, title=title.strip()[:300], entity_iri=entity_iri.strip()[:2000]
+        )
         Comment.objects.create(thread=thread, author=author, body=body)
     return thread
 
@@ -389,8 +528,9 @@ def thread_set_status(*, thread: DiscussionThread, user, status: str) -> Discuss
     """Open or close a discussion: its author or anyone who may edit the document."""
     if status not in ("open", "closed"):
         raise InvalidInputError(f"unknown status {status!r}; use open or closed", field="status")
-    if not (user is not None and user.is_authenticated and (user.pk == thread.author_id
-                                                             or can_edit(user, thread.document))):
+    if not (
+        user is not None and user.is_authenticated and (user.pk == thread.author_id or can_edit(user, thread.document))
+    ):
         raise PermissionDenied("only the discussion's author or the document's editors may open or close it")
     thread.status = status
     thread.save(update_fields=["status"])

@@ -5,10 +5,12 @@ asks ``check_can_view/edit/admin`` (the knowledge base's rules, not ours), and t
 login redirect for anonymous visitors or a 403 page for signed-in users without the role. The view
 then receives the document instead of the slug.
 """
+
 from __future__ import annotations
 
 import functools
-from typing import Callable, Literal
+from collections.abc import Callable
+from typing import Literal
 
 from django.contrib.auth.views import redirect_to_login
 from django.core.exceptions import ObjectDoesNotExist

@@ -4,6 +4,7 @@ The formats themselves (names, media types, extensions, aliases) are ``planner.o
 table, shared with uploads and the REST API. ``None`` means "the source exactly as it was
 uploaded", which is what a plain link or a browser's ``Accept: text/html, */*`` gets.
 """
+
 from __future__ import annotations
 
 from planner.owl.formats import FORMATS, RdfFormat, UnknownFormatError, format_for_content_type, format_named

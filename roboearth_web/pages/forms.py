@@ -3,6 +3,7 @@
 A form never parses OWL: a parse error is the knowledge base's verdict (``DocumentParseError``) and is
 shown by the view next to the user's unchanged text.
 """
+
 from __future__ import annotations
 
 from django import forms
@@ -51,8 +52,14 @@ def _check_size(text: str, *, name: str) -> None:
 
 
 class SearchForm(forms.Form):
-    q = forms.CharField(required=False, label="Search", max_length=500, widget=forms.TextInput(attrs={
-        "type": "search", "placeholder": "Title, label or IRI, e.g. PuttingSomethingSomewhere"}))
+    q = forms.CharField(
+        required=False,
+        label="Search",
+        max_length=500,
+        widget=forms.TextInput(
+            attrs={"type": "search", "placeholder": "Title, label or IRI, e.g. PuttingSomethingSomewhere"}
+        ),
+    )
     kind = forms.ChoiceField(required=False, choices=[("", "All kinds")] + list(KIND_CHOICES))
 
 
@@ -60,18 +67,21 @@ class DocumentUploadForm(forms.Form):
     """A new document: its identity, and its first revision from a file or pasted text."""
 
     kind = forms.ChoiceField(choices=[("", "Detect from the content")] + list(KIND_CHOICES), required=False)
-    title = forms.CharField(max_length=200, required=False,
-                            help_text="Leave empty to use the file name.")
-    slug = forms.SlugField(max_length=120, required=False,
-                           help_text="The stable identifier in URLs; derived from the title when empty.")
+    title = forms.CharField(max_length=200, required=False, help_text="Leave empty to use the file name.")
+    slug = forms.SlugField(
+        max_length=120, required=False, help_text="The stable identifier in URLs; derived from the title when empty."
+    )
     description = forms.CharField(required=False, widget=forms.Textarea(attrs={"rows": 3}))
     format = forms.ChoiceField(choices=FORMAT_CHOICES, required=False)
     file = forms.FileField(required=False, label="Upload a file")
-    source = forms.CharField(required=False, strip=False, label="or paste the source",
-                             widget=forms.Textarea(attrs={"class": "source-editor", "rows": 18, "spellcheck": "false"}))
+    source = forms.CharField(
+        required=False,
+        strip=False,
+        label="or paste the source",
+        widget=forms.Textarea(attrs={"class": "source-editor", "rows": 18, "spellcheck": "false"}),
+    )
     is_public = forms.BooleanField(required=False, initial=True, label="Public (anyone may read it)")
-    message = forms.CharField(max_length=500, required=False, initial="Initial revision",
-                              label="Revision message")
+    message = forms.CharField(max_length=500, required=False, initial="Initial revision", label="Revision message")
 
     def clean(self):
         data = super().clean()
@@ -83,9 +93,13 @@ class DocumentUploadForm(forms.Form):
             raise forms.ValidationError("Upload a file or paste the OWL source.")
         if upload:
             if upload.size > max_upload_bytes():
-                self.add_error("file", forms.ValidationError(
-                    f"{upload.name} is {upload.size:,} bytes; the knowledge base accepts at most "
-                    f"{max_upload_bytes():,} bytes (setting KB_MAX_UPLOAD_BYTES)."))
+                self.add_error(
+                    "file",
+                    forms.ValidationError(
+                        f"{upload.name} is {upload.size:,} bytes; the knowledge base accepts at most "
+                        f"{max_upload_bytes():,} bytes (setting KB_MAX_UPLOAD_BYTES)."
+                    ),
+                )
                 return data
             data["source_data"] = upload.read()  # bytes: the knowledge base decodes them
             data["source_text"] = text_for_display(data["source_data"])
@@ -123,8 +137,10 @@ class RevisionEditForm(forms.Form):
     """A new revision typed in the browser. ``base_revision`` is the revision the user started from:
     the knowledge base refuses the save when someone else saved in between."""
 
-    source = forms.CharField(strip=False, widget=forms.Textarea(
-        attrs={"class": "source-editor", "rows": 30, "spellcheck": "false", "wrap": "off"}))
+    source = forms.CharField(
+        strip=False,
+        widget=forms.Textarea(attrs={"class": "source-editor", "rows": 30, "spellcheck": "false", "wrap": "off"}),
+    )
     message = forms.CharField(max_length=500, label="What changed and why")
     format = forms.ChoiceField(choices=FORMAT_CHOICES, required=False)
     base_revision = forms.IntegerField(widget=forms.HiddenInput, min_value=1)
@@ -147,10 +163,15 @@ class RevisionEditForm(forms.Form):
     def clean(self):
         data = super().clean()
         current = self.current
-        if (current is not None and data.get("base_revision") == current.number
-                and data.get("source") == current.source and data.get("format") in (None, current.format)):
+        if (
+            current is not None
+            and data.get("base_revision") == current.number
+            and data.get("source") == current.source
+            and data.get("format") in (None, current.format)
+        ):
             raise forms.ValidationError(
-                f"Your text is identical to revision {current.number}; there is nothing to save.")
+                f"Your text is identical to revision {current.number}; there is nothing to save."
+            )
         return data
 
 
@@ -216,8 +237,12 @@ class RoleRevokeForm(forms.Form):
 
 class ThreadForm(forms.Form):
     title = forms.CharField(max_length=200)
-    entity_iri = forms.CharField(max_length=1000, required=False, label="About the entity (IRI, optional)",
-                                 widget=forms.TextInput(attrs={"list": "entity-iris", "class": "iri"}))
+    entity_iri = forms.CharField(
+        max_length=1000,
+        required=False,
+        label="About the entity (IRI, optional)",
+        widget=forms.TextInput(attrs={"list": "entity-iris", "class": "iri"}),
+    )
     body = forms.CharField(widget=forms.Textarea(attrs={"rows": 5}), label="First comment")
 
 

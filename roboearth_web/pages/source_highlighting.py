@@ -6,6 +6,7 @@ several times the source's size; above ``KB_HIGHLIGHT_MAX_BYTES`` (settings, def
 source is shown as numbered plain text instead. Revisions are immutable, so the markup of the last
 few sources shown is kept per process (a small LRU: a few megabytes each at most).
 """
+
 from __future__ import annotations
 
 import functools
@@ -16,8 +17,8 @@ from django.utils.html import escape
 from django.utils.safestring import SafeString, mark_safe
 from pygments import highlight
 from pygments.formatters import HtmlFormatter
-from pygments.lexers import JsonLdLexer, TurtleLexer, XmlLexer
 from pygments.lexer import Lexer
+from pygments.lexers import JsonLdLexer, TurtleLexer, XmlLexer
 
 DEFAULT_HIGHLIGHT_MAX_BYTES = 512 * 1024
 CSS_CLASS = "source"
@@ -80,11 +81,13 @@ def _plain_html(source: str) -> str:
     return f'<div class="{CSS_CLASS} plain"><pre>{rows}</pre></div>'
 
 
-REGENERATE = ('.venv/bin/python -c "from roboearth_web.pages.source_highlighting import pygments_stylesheet; '
-              'print(pygments_stylesheet(), end=\'\')" > static/css/pygments.css')
+REGENERATE = (
+    '.venv/bin/python -c "from roboearth_web.pages.source_highlighting import pygments_stylesheet; '
+    "print(pygments_stylesheet(), end='')\" > static/css/pygments.css"
+)
 
 
 def pygments_stylesheet() -> str:
     """static/css/pygments.css: the colour rules for ``.source`` (a test checks the file is current)."""
     rules = HtmlFormatter(style="default", cssclass=CSS_CLASS).get_style_defs(f".{CSS_CLASS}")
-    return f"/* Generated from Pygments' \"default\" style; regenerate with:\n   {REGENERATE} */\n{rules}\n"
+    return f'/* Generated from Pygments\' "default" style; regenerate with:\n   {REGENERATE} */\n{rules}\n'

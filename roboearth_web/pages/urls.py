@@ -1,4 +1,5 @@
 """Browser pages of the knowledge base (included at the site root)."""
+
 from django.urls import path
 
 from .views import discussions, document_settings, documents, revisions, roles
@@ -14,14 +15,14 @@ urlpatterns = [
     path("documents/<slug:slug>/history/", revisions.revision_history, name="revision-history"),
     path("documents/<slug:slug>/diff/", revisions.revision_diff, name="revision-diff"),
     path("documents/<slug:slug>/revisions/<int:number>/", revisions.revision_detail, name="revision-detail"),
-    path("documents/<slug:slug>/revisions/<int:number>/download/", documents.document_download,
-         name="revision-download"),
+    path(
+        "documents/<slug:slug>/revisions/<int:number>/download/", documents.document_download, name="revision-download"
+    ),
     path("documents/<slug:slug>/revisions/<int:number>/revert/", revisions.revision_revert, name="revision-revert"),
     path("documents/<slug:slug>/settings/", document_settings.document_settings, name="document-settings"),
     path("documents/<slug:slug>/roles/", roles.document_roles, name="document-roles"),
     path("documents/<slug:slug>/roles/revoke/", roles.document_role_revoke, name="document-role-revoke"),
     path("documents/<slug:slug>/discussions/", discussions.thread_list, name="thread-list"),
     path("documents/<slug:slug>/discussions/<int:thread_id>/", discussions.thread_detail, name="thread-detail"),
-    path("documents/<slug:slug>/discussions/<int:thread_id>/status/", discussions.thread_status,
-         name="thread-status"),
+    path("documents/<slug:slug>/discussions/<int:thread_id>/status/", discussions.thread_status, name="thread-status"),
 ]

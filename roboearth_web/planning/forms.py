@@ -6,7 +6,9 @@ class PlanRequestForm(forms.Form):
     robot = forms.CharField(label="Robot (individual IRI)", max_length=2000)
     environment = forms.CharField(label="Environment (semantic map IRI)", max_length=2000)
     params = forms.CharField(
-        label="Parameters", required=False, widget=forms.Textarea(attrs={"rows": 2}),
+        label="Parameters",
+        required=False,
+        widget=forms.Textarea(attrs={"rows": 2}),
         help_text="optional, one PROPERTY=IRI per line, e.g. knowrob:objectActedOn=world:coke1",
     )
 

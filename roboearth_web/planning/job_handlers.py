@@ -1,4 +1,5 @@
 """The "plan" job: a plan run in the background, with the pipeline's stages as progress."""
+
 from roboearth_web.jobs.handlers import JobError, register
 
 from .services import PlanRequestError, plan_run_create
@@ -17,13 +18,23 @@ def plan_job(params: dict, progress, user=None) -> dict:
         progress(_STAGES.get(stage, 0.5), f"{stage}: {nodes} nodes expanded" if nodes is not None else stage)
 
     try:
-        run = plan_run_create(task_iri=params["task"], robot_iri=params["robot"],
-                              environment_iri=params["environment"], params=params.get("params") or {},
-                              progress=report, user=user)
+        run = plan_run_create(
+            task_iri=params["task"],
+            robot_iri=params["robot"],
+            environment_iri=params["environment"],
+            params=params.get("params") or {},
+            progress=report,
+            user=user,
+        )
     except PlanRequestError as exc:
         raise JobError(str(exc)) from exc
-    return {"plan_run": run.pk, "executable": run.executable, "plans": len(run.plans), "chosen": run.chosen,
-            "missing": run.missing}
+    return {
+        "plan_run": run.pk,
+        "executable": run.executable,
+        "plans": len(run.plans),
+        "chosen": run.chosen,
+        "missing": run.missing,
+    }
 
 
 @register("simulate")
@@ -40,10 +51,14 @@ def simulate_job(params: dict, progress, user=None) -> dict:
         progress((k - 1) / max(n, 1), f"step {k} of {n}: ({' '.join(map(str, step))})")
 
     try:
-        sim = simulation_run_create(plan_run=plan_run, plan_index=params.get("plan_index"), progress=report,
-                                    user=user)
+        sim = simulation_run_create(plan_run=plan_run, plan_index=params.get("plan_index"), progress=report, user=user)
     except PlanRequestError as exc:
         raise JobError(str(exc)) from exc
     failed = next((s for s in sim.report["steps"] if s["outcome"] == "failed"), None)
-    return {"simulation_run": sim.pk, "plan_run": plan_run.pk, "success": sim.success,
-            "sim_time": sim.report["sim_time"], "failed_step": failed}
+    return {
+        "simulation_run": sim.pk,
+        "plan_run": plan_run.pk,
+        "success": sim.success,
+        "sim_time": sim.report["sim_time"],
+        "failed_step": failed,
+    }

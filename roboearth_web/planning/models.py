@@ -1,5 +1,6 @@
 """A plan run: one request of the deliberation pipeline and its whole answer, reproducible because it
 names the revisions it read."""
+
 from django.conf import settings
 from django.db import models
 

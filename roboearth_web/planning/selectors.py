@@ -3,6 +3,7 @@
 The planner gets exactly the knowledge a request names -- the documents that define the task, the
 robot and the environment, every HTN annotation document, and everything those import (resolved
 inside the knowledge base) -- always at their current revisions, and the run records which."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -63,8 +64,11 @@ def planning_revisions(*, task_iri: str, robot_iri: str, environment_iri: str, u
     read (someone's private annotations never shape another person's plans); the named documents and
     their imports are returned regardless, for ``check_can_plan`` to judge."""
     named = [document_defining(iri=iri) for iri in (task_iri, robot_iri, environment_iri)]
-    annotations = [d for d in Document.objects.filter(kind="annotation", current_revision__isnull=False).order_by("slug")
-                   if user is None or can_view(user, d)]
+    annotations = [
+        d
+        for d in Document.objects.filter(kind="annotation", current_revision__isnull=False).order_by("slug")
+        if user is None or can_view(user, d)
+    ]
     ordered = list(dict.fromkeys(named + annotations))
     return import_closure(ordered)
 
@@ -91,12 +95,17 @@ def recipe_feasibility(*, document: Document, user=None) -> dict[str, list[Robot
     may read), whether it can execute the recipe, and what it misses (capabilities and components,
     like KnowRob's ``action_feasible_on_robot``). Documents the user may not read take no part, so a
     private axiom never decides a verdict someone else sees."""
-    robots = [d for d in Document.objects.filter(kind="robot", current_revision__isnull=False).order_by("slug")
-              if user is None or can_view(user, d)]
+    robots = [
+        d
+        for d in Document.objects.filter(kind="robot", current_revision__isnull=False).order_by("slug")
+        if user is None or can_view(user, d)
+    ]
     revisions = [r for r in import_closure([document, *robots]) if user is None or can_view(user, r.document)]
     kb = DELIBERATION.knowledge(revision_sources(revisions))
     defined = set(
-        DefinedEntity.objects.filter(revision=document.current_revision, entity_kind="class").values_list("iri", flat=True)
+        DefinedEntity.objects.filter(revision=document.current_revision, entity_kind="class").values_list(
+            "iri", flat=True
+        )
     )
     robot_docs = {
         e.iri: e.document
@@ -109,7 +118,8 @@ def recipe_feasibility(*, document: Document, user=None) -> dict[str, list[Robot
         if str(recipe) not in defined:
             continue
         out[str(recipe)] = [
-            RobotFeasibility(str(robot), robot_docs.get(str(robot)), match(kb, recipe, robot)) for robot in robots_in(kb)
+            RobotFeasibility(str(robot), robot_docs.get(str(robot)), match(kb, recipe, robot))
+            for robot in robots_in(kb)
         ]
     return out
 
@@ -117,8 +127,11 @@ def recipe_feasibility(*, document: Document, user=None) -> dict[str, list[Robot
 def plan_form_choices(*, user) -> dict[str, list[str]]:
     """Robots and environments the knowledge base describes, from documents ``user`` may read: the
     plan form's suggestions."""
-    docs = [d for d in Document.objects.filter(kind__in=("robot", "environment"), current_revision__isnull=False)
-            if can_view(user, d)]
+    docs = [
+        d
+        for d in Document.objects.filter(kind__in=("robot", "environment"), current_revision__isnull=False)
+        if can_view(user, d)
+    ]
     revisions = [r for r in import_closure(docs) if can_view(user, r.document)]
     kb = DELIBERATION.knowledge(revision_sources(revisions))
     return {
@@ -134,5 +147,8 @@ def plan_run_list(*, user, limit: int = 200) -> list:
     runs = list(PlanRun.objects.select_related("created_by")[:limit])
     slugs = {r["slug"] for run in runs for r in run.revisions if isinstance(r, dict) and r.get("slug")}
     readable = {d.slug: can_view(user, d) for d in Document.objects.filter(slug__in=slugs)}
-    return [run for run in runs
-            if all(readable.get(r["slug"], True) for r in run.revisions if isinstance(r, dict) and r.get("slug"))]
+    return [
+        run
+        for run in runs
+        if all(readable.get(r["slug"], True) for r in run.revisions if isinstance(r, dict) and r.get("slug"))
+    ]

@@ -1,13 +1,13 @@
 """Plan runs: resolve the knowledge a request names, run the deliberation pipeline, store the answer."""
+
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from django.core.exceptions import PermissionDenied
 
 from planner.deliberation.errors import DeliberationError
 from planner.deliberation.pipeline import DEFAULT as DELIBERATION
-
 from roboearth_web.knowledge.permissions import can_view
 
 from . import selectors
@@ -29,24 +29,29 @@ def check_can_plan(user, revisions) -> None:
     """A plan request may read only documents the user may read (named, imported or annotations)."""
     private = private_documents(user, [r.document for r in revisions])
     if private:
-        raise PlanRequestError(f"the planner would read {len(private)} private document(s) you may not read "
-                               f"({', '.join(private)}); ask their owners for a viewer role")
+        raise PlanRequestError(
+            f"the planner would read {len(private)} private document(s) you may not read "
+            f"({', '.join(private)}); ask their owners for a viewer role"
+        )
 
 
 def check_can_view_run(user, run: PlanRun) -> None:
     """A plan run shows (and its downloads contain) the knowledge of every document it read."""
     private = private_documents(user, selectors.plan_run_documents(run=run))
     if private:
-        raise PermissionDenied(f"this shows the private document(s) {', '.join(private)}, which you may not "
-                               "read; ask their owners for a viewer role")
+        raise PermissionDenied(
+            f"this shows the private document(s) {', '.join(private)}, which you may not "
+            "read; ask their owners for a viewer role"
+        )
 
 
 def plan_request_check(*, user, task_iri: str, robot_iri: str, environment_iri: str) -> None:
     """Refuse, before anything is queued, a request the user may not make or that names unknown
     knowledge (``PlanRequestError``)."""
     try:
-        revisions = selectors.planning_revisions(task_iri=task_iri, robot_iri=robot_iri,
-                                                 environment_iri=environment_iri, user=user)
+        revisions = selectors.planning_revisions(
+            task_iri=task_iri, robot_iri=robot_iri, environment_iri=environment_iri, user=user
+        )
     except selectors.UnknownKnowledgeError as exc:
         raise PlanRequestError(str(exc)) from exc
     check_can_plan(user, revisions)
@@ -76,8 +81,13 @@ def plan_run_create(
         if user is not None:
             check_can_plan(user, revisions)
         result = DELIBERATION.instantiate(
-            task_iri, robot_iri, environment_iri, selectors.revision_sources(revisions),
-            params=params, progress=progress, time_limit=time_limit,
+            task_iri,
+            robot_iri,
+            environment_iri,
+            selectors.revision_sources(revisions),
+            params=params,
+            progress=progress,
+            time_limit=time_limit,
         )
     except selectors.UnknownKnowledgeError as exc:
         raise PlanRequestError(str(exc)) from exc

@@ -5,6 +5,7 @@ Private documents stay private here too: the recipe page and the plan form name 
 the visitor may read, a plan request that would read a document the user may not read is refused, and
 a plan run (with its SHOP2 domain, problem and CRAM plan, all made from the documents it read) and its
 simulations are shown only to those who may read every document the run names."""
+
 from django.contrib.auth.decorators import login_required
 from django.contrib.auth.views import redirect_to_login
 from django.core.exceptions import PermissionDenied
@@ -15,8 +16,8 @@ from django.views.decorators.http import require_POST
 
 from roboearth_web.jobs.services import job_create
 from roboearth_web.knowledge.models import Document
-from roboearth_web.knowledge.selectors import document_get
 from roboearth_web.knowledge.permissions import can_view
+from roboearth_web.knowledge.selectors import document_get
 
 from . import selectors
 from .forms import PlanRequestForm
@@ -35,9 +36,16 @@ def recipe_page(request, slug: str):
     feasibility = selectors.recipe_feasibility(document=document, user=request.user)
     first_recipe = next(iter(feasibility), "")
     form = PlanRequestForm(initial={"task": first_recipe})
-    return render(request, "planning/recipe.html", {
-        "document": document, "feasibility": feasibility, "form": form, **selectors.plan_form_choices(user=request.user),
-    })
+    return render(
+        request,
+        "planning/recipe.html",
+        {
+            "document": document,
+            "feasibility": feasibility,
+            "form": form,
+            **selectors.plan_form_choices(user=request.user),
+        },
+    )
 
 
 @require_POST
@@ -47,29 +55,45 @@ def run_create(request):
     error = ""
     if form.is_valid():
         try:
-            plan_request_check(user=request.user, task_iri=form.cleaned_data["task"],
-                               robot_iri=form.cleaned_data["robot"], environment_iri=form.cleaned_data["environment"])
+            plan_request_check(
+                user=request.user,
+                task_iri=form.cleaned_data["task"],
+                robot_iri=form.cleaned_data["robot"],
+                environment_iri=form.cleaned_data["environment"],
+            )
         except PlanRequestError as exc:
             error = str(exc)
     if form.is_valid() and not error and "background" in request.POST:
-        job = job_create(kind="plan", user=request.user, params={
-            "task": form.cleaned_data["task"], "robot": form.cleaned_data["robot"],
-            "environment": form.cleaned_data["environment"], "params": form.cleaned_data["params"],
-        })
+        job = job_create(
+            kind="plan",
+            user=request.user,
+            params={
+                "task": form.cleaned_data["task"],
+                "robot": form.cleaned_data["robot"],
+                "environment": form.cleaned_data["environment"],
+                "params": form.cleaned_data["params"],
+            },
+        )
         return redirect("jobs:detail", pk=job.pk)
     if form.is_valid() and not error:
         try:
             run = plan_run_create(
-                task_iri=form.cleaned_data["task"], robot_iri=form.cleaned_data["robot"],
-                environment_iri=form.cleaned_data["environment"], params=form.cleaned_data["params"],
+                task_iri=form.cleaned_data["task"],
+                robot_iri=form.cleaned_data["robot"],
+                environment_iri=form.cleaned_data["environment"],
+                params=form.cleaned_data["params"],
                 user=request.user,
             )
         except PlanRequestError as exc:
             error = str(exc)
         else:
             return redirect("planning:run-detail", pk=run.pk)
-    return render(request, "planning/run_form.html", {"form": form, "error": error, **selectors.plan_form_choices(user=request.user)},
-                  status=400)
+    return render(
+        request,
+        "planning/run_form.html",
+        {"form": form, "error": error, **selectors.plan_form_choices(user=request.user)},
+        status=400,
+    )
 
 
 def run_new(request):
@@ -149,8 +173,10 @@ def _refuse_unless_readable(request, documents):
         return None
     if not request.user.is_authenticated:
         return redirect_to_login(request.get_full_path())
-    raise PermissionDenied(f"this shows the private document(s) {', '.join(private)}, which you may not read; "
-                           "ask their owners for a viewer role")
+    raise PermissionDenied(
+        f"this shows the private document(s) {', '.join(private)}, which you may not read; "
+        "ask their owners for a viewer role"
+    )
 
 
 def _refuse_unless_run_readable(request, run: PlanRun):

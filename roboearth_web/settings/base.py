@@ -1,4 +1,5 @@
 """Settings shared by every environment. Configuration comes from environment variables."""
+
 import os
 from pathlib import Path
 

@@ -1,4 +1,5 @@
 """Local development: the embedded defaults (SQLite file, in-process jobs), debug on."""
+
 from .base import *  # noqa: F403
 from .base import env_bool
 

@@ -1,4 +1,5 @@
 """Production: secrets and hosts must come from the environment; secure cookies."""
+
 import os
 
 from .base import *  # noqa: F403

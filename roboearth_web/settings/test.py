@@ -1,5 +1,6 @@
 """Tests: whatever DATABASE_URL/REDIS_URL the environment gives (CI: PostgreSQL and Redis),
 otherwise SQLite and the in-process worker. Fast password hashing."""
+
 import os
 
 from .base import *  # noqa: F403

@@ -4,7 +4,7 @@ module that runs it on that platform; an operator the platform cannot run is abs
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from ..platforms import Platform
 from . import arm_motion, button, gripper, navigation, tray

@@ -42,8 +42,11 @@ def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore
     base_yaw = math.atan2(base_dir[1], base_dir[0]) if approach_yaw is None else approach_yaw
     skip = {ctx.world.bodies[n] for n in ignore if n in ctx.world.bodies}
     skip |= {ctx.world.bodies[h.object] for h in ctx.holding.values()}
-    bodies = [b for b, info in ctx.world.info.items()
-              if info.kind in ("static", "door", "button", "dynamic") and b not in skip]
+    bodies = [
+        b
+        for b, info in ctx.world.info.items()
+        if info.kind in ("static", "door", "button", "dynamic") and b not in skip
+    ]
     best, clash = None, None
     seeds = [arm.ready or None, None, arm.park] + [tuple(v) for v in _random_seeds(ctx, arm)]
     offsets = (0, 0.5, -0.5, 1.0, -1.0, 1.6, -1.6, 2.2, -2.2, math.pi) if approach_yaw is None else (0, 0.3, -0.3)
@@ -59,8 +62,7 @@ def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore
             if ik.collides_with is not None:
                 clash = ctx.world.info[ik.collides_with].name
                 continue
-            pre = ctx.robot.solve_ik(arm, pre_pose(target, rot), rot, seed=ik.joints,
-                                     collision_bodies=bodies)
+            pre = ctx.robot.solve_ik(arm, pre_pose(target, rot), rot, seed=ik.joints, collision_bodies=bodies)
             if not (pre.ok(0.02, 0.15) and pre.collides_with is None):
                 pre = ctx.robot.solve_ik(arm, pre_pose(target, rot), rot, seed=seed, collision_bodies=bodies)
             if pre.ok(0.02, 0.15) and pre.collides_with is None:
@@ -68,10 +70,14 @@ def plan_reach(ctx: ExecutionContext, arm: ArmSpec, target, *, what: str, ignore
     x, y, z = target
     region = ctx.region or "its current place"
     if clash is not None and best is not None and best <= 0.01:
-        raise StepFailure(f"{what} at ({x:.2f}, {y:.2f}, {z:.2f}) is reachable by {arm.symbol} from {region} "
-                          f"only with the arm in contact with {clash}")
-    raise StepFailure(f"{what} at ({x:.2f}, {y:.2f}, {z:.2f}) is out of reach of {arm.symbol} from {region} "
-                      f"(closest IK solution misses it by {best * 100:.0f} cm)")
+        raise StepFailure(
+            f"{what} at ({x:.2f}, {y:.2f}, {z:.2f}) is reachable by {arm.symbol} from {region} "
+            f"only with the arm in contact with {clash}"
+        )
+    raise StepFailure(
+        f"{what} at ({x:.2f}, {y:.2f}, {z:.2f}) is out of reach of {arm.symbol} from {region} "
+        f"(closest IK solution misses it by {best * 100:.0f} cm)"
+    )
 
 
 def _random_seeds(ctx: ExecutionContext, arm: ArmSpec, n: int = 3):
@@ -143,8 +149,10 @@ def symbolic_target(ctx: ExecutionContext, arm: ArmSpec, pose_symbol: str):
     m = ctx.world.map
     sp = m.symbolic_poses.get(pose_symbol)
     if sp is None:
-        raise StepFailure(f"{pose_symbol!r} is not a symbolic pose of the map {m.source} "
-                          f"(known: {', '.join(sorted(m.symbolic_poses)) or 'none'})")
+        raise StepFailure(
+            f"{pose_symbol!r} is not a symbolic pose of the map {m.source} "
+            f"(known: {', '.join(sorted(m.symbolic_poses)) or 'none'})"
+        )
     held = ctx.holding.get(arm.symbol)
     if sp.relation == "in-center-of":
         pos, _ = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(sp.of))

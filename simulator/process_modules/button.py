@@ -16,8 +16,7 @@ def press_button(ctx: ExecutionContext, arm_symbol: str, button: str):
     held = ctx.holding.get(arm.symbol)
     if held is not None:
         others = [a.symbol for a in ctx.platform.arms if a.symbol not in ctx.holding]
-        hint = (f"press it with {others[0]}" if others else
-                f"put {held.object} down (or on the tray) first")
+        hint = f"press it with {others[0]}" if others else f"put {held.object} down (or on the tray) first"
         raise StepFailure(f"{arm.symbol} holds {held.object}: a button is pressed with a free end effector; {hint}")
     doors = [d for d in ctx.world.doors.values() if d.button == button]
     body = ctx.body_of(button)
@@ -35,8 +34,14 @@ def press_button(ctx: ExecutionContext, arm_symbol: str, button: str):
     target = face - toward * (0.006 - fingertip)
     pressed_before = {d.name: d.pressed_at for d in doors}
     # Straight at the face; a little off square if the arm cannot (the fingertip still lands on it).
-    _, ik, pre = plan_reach(ctx, arm, target, what=f"{button}", ignore=(button,) + tuple(d.name for d in doors),
-                            approach_yaw=math.atan2(-toward[1], -toward[0]))
+    _, ik, pre = plan_reach(
+        ctx,
+        arm,
+        target,
+        what=f"{button}",
+        ignore=(button,) + tuple(d.name for d in doors),
+        approach_yaw=math.atan2(-toward[1], -toward[0]),
+    )
     go(ctx, arm, pre, what=button)
     # Into the button: the arm is meant to stop against it, so not getting all the way is success.
     ctx.move_joints(joints_of(arm, ik), speed=0.3)
@@ -44,5 +49,7 @@ def press_button(ctx: ExecutionContext, arm_symbol: str, button: str):
     go(ctx, arm, pre, what=f"the retreat from {button}")
     if doors and all(d.pressed_at == pressed_before[d.name] for d in doors):
         tip, _ = ctx.tool_frame(arm)
-        raise StepFailure(f"{arm.symbol} did not touch {button} (the grasp point stopped "
-                          f"{np.linalg.norm(tip - face) * 100:.0f} cm from its face)")
+        raise StepFailure(
+            f"{arm.symbol} did not touch {button} (the grasp point stopped "
+            f"{np.linalg.norm(tip - face) * 100:.0f} cm from its face)"
+        )

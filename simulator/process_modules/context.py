@@ -25,7 +25,7 @@ class Holding:
     tool_to_object: tuple  # (position, orientation) of the object in the grasp point's frame
     drop: float = 0.0  # how far the object's centre hangs below the grasp point (world z), at grasp time
 
-    def tool_for(self, centre) -> "np.ndarray":
+    def tool_for(self, centre) -> np.ndarray:
         """Where the grasp point goes so that the held object's centre ends up at ``centre``."""
         return np.asarray(centre, dtype=float) + np.array([0.0, 0.0, self.drop])
 
@@ -79,8 +79,9 @@ class ExecutionContext:
 
     # --- joint motion -------------------------------------------------------------------------------
 
-    def move_joints(self, targets: dict[str, float], *, speed: float = 1.0, tolerance: float = 0.02,
-                    timeout: float = 15.0) -> bool:
+    def move_joints(
+        self, targets: dict[str, float], *, speed: float = 1.0, tolerance: float = 0.02, timeout: float = 15.0
+    ) -> bool:
         """Interpolate the joint targets at ``speed`` rad/s (m/s for prismatic) and wait until they are
         reached; returns False if the joints did not get there (blocked) within the timeout."""
         names = list(targets)

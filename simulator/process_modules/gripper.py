@@ -17,8 +17,10 @@ def change_gripper_state(ctx: ExecutionContext, arm_symbol: str, state: str):
     if state not in STATES:
         raise StepFailure(f"unknown gripper state {state!r}: use object-state-open or object-state-closed")
     if arm.symbol in ctx.holding:
-        raise StepFailure(f"{arm.symbol} holds {ctx.holding[arm.symbol].object}: change-gripper-state is for an "
-                          "empty gripper; use release to put the object down")
+        raise StepFailure(
+            f"{arm.symbol} holds {ctx.holding[arm.symbol].object}: change-gripper-state is for an "
+            "empty gripper; use release to put the object down"
+        )
     ctx.set_fingers(arm, arm.finger_open if state == "object-state-open" else arm.finger_closed)
 
 
@@ -42,9 +44,11 @@ def grasp(ctx: ExecutionContext, arm_symbol: str, obj: str):
         raise StepFailure(f"{obj} is already held by {holder}")
     local, between = object_in_hand(ctx, arm, obj)
     if not between:
-        raise StepFailure(f"the fingers of {arm.symbol} are not at {obj} (its centre is "
-                          f"{np.linalg.norm(local) * 100:.0f} cm from the grasp point): move the arm to "
-                          f"{obj}'s pose first")
+        raise StepFailure(
+            f"the fingers of {arm.symbol} are not at {obj} (its centre is "
+            f"{np.linalg.norm(local) * 100:.0f} cm from the grasp point): move the arm to "
+            f"{obj}'s pose first"
+        )
     attach(ctx, arm, obj)
 
 
@@ -61,8 +65,9 @@ def attach(ctx: ExecutionContext, arm, obj: str):
     for link in [-1] + list(range(b.getNumJoints(ctx.robot.body))):
         b.setCollisionFilterPair(ctx.robot.body, body, link, -1, 0)
     # The constraint frames are relative to the link's centre of mass; the grasp point has no offset.
-    constraint = b.createConstraint(ctx.robot.body, tool, body, -1, b.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0],
-                                    rel_o, [0, 0, 0, 1])
+    constraint = b.createConstraint(
+        ctx.robot.body, tool, body, -1, b.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0], rel_o, [0, 0, 0, 1]
+    )
     b.changeConstraint(constraint, maxForce=500)
     ctx.holding[arm.symbol] = Holding(obj, constraint, (rel_p, rel_o), drop=float(state[4][2] - obj_pos[2]))
     ctx.on_tray.discard(obj)

@@ -57,8 +57,9 @@ def move_to(ctx: ExecutionContext, robot: str, source: str, target: str):
     if here != source:
         raise StepFailure(f"{robot} is not at {source} (it is at {here or 'no known region'})")
     if not m.connected(source, target):
-        raise StepFailure(f"{target} is not adjacent to {source} in the topological map, nor reached "
-                          "through a door passage")
+        raise StepFailure(
+            f"{target} is not adjacent to {source} in the topological map, nor reached through a door passage"
+        )
     points, door = waypoints(ctx, source, target)
     yaw_goal = m.regions[target].pose.yaw
     drive(ctx, points, yaw_goal, door=door, target=target)
@@ -101,8 +102,9 @@ def drive(ctx: ExecutionContext, points, yaw_goal: float, *, door: str | None, t
         t += dt
         s = _profile(min(t, duration), duration, length, a)
         q = _along(path, seg, s)
-        yaw = yaw0 + dyaw * (_profile(min(t, duration), duration, abs(dyaw), p.max_yaw_rate) / abs(dyaw)
-                             if abs(dyaw) > 1e-9 else 0.0)
+        yaw = yaw0 + dyaw * (
+            _profile(min(t, duration), duration, abs(dyaw), p.max_yaw_rate) / abs(dyaw) if abs(dyaw) > 1e-9 else 0.0
+        )
         robot.set_joints({"base_x_joint": float(q[0]), "base_y_joint": float(q[1]), "base_yaw_joint": yaw})
         ctx.world.step()
         k += 1
@@ -132,8 +134,10 @@ def _safety(ctx, bodies, last, door, target, s, length):
             if name in ctx.world.doors:
                 state = ctx.world.doors[name].state
                 what = f"door {name} ({'closed' if state == 'closed' else 'not open: ' + state})"
-            raise StepFailure(f"{ctx.platform.robot_symbol} was blocked by {what} at ({x:.2f}, {y:.2f}), "
-                              f"{s:.1f} of {length:.1f} m on its way to {target}")
+            raise StepFailure(
+                f"{ctx.platform.robot_symbol} was blocked by {what} at ({x:.2f}, {y:.2f}), "
+                f"{s:.1f} of {length:.1f} m on its way to {target}"
+            )
 
 
 def _trapezoid_time(distance: float, v: float, a: float) -> float:

@@ -31,8 +31,9 @@ def move_tray(ctx: ExecutionContext, tray_symbol: str, config: str):
     if config not in tray.configurations:
         raise StepFailure(f"unknown tray configuration {config!r}: use {' or '.join(tray.configurations)}")
     if ctx.on_tray and config != "tray-up":
-        raise StepFailure(f"{tray.symbol} carries {', '.join(sorted(ctx.on_tray))}: take it off before stowing "
-                          "the tray")
+        raise StepFailure(
+            f"{tray.symbol} carries {', '.join(sorted(ctx.on_tray))}: take it off before stowing the tray"
+        )
     if not ctx.move_joints({tray.joint: tray.configurations[config]}, speed=0.8):
         raise StepFailure(f"{tray.symbol} was blocked on its way to {config}")
 

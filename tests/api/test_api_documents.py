@@ -1,5 +1,6 @@
 """The REST API as a robot uses it: token auth, upload, revise (with stale detection), list,
 download in any format, diff; errors carry line and column."""
+
 from __future__ import annotations
 
 import pytest
@@ -24,21 +25,26 @@ def robot_client(db):
 
 def test_a_robot_obtains_its_token_with_its_password(db):
     UserFactory(username="cob3-4")
-    response = APIClient().post("/api/auth/token/", {"username": "cob3-4", "password": "correct horse battery"},
-                                format="json")
+    response = APIClient().post(
+        "/api/auth/token/", {"username": "cob3-4", "password": "correct horse battery"}, format="json"
+    )
     assert response.status_code == 200
     client = APIClient()
     client.credentials(HTTP_AUTHORIZATION=f"Token {response.json()['token']}")
-    created = client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL},
-                          format="json")
+    created = client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL}, format="json"
+    )
     assert created.status_code == 201 and created.json()["owner"] == "cob3-4"
-    assert APIClient().post("/api/auth/token/", {"username": "cob3-4", "password": "wrong"},
-                            format="json").status_code == 400
+    assert (
+        APIClient().post("/api/auth/token/", {"username": "cob3-4", "password": "wrong"}, format="json").status_code
+        == 400
+    )
 
 
 def test_create_then_fetch_and_list(robot_client):
-    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL},
-                                 format="json")
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL}, format="json"
+    )
     assert response.status_code == 201, response.content
     assert response.json()["kind"] == "robot"  # guessed from the hasCapability restriction
     assert response.json()["current_revision"]["number"] == 1
@@ -54,16 +60,18 @@ def test_upload_as_multipart_file(robot_client):
     from django.core.files.uploadedfile import SimpleUploadedFile
 
     upload = SimpleUploadedFile("tiago.ttl", ROBOT_TTL.encode(), content_type="text/turtle")
-    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload},
-                                 format="multipart")
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload}, format="multipart"
+    )
     assert response.status_code == 201, response.content
     assert response.json()["current_revision"]["format"] == "turtle"
 
 
 def test_bad_owl_is_a_400_with_line_and_column(robot_client):
     broken = ROBOT_TTL.replace('rdfs:label "tiago 1" .', 'rdfs:label "tiago 1"')
-    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "T", "source": broken},
-                                 format="json")
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "T", "source": broken}, format="json"
+    )
     assert response.status_code == 400
     body = response.json()
     assert (body["line"], body["column"]) == (19, 1)  # where the missing "." was expected
@@ -74,12 +82,16 @@ def test_bad_owl_is_a_400_with_line_and_column(robot_client):
 def test_anonymous_cannot_write_and_strangers_cannot_revise(db):
     document = make_document()
     anonymous = APIClient()
-    assert anonymous.post("/api/documents/create/", {"slug": "x", "title": "x", "source": ROBOT_TTL},
-                          format="json").status_code in (401, 403)
+    assert anonymous.post(
+        "/api/documents/create/", {"slug": "x", "title": "x", "source": ROBOT_TTL}, format="json"
+    ).status_code in (401, 403)
     stranger = APIClient()
     stranger.force_authenticate(UserFactory(username="stranger"))
-    response = stranger.post(f"/api/documents/{document.slug}/revisions/create/",
-                             {"source": ROBOT_TTL, "message": "mine", "base_revision": 1}, format="json")
+    response = stranger.post(
+        f"/api/documents/{document.slug}/revisions/create/",
+        {"source": ROBOT_TTL, "message": "mine", "base_revision": 1},
+        format="json",
+    )
     assert response.status_code == 403
     assert "ask its owner for an editor role" in response.json()["detail"]
 
@@ -89,8 +101,9 @@ def test_malformed_corpus_file_upload_is_400_naming_line_and_column(robot_client
 
     path = corpus_dir / "owl" / "flavoi_roboearth__re_ontology_owl_cabinet_model.owl"
     upload = SimpleUploadedFile(path.name, path.read_bytes(), content_type="application/rdf+xml")
-    response = robot_client.post("/api/documents/create/", {"slug": "cabinet", "title": "Cabinet", "file": upload},
-                                 format="multipart")
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "cabinet", "title": "Cabinet", "file": upload}, format="multipart"
+    )
     assert response.status_code == 400
     body = response.json()
     assert (body["line"], body["column"]) == (38, 7)
@@ -100,8 +113,9 @@ def test_malformed_corpus_file_upload_is_400_naming_line_and_column(robot_client
 def test_revision_with_stale_base_is_409_with_the_current_number(robot_client):
     make_document(owner=robot_client.user)
     url = "/api/documents/tiago/revisions/create/"
-    first = robot_client.post(url, {"source": ROBOT_TTL.replace("move_base", "move_arm"), "message": "arm",
-                                    "base_revision": 1}, format="json")
+    first = robot_client.post(
+        url, {"source": ROBOT_TTL.replace("move_base", "move_arm"), "message": "arm", "base_revision": 1}, format="json"
+    )
     assert first.status_code == 201 and first.json()["number"] == 2
     assert first.json()["added_count"] == 4 and first.json()["removed_count"] == 4
     stale = robot_client.post(url, {"source": ROBOT_TTL, "message": "late edit", "base_revision": 1}, format="json")
@@ -116,8 +130,11 @@ def test_source_download_by_accept_and_by_query(robot_client):
     assert original.status_code == 200
     assert original.content == ROBOT_TTL.encode() and original["Content-Type"].startswith("text/turtle")
     reference = parse_rdf(ROBOT_TTL, format="turtle")
-    for accept, fmt in [("application/rdf+xml", "xml"), ("application/n-triples", "nt"),
-                        ("application/ld+json;q=0.9, text/html;q=1.0", "json-ld")]:
+    for accept, fmt in [
+        ("application/rdf+xml", "xml"),
+        ("application/n-triples", "nt"),
+        ("application/ld+json;q=0.9, text/html;q=1.0", "json-ld"),
+    ]:
         response = robot_client.get("/api/documents/tiago/revisions/1/source/", HTTP_ACCEPT=accept)
         assert response.status_code == 200, (accept, response.content)
         assert isomorphic(parse_rdf(response.content, format=fmt), reference), accept
@@ -129,9 +146,11 @@ def test_source_download_by_accept_and_by_query(robot_client):
 
 def test_diff_and_revert(robot_client):
     make_document(owner=robot_client.user)
-    robot_client.post("/api/documents/tiago/revisions/create/",
-                      {"source": ROBOT_TTL.replace("move_base", "move_arm"), "message": "arm", "base_revision": 1},
-                      format="json")
+    robot_client.post(
+        "/api/documents/tiago/revisions/create/",
+        {"source": ROBOT_TTL.replace("move_base", "move_arm"), "message": "arm", "base_revision": 1},
+        format="json",
+    )
     diff = robot_client.get("/api/documents/tiago/diff/", {"from": 1, "to": 2}).json()
     assert diff["added"] == ["tiago:Tiago subClassOf (srdl2-cap:hasCapability some srdl2-cap:move_arm)"]
     assert diff["removed"] == ["tiago:Tiago subClassOf (srdl2-cap:hasCapability some srdl2-cap:move_base)"]
@@ -160,25 +179,35 @@ def test_openapi_schema_builds_without_warnings(db):
     schema = SchemaGenerator().get_schema(request=None, public=True)
     assert "/api/documents/{slug}/revisions/create/" in schema["paths"]
     assert not GENERATOR_STATS._warn_cache and not GENERATOR_STATS._error_cache, (
-        GENERATOR_STATS._warn_cache, GENERATOR_STATS._error_cache)
+        GENERATOR_STATS._warn_cache,
+        GENERATOR_STATS._error_cache,
+    )
     assert APIClient().get("/api/schema/").status_code == 200
 
 
 def test_hostile_nesting_is_a_400_and_a_long_list_is_stored(robot_client):
-    deep = "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "[ k:p " * 5000 + "k:b" + " ]" * 5000 + " ."
-    response = robot_client.post("/api/documents/create/", {"slug": "deep", "title": "Deep", "source": deep},
-                                 format="json")
+    deep = (
+        "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "[ k:p " * 5000 + "k:b" + " ]" * 5000 + " ."
+    )
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "deep", "title": "Deep", "source": deep}, format="json"
+    )
     assert response.status_code == 400 and "too deeply" in response.json()["detail"]
     waypoints = " ".join(f"k:waypoint{i}" for i in range(2000))
-    listed = ("@prefix owl: <http://www.w3.org/2002/07/owl#> .\n@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
-              f"k:Waypoint owl:equivalentClass [ owl:oneOf ( {waypoints} ) ] .\n")
-    created = robot_client.post("/api/documents/create/", {"slug": "route", "title": "Route", "source": listed},
-                                format="json")
+    listed = (
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
+        f"k:Waypoint owl:equivalentClass [ owl:oneOf ( {waypoints} ) ] .\n"
+    )
+    created = robot_client.post(
+        "/api/documents/create/", {"slug": "route", "title": "Route", "source": listed}, format="json"
+    )
     assert created.status_code == 201, created.content
     assert created.json()["current_revision"]["triple_count"] == 4002
-    revised = robot_client.post("/api/documents/route/revisions/create/",
-                                {"source": listed.replace("k:waypoint7 ", "k:waypoint7b "), "message": "moved",
-                                 "base_revision": 1}, format="json")
+    revised = robot_client.post(
+        "/api/documents/route/revisions/create/",
+        {"source": listed.replace("k:waypoint7 ", "k:waypoint7b "), "message": "moved", "base_revision": 1},
+        format="json",
+    )
     assert revised.status_code == 201, revised.content
     diff = robot_client.get("/api/documents/route/diff/", {"from": 1, "to": 2}).json()
     assert len(diff["added"]) == len(diff["removed"]) == 1
@@ -191,17 +220,21 @@ def test_oversized_bodies_and_uploads_get_a_json_answer_naming_the_limit(robot_c
     settings.DATA_UPLOAD_MAX_MEMORY_SIZE = 3000
     settings.FILE_UPLOAD_MAX_MEMORY_SIZE = 1000
     padded = ROBOT_TTL + "#" * 4000 + "\n"
-    too_big = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": padded},
-                                format="json")
+    too_big = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": padded}, format="json"
+    )
     assert too_big.status_code == 413  # was Django's HTML "Bad request" page
     assert "2,000 bytes (KB_MAX_UPLOAD_BYTES)" in too_big.json()["detail"]
+
     # a big file upload is refused by its size, before it is read into memory
     def no_reading(self, *args):
         raise AssertionError("an oversized upload was read into memory")
+
     monkeypatch.setattr(TemporaryUploadedFile, "read", no_reading)
     upload = SimpleUploadedFile("tiago.ttl", padded.encode(), content_type="text/turtle")
-    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload},
-                                 format="multipart")
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload}, format="multipart"
+    )
     assert response.status_code == 400
     assert "the upload limit is 2,000 bytes" in response.json()["detail"]
     assert robot_client.get("/api/documents/tiago/").status_code == 404
@@ -217,11 +250,14 @@ def test_absurd_pagination_values_are_clamped_not_a_500(robot_client):
 
 def test_imports_never_name_a_private_document_to_those_who_may_not_read_it(db):
     owner = UserFactory(username="owner")
-    knowrob = ROBOT_TTL.replace("<http://example.org/kb/tiago.owl> a owl:Ontology ;\n"
-                                "    owl:imports <package://ias_knowledge_base/owl/knowrob.owl> .",
-                                "<http://ias.cs.tum.edu/kb/knowrob.owl> a owl:Ontology .")
-    make_document(owner=owner, slug="secret-knowrob-draft", kind="ontology", title="draft", source=knowrob,
-                  is_public=False)
+    knowrob = ROBOT_TTL.replace(
+        "<http://example.org/kb/tiago.owl> a owl:Ontology ;\n"
+        "    owl:imports <package://ias_knowledge_base/owl/knowrob.owl> .",
+        "<http://ias.cs.tum.edu/kb/knowrob.owl> a owl:Ontology .",
+    )
+    make_document(
+        owner=owner, slug="secret-knowrob-draft", kind="ontology", title="draft", source=knowrob, is_public=False
+    )
     make_document(owner=owner)  # public; imports package://.../knowrob.owl
     anonymous = APIClient().get("/api/documents/tiago/").json()
     assert anonymous["imports"] == [{"iri": "package://ias_knowledge_base/owl/knowrob.owl", "document": None}]
@@ -232,7 +268,8 @@ def test_imports_never_name_a_private_document_to_those_who_may_not_read_it(db):
 
 def test_unclosed_string_in_turtle_is_a_400_with_line_and_column(robot_client):
     broken = ROBOT_TTL.rstrip() + '\ntiago:tiago-arm rdfs:label "arm .'  # the file ends inside the string
-    response = robot_client.post("/api/documents/create/", {"slug": "tiago", "title": "T", "source": broken},
-                                 format="json")
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "T", "source": broken}, format="json"
+    )
     assert response.status_code == 400, response.content
     assert response.json()["line"] == 20 and "closing quote" in response.json()["detail"]

@@ -5,16 +5,16 @@ The robots' SRDL is the one ``python -m simulator urdf2srdl`` generated into fix
 armless Pioneer-like robot is a test-only SRDL (tests/deliberation/data/) written to the same
 fixtures/README.md contract.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
+from deliberation_data import knowledge_paths
 
 from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.sources import GraphCache, Source, sources_from_paths
-
-from deliberation_data import knowledge_paths
 
 _GRAPHS = GraphCache()
 
@@ -38,6 +38,9 @@ def corpus_owl(corpus_dir) -> Path:
 def corpus_kb(corpus_owl) -> Knowledge:
     """The readable corpus files (the malformed upstream ones are left out here; their rejection is
     tested separately)."""
-    sources = [s for s in sources_from_paths([corpus_owl]) if "cabinet_model" not in s.name
-               and "exploration-recipe" not in s.name]
+    sources = [
+        s
+        for s in sources_from_paths([corpus_owl])
+        if "cabinet_model" not in s.name and "exploration-recipe" not in s.name
+    ]
     return Knowledge.merge([_GRAPHS.graph(s) for s in sources], [s.name for s in sources])

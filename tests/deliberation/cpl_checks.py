@@ -1,6 +1,7 @@
 """Checks of generated CPL text with SBCL: that the Lisp reader accepts it (balanced, every comma
 inside a backquote) and that, run against stand-ins for CRAM's macros (with-designators is LET*),
 every designator is bound before it is used."""
+
 from __future__ import annotations
 
 import re
@@ -32,8 +33,9 @@ def sbcl_read_forms(text: str) -> subprocess.CompletedProcess:
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "plan.lisp"
         path.write_text(text)
-        return _sbcl(f'(with-open-file (s "{path}") (loop for f = (read s nil) while f count f))',
-                     "(sb-ext:exit :code 0)")
+        return _sbcl(
+            f'(with-open-file (s "{path}") (loop for f = (read s nil) while f count f))', "(sb-ext:exit :code 0)"
+        )
 
 
 def sbcl_run_plan(text: str, function: str = "generated-plan") -> subprocess.CompletedProcess:
@@ -43,11 +45,13 @@ def sbcl_run_plan(text: str, function: str = "generated-plan") -> subprocess.Com
         standins, plan = Path(d) / "standins.lisp", Path(d) / "plan.lisp"
         standins.write_text(STANDINS)
         plan.write_text(text)
-        return _sbcl(f'(load "{standins}")',
-                     f'(handler-bind ((warning (lambda (w) (format t "WARNING: ~A~%" w) (sb-ext:exit :code 3)))) (load "{plan}"))',
-                     f"({function})",
-                     '(let ((*print-pretty* nil)) (dolist (s (reverse *steps*)) (format t "STEP ~S~%" s)))',
-                     "(sb-ext:exit :code 0)")
+        return _sbcl(
+            f'(load "{standins}")',
+            f'(handler-bind ((warning (lambda (w) (format t "WARNING: ~A~%" w) (sb-ext:exit :code 3)))) (load "{plan}"))',
+            f"({function})",
+            '(let ((*print-pretty* nil)) (dolist (s (reverse *steps*)) (format t "STEP ~S~%" s)))',
+            "(sb-ext:exit :code 0)",
+        )
 
 
 def defined_before_use(text: str) -> list[str]:

@@ -1,5 +1,6 @@
 """Where the deliberation tests' knowledge lives, and the IRIs of the paper's experiment
 (fixtures/README.md). A plain module (not conftest) so that test files can import it by a unique name."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -25,7 +26,10 @@ def robot_files() -> list[Path]:
 
 
 def knowledge_paths() -> list[Path]:
-    return [FIXTURES / "ontology", FIXTURES / "environment", FIXTURES / "recipes", FIXTURES / "annotations",
-            *robot_files()]
-
-
+    return [
+        FIXTURES / "ontology",
+        FIXTURES / "environment",
+        FIXTURES / "recipes",
+        FIXTURES / "annotations",
+        *robot_files(),
+    ]

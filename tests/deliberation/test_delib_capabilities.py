@@ -1,16 +1,16 @@
 """Capability matching like KnowRob's action_feasible_on_robot, on the fixtures and the real corpus,
 and equal to what an owlrl OWL-RL closure concludes."""
+
 from __future__ import annotations
 
 import owlrl
+from deliberation_data import AMIGO, COB, PIONEER, TASK
 from rdflib import Graph, URIRef
 from rdflib.namespace import OWL, RDF, RDFS
 
 from planner.deliberation.capabilities import RobotCapabilities, match, recipes_in, robots_in
 from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.namespaces import SRDL_CAP
-
-from deliberation_data import AMIGO, COB, PIONEER, TASK
 
 CAP4 = {str(SRDL_CAP[c]) for c in ("GraspingCapability", "gripper_action", "move_arm", "move_base")}
 
@@ -88,8 +88,14 @@ srdl2-cap:move_arm rdfs:subClassOf srdl2-cap:Capability .
 :grasp1 a srdl2-cap:TwoHandedGrasping .
 """
 
-CAPABILITIES = ["GraspingCapability", "TwoHandedGrasping", "ObjectManipulationCapability", "move_base",
-                "BaseMotionCapability", "move_arm"]
+CAPABILITIES = [
+    "GraspingCapability",
+    "TwoHandedGrasping",
+    "ObjectManipulationCapability",
+    "move_base",
+    "BaseMotionCapability",
+    "move_arm",
+]
 
 
 def _closure_answer(graph: Graph, robot: URIRef) -> set[str]:

@@ -1,5 +1,6 @@
 """``python -m planner instantiate`` on the fixture files: the --json shape of the issue, --shop-out
 text that ``python -m planner shop`` reads back to the same plans, --cpl-out, and exit codes."""
+
 from __future__ import annotations
 
 import json
@@ -7,18 +8,32 @@ import subprocess
 import sys
 
 import pytest
-
 from deliberation_data import AMIGO, COB, PIONEER, REPO, TASK, WORLD_MAP, knowledge_paths
 
 
 def planner(*args, cwd=REPO) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "planner", *args], capture_output=True, text=True, cwd=cwd, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "planner", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
 
 
 def instantiate(robot, *extra):
-    return planner("instantiate", "--task", TASK, "--robot", robot, "--environment", WORLD_MAP,
-                   "--kb", *map(str, knowledge_paths()), "--param", "objectActedOn=world:coke1",
-                   "--param", "knowrob:toLocation=world:bed1-top", *extra)
+    return planner(
+        "instantiate",
+        "--task",
+        TASK,
+        "--robot",
+        robot,
+        "--environment",
+        WORLD_MAP,
+        "--kb",
+        *map(str, knowledge_paths()),
+        "--param",
+        "objectActedOn=world:coke1",
+        "--param",
+        "knowrob:toLocation=world:bed1-top",
+        *extra,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +60,9 @@ def test_json_has_the_shape_the_issue_gives(amigo_run):
 def test_shop_out_is_read_back_by_the_planners_cli_with_the_same_plans(amigo_run):
     proc, out = amigo_run
     data = json.loads(proc.stdout)
-    shop = planner("shop", str(out / "shop" / "domain.lisp"), str(out / "shop" / "problem.lisp"), "--which", "all", "--json")
+    shop = planner(
+        "shop", str(out / "shop" / "domain.lisp"), str(out / "shop" / "problem.lisp"), "--which", "all", "--json"
+    )
     assert shop.returncode == 0, shop.stderr
     again = json.loads(shop.stdout)
     assert [p["steps"] for p in again["plans"]] == [p["steps"] for p in data["plans"]]
@@ -84,8 +101,10 @@ def test_a_parameter_iri_that_names_nothing_is_exit_3_not_no_plan():
     # explanation about carrying the drink; it is an unknown identifier, like a wrong --robot
     proc = instantiate(COB, "--param", "toLocation=world:bed1-topp")
     assert proc.returncode == 3, proc.stdout + proc.stderr
-    assert ("parameter toLocation http://roboearth-deliberation.org/kb/paper-world.owl#bed1-topp is not described"
-            in proc.stderr)
+    assert (
+        "parameter toLocation http://roboearth-deliberation.org/kb/paper-world.owl#bed1-topp is not described"
+        in proc.stderr
+    )
 
 
 def test_an_output_path_that_cannot_be_written_is_exit_3_with_a_message(tmp_path):

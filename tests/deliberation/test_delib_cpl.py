@@ -1,17 +1,17 @@
 """The CPL writer: Figure 8's shape, valid Common Lisp (checked by SBCL's reader and by running it
 against stand-ins for CRAM's macros), designators in dependency order, unused ones omitted."""
+
 from __future__ import annotations
 
 from collections import namedtuple
 
 import pytest
+from cpl_checks import SBCL, defined_before_use, sbcl_read_forms, sbcl_run_plan
+from deliberation_data import COB, WORLD_MAP
 from rdflib import URIRef
 
 from planner.deliberation.cpl import designators_for, write_cpl
 from planner.deliberation.world_state import build_initial_state
-
-from cpl_checks import SBCL, defined_before_use, sbcl_read_forms, sbcl_run_plan
-from deliberation_data import COB, WORLD_MAP
 
 Step = namedtuple("Step", "name args")
 
@@ -34,9 +34,22 @@ def cob_state(paper_kb):
 
 
 def test_designators_are_those_the_plan_uses_and_what_they_depend_on(cob_state):
-    names = [d.name for d in designators_for([s for s in STEPS if not s.name.startswith("!!")], cob_state.facts, cob_state.symbols)]
-    assert {"cob3-4-robot1", "cobarm", "cobtray", "coke1", "coke1-pose", "bed1-top", "bed1",
-            "cabinet1-reachable-space", "object-state-open", "tray-up"} <= set(names)
+    names = [
+        d.name
+        for d in designators_for([s for s in STEPS if not s.name.startswith("!!")], cob_state.facts, cob_state.symbols)
+    ]
+    assert {
+        "cob3-4-robot1",
+        "cobarm",
+        "cobtray",
+        "coke1",
+        "coke1-pose",
+        "bed1-top",
+        "bed1",
+        "cabinet1-reachable-space",
+        "object-state-open",
+        "tray-up",
+    } <= set(names)
     # unused ones are omitted: the door, the button and the other regions play no part here
     assert not {"door1", "button1", "door1-east-space", "bed1-reachable-space", "tray-down"} & set(names)
     # a location comes after the objects it is described by

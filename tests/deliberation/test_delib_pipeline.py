@@ -1,17 +1,16 @@
 """The paper's outcomes, end to end through `instantiate`: OWL files -> capability check -> SHOP2
 domain and problem -> all plans -> the shortest chosen -> CPL."""
+
 from __future__ import annotations
 
-
 import pytest
+from cpl_checks import SBCL, defined_before_use, sbcl_run_plan
+from deliberation_data import AMIGO, COB, FIXTURES, PARAMS, PIONEER, TASK, WORLD_MAP
 from rdflib import Graph
 from rdflib.namespace import RDF
 
 from planner.deliberation import Deliberation, KnowledgeSourceError, Source, UnknownIdentifierError
 from planner.deliberation.namespaces import CORE
-
-from cpl_checks import SBCL, defined_before_use, sbcl_run_plan
-from deliberation_data import AMIGO, COB, FIXTURES, PARAMS, PIONEER, TASK, WORLD_MAP
 
 
 @pytest.fixture(scope="module")
@@ -105,8 +104,9 @@ def test_a_second_request_on_unchanged_knowledge_skips_parsing_and_compiling(pap
     assert "parse" not in warm.timings and "compile" not in warm.timings
     assert warm.plans == cold.plans and warm.cpl == cold.cpl
     # a changed document is a different revision: compiled again
-    edited = [Source(s.name, s.data + b"\n", s.format) if s.name.endswith("transport-drink.owl") else s
-              for s in paper_sources]
+    edited = [
+        Source(s.name, s.data + b"\n", s.format) if s.name.endswith("transport-drink.owl") else s for s in paper_sources
+    ]
     assert not d.instantiate(TASK, COB, WORLD_MAP, edited, params=PARAMS).cached
 
 
@@ -118,21 +118,25 @@ def test_sources_can_be_name_bytes_format_triples(deliberation, paper_sources):
 
 def test_progress_reports_each_stage(paper_sources):
     seen = []
-    Deliberation().instantiate(TASK, AMIGO, WORLD_MAP, paper_sources, params=PARAMS,
-                               progress=lambda stage, info: seen.append(stage))
+    Deliberation().instantiate(
+        TASK, AMIGO, WORLD_MAP, paper_sources, params=PARAMS, progress=lambda stage, info: seen.append(stage)
+    )
     assert [s for s in dict.fromkeys(seen)] == ["parse", "match", "compile", "plan", "cpl"]
 
 
 def test_unknown_robot_iri_is_named(deliberation, paper_sources):
-    with pytest.raises(UnknownIdentifierError, match=r"robot http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot2"):
+    with pytest.raises(
+        UnknownIdentifierError, match=r"robot http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot2"
+    ):
         deliberation.instantiate(TASK, AMIGO[:-1] + "2", WORLD_MAP, paper_sources, params=PARAMS)
 
 
 def test_malformed_owl_is_refused_with_its_line(deliberation, paper_sources, corpus_owl):
     bad = corpus_owl / "flavoi_roboearth__re_ontology_owl_cabinet_model.owl"
     with pytest.raises(KnowledgeSourceError, match=r"cabinet_model.owl:38"):
-        deliberation.instantiate(TASK, AMIGO, WORLD_MAP, [*paper_sources, Source(str(bad), bad.read_bytes())],
-                                 params=PARAMS)
+        deliberation.instantiate(
+            TASK, AMIGO, WORLD_MAP, [*paper_sources, Source(str(bad), bad.read_bytes())], params=PARAMS
+        )
 
 
 @pytest.mark.skipif(SBCL is None, reason="sbcl is not installed (apt-get install -y sbcl)")
@@ -150,6 +154,8 @@ def test_the_decomposition_tree_starts_from_the_recipes_three_tasks(deliberation
     roots = result.tree["roots"]
     assert [r["task"][0] for r in roots] == ["pick-up-object", "carry-while-moving", "put-down-object"]
     assert roots[2]["branch"] == "from-tray"  # Care-O-bot's own put-down method, tray branch
-    assert result.to_dict()["tasks"] == ["(pick-up-object cob3-4-robot1 coke1)",
-                                         "(carry-while-moving cob3-4-robot1 coke1 bed1-top)",
-                                         "(put-down-object cob3-4-robot1 coke1 bed1-top)"]
+    assert result.to_dict()["tasks"] == [
+        "(pick-up-object cob3-4-robot1 coke1)",
+        "(carry-while-moving cob3-4-robot1 coke1 bed1-top)",
+        "(put-down-object cob3-4-robot1 coke1 bed1-top)",
+    ]

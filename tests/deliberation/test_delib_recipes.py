@@ -1,8 +1,10 @@
 """Recipe -> task network: sub-actions ordered by their PartialOrdering-Strict constraints, clear
 errors for cycles and dangling references, parameters bound through the variable mappings."""
+
 from __future__ import annotations
 
 import pytest
+from deliberation_data import AMIGO, COB, PARAMS, TASK, WORLD_MAP
 from rdflib import Graph, URIRef
 
 from planner.deliberation.annotations import compile_domain
@@ -11,8 +13,6 @@ from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.pipeline import resolve_params
 from planner.deliberation.recipes import ordered_sub_actions, task_network
 from planner.deliberation.world_state import build_initial_state
-
-from deliberation_data import AMIGO, COB, PARAMS, TASK, WORLD_MAP
 
 HEADER = """
 @prefix : <http://example.org/r#> .
@@ -23,9 +23,13 @@ HEADER = """
 
 
 def recipe(orderings: str, subs=("A", "B", "C")) -> Knowledge:
-    restr = " ,\n".join(f"[ a owl:Restriction ; owl:onProperty knowrob:subAction ; owl:someValuesFrom :{s} ]" for s in subs)
+    restr = " ,\n".join(
+        f"[ a owl:Restriction ; owl:onProperty knowrob:subAction ; owl:someValuesFrom :{s} ]" for s in subs
+    )
     names = [o.split()[0] for o in orderings.strip().splitlines() if o.strip()]
-    order_restr = "".join(f" ,\n [ a owl:Restriction ; owl:onProperty knowrob:orderingConstraints ; owl:hasValue {n} ]" for n in names)
+    order_restr = "".join(
+        f" ,\n [ a owl:Restriction ; owl:onProperty knowrob:orderingConstraints ; owl:hasValue {n} ]" for n in names
+    )
     text = HEADER + f":R rdfs:subClassOf {restr}{order_restr} .\n" + orderings
     return Knowledge(Graph().parse(data=text, format="turtle"))
 
@@ -51,7 +55,9 @@ def test_an_ordering_that_names_no_sub_action_is_a_clear_error():
     kb = recipe("""
 :o1 a knowrob:PartialOrdering-Strict ; knowrob:occursBeforeInOrdering :A ; knowrob:occursAfterInOrdering :Z .
 """)
-    with pytest.raises(RecipeStructureError, match=r"o1 refers to http://example.org/r#Z, which is not one of its sub-actions"):
+    with pytest.raises(
+        RecipeStructureError, match=r"o1 refers to http://example.org/r#Z, which is not one of its sub-actions"
+    ):
         ordered_sub_actions(kb, URIRef("http://example.org/r#R"))
 
 
@@ -64,14 +70,18 @@ def _network(kb, robot, params):
     state = build_initial_state(kb, URIRef(robot), URIRef(WORLD_MAP))
     domain = compile_domain(kb, URIRef(robot))
     members = [URIRef(i.iri) for i in state.symbols.values() if i.kind in ("object", "location")]
-    return task_network(kb, URIRef(TASK), domain.links, robot=URIRef(robot), params=resolve_params(params),
-                        environment_members=members)
+    return task_network(
+        kb, URIRef(TASK), domain.links, robot=URIRef(robot), params=resolve_params(params), environment_members=members
+    )
 
 
 def test_parameters_reach_the_tasks_through_the_variable_mappings(paper_kb):
     tasks = [a.task.text() for a in _network(paper_kb, AMIGO, PARAMS)]
-    assert tasks == ["(pick-up-object amigo-robot1 coke1)", "(carry-while-moving amigo-robot1 coke1 bed1-top)",
-                     "(put-down-object amigo-robot1 coke1 bed1-top)"]
+    assert tasks == [
+        "(pick-up-object amigo-robot1 coke1)",
+        "(carry-while-moving amigo-robot1 coke1 bed1-top)",
+        "(put-down-object amigo-robot1 coke1 bed1-top)",
+    ]
 
 
 def test_the_only_drink_in_the_map_is_inferred_but_the_drop_off_must_be_given(paper_kb):
@@ -90,9 +100,12 @@ def test_platform_methods_replace_common_ones_but_the_recipe_stays(paper_kb):
 
 
 def test_a_sub_action_nobody_annotated_is_named(paper_kb):
-    text = HEADER + """
+    text = (
+        HEADER
+        + """
 :R rdfs:subClassOf [ a owl:Restriction ; owl:onProperty knowrob:subAction ; owl:someValuesFrom :Juggling ] .
 """
+    )
     kb = Knowledge(Graph().parse(data=text, format="turtle"))
     with pytest.raises(AnnotationError, match=r"Juggling .* has no HTN method"):
         task_network(kb, URIRef("http://example.org/r#R"), (), robot=URIRef(AMIGO), params={})

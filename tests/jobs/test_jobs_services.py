@@ -1,5 +1,6 @@
 """Job lifecycle in the in-process mode (the embedded default): create -> run -> progress -> result,
 failures a user caused, unknown kinds, cancellation."""
+
 from pathlib import Path
 
 import pytest

@@ -1,5 +1,6 @@
 """The job path through the real parts: the row is committed to the database, the task goes to Redis,
 a separate `celery worker` process runs it and writes status, progress and result back."""
+
 import os
 import time
 from pathlib import Path
@@ -36,7 +37,9 @@ def test_a_real_worker_runs_the_job(celery_worker, corpus_dir: Path):
 
 
 def test_a_real_worker_reports_a_users_error(celery_worker):
-    job = services.job_create(kind="owl.validate", params={"source": "@prefix : <http://x#> .\n:a :b ", "name": "t.ttl"})
+    job = services.job_create(
+        kind="owl.validate", params={"source": "@prefix : <http://x#> .\n:a :b ", "name": "t.ttl"}
+    )
     job = _wait_finished(job)
     assert job.status == Job.Status.FAILED
     assert "t.ttl" in job.error

@@ -1,8 +1,8 @@
 """import_owl on the real KnowRob/RoboEarth corpus: kinds, triple counts, rejections, imports."""
+
 from __future__ import annotations
 
 import io
-import re
 
 import pytest
 import rdflib
@@ -11,7 +11,6 @@ from django.core.management import call_command
 from roboearth_web.knowledge.models import Document, Revision
 from roboearth_web.knowledge.selectors import document_imports
 from tests.corpus_index import corpus_kinds
-
 
 
 def _run_import(*paths):
@@ -59,20 +58,23 @@ def test_corpus_import_kinds_counts_rejections_and_imports(corpus_dir):
     knowrob = "knowrob_knowrob__ias_knowledge_base_owl_knowrob"
     # package:// form, by file name
     assert imports_of("knowrob_knowrob__ias_semantic_map_owl_ias_semantic_map") == {
-        "package://ias_knowledge_base/owl/knowrob.owl": knowrob}
+        "package://ias_knowledge_base/owl/knowrob.owl": knowrob
+    }
     assert imports_of("knowrob_knowrob__mod_srdl_owl_pr2") == {
-        "package://mod_srdl/owl/srdl2-comp.owl": "knowrob_knowrob__mod_srdl_owl_srdl2-comp"}
+        "package://mod_srdl/owl/srdl2-comp.owl": "knowrob_knowrob__mod_srdl_owl_srdl2-comp"
+    }
     # file:///home/... form, by file name (roboearth.owl is the ontology, not the recipe reusing its IRI)
     assert imports_of("flavoi_roboearth__re_ontology_owl_amigo") == {
-        "file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl":
-            "flavoi_roboearth__re_ontology_owl_roboearth"}
+        "file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl": "flavoi_roboearth__re_ontology_owl_roboearth"
+    }
     assert imports_of("flavoi_roboearth__re_ontology_owl_roboearth") == {
         "file:///home/flavio/Works/Roboearth_iaslab/stacks/knowrob/ias_knowledge_base/owl/knowrob.owl": knowrob,
-        "file:///home/flavio/Works/Roboearth_iaslab/stacks/knowrob/mod_srdl/owl/srdl2.owl":
-            "knowrob_knowrob__mod_srdl_owl_srdl2"}
+        "file:///home/flavio/Works/Roboearth_iaslab/stacks/knowrob/mod_srdl/owl/srdl2.owl": "knowrob_knowrob__mod_srdl_owl_srdl2",
+    }
     # an import that names a file nobody uploaded stays unresolved, and is named
     assert imports_of("knowrob_knowrob__knowrob_actions_owl_serve_drink") == {
-        "package://ias_knowledge_base/owl/roboearth.owl": "flavoi_roboearth__re_ontology_owl_roboearth"}
+        "package://ias_knowledge_base/owl/roboearth.owl": "flavoi_roboearth__re_ontology_owl_roboearth"
+    }
 
     # idempotent: a second run stores no revision
     before = Revision.objects.count()

@@ -1,4 +1,5 @@
 """load_demo is idempotent and loads the corpus; the admin works for every model."""
+
 from __future__ import annotations
 
 import io
@@ -8,9 +9,16 @@ from django.contrib.auth import get_user_model
 from django.core.management import CommandError, call_command
 from django.urls import reverse
 
-from roboearth_web.knowledge.models import (Comment, DefinedEntity, DiscussionThread, Document, DocumentRole,
-                                            OntologyImport, Revision)
 from roboearth_web.knowledge import services
+from roboearth_web.knowledge.models import (
+    Comment,
+    DefinedEntity,
+    DiscussionThread,
+    Document,
+    DocumentRole,
+    OntologyImport,
+    Revision,
+)
 from tests.factories import make_document
 
 pytestmark = pytest.mark.django_db

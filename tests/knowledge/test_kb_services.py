@@ -1,5 +1,6 @@
 """Services: validation before storage, immutable revisions, stale edits, revert, roles,
 permissions, discussion, search."""
+
 from __future__ import annotations
 
 import pytest
@@ -7,8 +8,13 @@ from django.contrib.auth.models import AnonymousUser
 from django.core.exceptions import PermissionDenied
 
 from roboearth_web.knowledge import selectors, services
-from roboearth_web.knowledge.exceptions import (DocumentParseError, InvalidInputError, RevisionNotFoundError,
-                                                SlugTakenError, StaleRevisionError)
+from roboearth_web.knowledge.exceptions import (
+    DocumentParseError,
+    InvalidInputError,
+    RevisionNotFoundError,
+    SlugTakenError,
+    StaleRevisionError,
+)
 from roboearth_web.knowledge.models import DefinedEntity, Document, ImmutableRevisionError, Revision
 from tests.factories import ROBOT_TTL, UserFactory, make_document
 
@@ -27,14 +33,20 @@ def test_document_create_stores_revision_entities_and_owner_role():
     assert set(DefinedEntity.objects.filter(revision=revision).values_list("iri", "entity_kind")) == {
         ("http://example.org/kb/tiago.owl#Tiago", "class"),
         ("http://example.org/kb/tiago.owl#tiago-robot1", "individual"),
-        ("http://example.org/kb/tiago.owl#tiago-arm", "individual")}
+        ("http://example.org/kb/tiago.owl#tiago-arm", "individual"),
+    }
 
 
 def test_parse_error_stores_nothing_and_names_the_line():
     owner = UserFactory()
     with pytest.raises(DocumentParseError) as info:
-        services.document_create(owner=owner, kind="robot", slug="broken", title="Broken",
-                                 source=ROBOT_TTL.replace("owl:Class ;", "owl:Class ; }", 1))
+        services.document_create(
+            owner=owner,
+            kind="robot",
+            slug="broken",
+            title="Broken",
+            source=ROBOT_TTL.replace("owl:Class ;", "owl:Class ; }", 1),
+        )
     assert info.value.line == 11 and info.value.column is not None
     assert not Document.objects.exists() and not Revision.objects.exists()
 
@@ -50,13 +62,15 @@ def test_slug_taken_and_bad_kind_are_typed_errors():
 def test_revision_chain_stale_edit_and_revert():
     document = make_document()
     owner = document.owner
-    second = services.revision_create(document=document, author=owner, source=ARM_TTL, message="move_arm",
-                                      base_revision_number=1)
+    second = services.revision_create(
+        document=document, author=owner, source=ARM_TTL, message="move_arm", base_revision_number=1
+    )
     assert (second.number, second.parent.number, second.added_count, second.removed_count) == (2, 1, 4, 4)
     assert "move_arm" in second.added_triples and "move_base" in second.removed_triples
     with pytest.raises(StaleRevisionError) as info:
-        services.revision_create(document=document, author=owner, source=ROBOT_TTL, message="late",
-                                 base_revision_number=1)
+        services.revision_create(
+            document=document, author=owner, source=ROBOT_TTL, message="late", base_revision_number=1
+        )
     assert info.value.current_number == 2 and info.value.base_number == 1
     assert "revision 2" in str(info.value)
     assert Revision.objects.filter(document=document).count() == 2
@@ -97,8 +111,7 @@ def test_permissions_follow_roles():
     with pytest.raises(PermissionDenied):
         services.check_can_admin(editor, document)
     with pytest.raises(PermissionDenied):
-        services.revision_create(document=document, author=viewer, source=ARM_TTL, message="x",
-                                 base_revision_number=1)
+        services.revision_create(document=document, author=viewer, source=ARM_TTL, message="x", base_revision_number=1)
     with pytest.raises(PermissionDenied):
         services.role_grant(document=document, user=stranger, role="editor", granted_by=editor)
     services.revision_create(document=document, author=editor, source=ARM_TTL, message="ok", base_revision_number=1)
@@ -116,8 +129,11 @@ def test_permissions_follow_roles():
 
 def test_search_by_title_label_and_defined_iri():
     make_document()
-    make_document(slug="pr2", title="PR2", source=ROBOT_TTL.replace("tiago", "pr2").replace("TIAGo mobile manipulator",
-                                                                                              "Personal Robot 2"))
+    make_document(
+        slug="pr2",
+        title="PR2",
+        source=ROBOT_TTL.replace("tiago", "pr2").replace("TIAGo mobile manipulator", "Personal Robot 2"),
+    )
     slugs = lambda **kw: [d.slug for d in selectors.document_list(user=None, **kw)]  # noqa: E731
     assert slugs(q="mobile manipulator") == ["tiago"]
     assert slugs(q="pr2.owl#pr2-robot1") == ["pr2"]
@@ -129,8 +145,13 @@ def test_search_by_title_label_and_defined_iri():
 def test_discussion_threads_and_comments():
     document = make_document()
     reader = UserFactory(username="reader")
-    thread = services.thread_create(document=document, author=reader, title="Is move_base right?",
-                                    body="TIAGo also has an arm.", entity_iri="http://example.org/kb/tiago.owl#Tiago")
+    thread = services.thread_create(
+        document=document,
+        author=reader,
+        title="Is move_base right?",
+        body="TIAGo also has an arm.",
+        entity_iri="http://example.org/kb/tiago.owl#Tiago",
+    )
     services.comment_create(thread=thread, author=document.owner, body="Added move_arm in r2.")
     assert [c.body for c in thread.comments.all()] == ["TIAGo also has an arm.", "Added move_arm in r2."]
     stranger = UserFactory(username="stranger")
@@ -140,15 +161,20 @@ def test_discussion_threads_and_comments():
     with pytest.raises(InvalidInputError, match="closed"):
         services.comment_create(thread=thread, author=reader, body="one more thing")
     assert list(selectors.document_threads(document=document, status="closed")) == [thread]
-    assert list(selectors.document_threads(document=document, entity_iri="http://example.org/kb/tiago.owl#Tiago")) == [thread]
+    assert list(selectors.document_threads(document=document, entity_iri="http://example.org/kb/tiago.owl#Tiago")) == [
+        thread
+    ]
 
 
 def test_serialize_in_every_format_and_original_bytes_kept():
     revision = make_document().current_revision
     data, content_type = selectors.revision_serialize(revision=revision, format="turtle")
     assert data == ROBOT_TTL.encode() and content_type == "text/turtle"
-    for name, expected in (("xml", "application/rdf+xml"), ("nt", "application/n-triples"),
-                           ("json-ld", "application/ld+json")):
+    for name, expected in (
+        ("xml", "application/rdf+xml"),
+        ("nt", "application/n-triples"),
+        ("json-ld", "application/ld+json"),
+    ):
         data, content_type = selectors.revision_serialize(revision=revision, format=name)
         assert content_type == expected and len(data) > 100
     with pytest.raises(InvalidInputError):
@@ -160,13 +186,20 @@ def test_summary_selector_and_imports_selector():
     summary = selectors.revision_summary(revision=document.current_revision)
     assert summary.ontology_iri == "http://example.org/kb/tiago.owl"
     assert selectors.document_imports(revision=document.current_revision) == [
-        ("package://ias_knowledge_base/owl/knowrob.owl", None)]
-    knowrob = make_document(slug="knowrob", kind="ontology", title="KnowRob", source="""
+        ("package://ias_knowledge_base/owl/knowrob.owl", None)
+    ]
+    knowrob = make_document(
+        slug="knowrob",
+        kind="ontology",
+        title="KnowRob",
+        source="""
 @prefix owl: <http://www.w3.org/2002/07/owl#> .
 <http://ias.cs.tum.edu/kb/knowrob.owl> a owl:Ontology .
-<http://ias.cs.tum.edu/kb/knowrob.owl#Robot> a owl:Class .""")
+<http://ias.cs.tum.edu/kb/knowrob.owl#Robot> a owl:Class .""",
+    )
     assert selectors.document_imports(revision=document.current_revision) == [
-        ("package://ias_knowledge_base/owl/knowrob.owl", knowrob)]
+        ("package://ias_knowledge_base/owl/knowrob.owl", knowrob)
+    ]
     assert list(selectors.document_imported_by(document=knowrob)) == [document]
 
 
@@ -187,11 +220,13 @@ def test_upload_size_limit_comes_from_settings(settings):
 
 
 def test_non_utf8_xml_with_declared_encoding_is_kept_byte_for_byte():
-    text = ('<?xml version="1.0" encoding="ISO-8859-1"?>\n'
-            '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
-            'xmlns:rdfs="http://www.w3.org/2000/01/rdf-schema#" xmlns:owl="http://www.w3.org/2002/07/owl#">'
-            '<owl:NamedIndividual rdf:about="http://example.org/kb/kueche.owl#Kuehlschrank">'
-            '<rdfs:label>K\u00fchlschrank</rdfs:label></owl:NamedIndividual></rdf:RDF>\n')
+    text = (
+        '<?xml version="1.0" encoding="ISO-8859-1"?>\n'
+        '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
+        'xmlns:rdfs="http://www.w3.org/2000/01/rdf-schema#" xmlns:owl="http://www.w3.org/2002/07/owl#">'
+        '<owl:NamedIndividual rdf:about="http://example.org/kb/kueche.owl#Kuehlschrank">'
+        "<rdfs:label>K\u00fchlschrank</rdfs:label></owl:NamedIndividual></rdf:RDF>\n"
+    )
     raw = text.encode("iso-8859-1")
     document = make_document(slug="kueche", kind="environment", title="K\u00fcche", source=raw)
     revision = document.current_revision
@@ -201,8 +236,9 @@ def test_non_utf8_xml_with_declared_encoding_is_kept_byte_for_byte():
 
 def test_conflict_diff_of_an_unsaved_edit_against_the_newer_revision():
     document = make_document()
-    services.revision_create(document=document, author=document.owner, source=ARM_TTL, message="arm",
-                             base_revision_number=1)
+    services.revision_create(
+        document=document, author=document.owner, source=ARM_TTL, message="arm", base_revision_number=1
+    )
     document.refresh_from_db()
     mine = ROBOT_TTL.replace('"tiago 1"', '"tiago one"')
     diff = selectors.revision_diff_with_source(revision=document.current_revision, source=mine)

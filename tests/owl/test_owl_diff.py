@@ -1,5 +1,6 @@
 """Graph diffs: re-serialising shows no change, blank-node restrictions read like OWL, and the
 stored triples are exactly the changed ones."""
+
 from __future__ import annotations
 
 import time
@@ -31,7 +32,7 @@ def test_changing_one_restriction_filler_reads_as_one_changed_axiom(corpus_dir):
     assert "(srdl2-cap:hasCapability some srdl2-cap:move_base)" in diff.removed[0]
     assert "(srdl2-cap:hasCapability some srdl2-cap:move_base)" not in diff.added[0]
     assert " and " in diff.added[0]  # the intersectionOf list is rendered, not shown as rdf:first/rest
-    assert "-                        <owl:someValuesFrom rdf:resource=\"&srdl2-cap;move_base\"/>" in diff.text_diff
+    assert '-                        <owl:someValuesFrom rdf:resource="&srdl2-cap;move_base"/>' in diff.text_diff
     # the stored triples re-parse as N-Triples and include the new filler
     added = rdflib.Graph().parse(data=diff.added_ntriples, format="nt")
     assert (None, rdflib.OWL.someValuesFrom, rdflib.URIRef("http://ias.cs.tum.edu/kb/srdl2-cap.owl#move_arm")) in added
@@ -39,17 +40,24 @@ def test_changing_one_restriction_filler_reads_as_one_changed_axiom(corpus_dir):
 
 
 def test_plain_triples_added_and_removed():
-    old = parse_rdf("""@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
+    old = parse_rdf(
+        """@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
 @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
-k:Cup rdfs:subClassOf k:Container . k:Cup rdfs:label "cup" .""", format="turtle")
-    new = parse_rdf("""@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
+k:Cup rdfs:subClassOf k:Container . k:Cup rdfs:label "cup" .""",
+        format="turtle",
+    )
+    new = parse_rdf(
+        """@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .
 @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
-k:Cup rdfs:subClassOf k:Container . k:Cup rdfs:label "drinking cup"@en .""", format="turtle")
+k:Cup rdfs:subClassOf k:Container . k:Cup rdfs:label "drinking cup"@en .""",
+        format="turtle",
+    )
     diff = graph_diff(old, new)
     assert diff.added == ('k:Cup label "drinking cup"@en',)
     assert diff.removed == ('k:Cup label "cup"',)
-    assert diff.added_ntriples == ('<http://ias.cs.tum.edu/kb/knowrob.owl#Cup> '
-                                   '<http://www.w3.org/2000/01/rdf-schema#label> "drinking cup"@en .\n')
+    assert diff.added_ntriples == (
+        '<http://ias.cs.tum.edu/kb/knowrob.owl#Cup> <http://www.w3.org/2000/01/rdf-schema#label> "drinking cup"@en .\n'
+    )
     assert diff.unchanged_count == 1
 
 
@@ -73,7 +81,7 @@ k:TwoArmedRobot rdfs:subClassOf [ a owl:Restriction ; owl:onProperty k:hasArm ; 
 k:Utensil owl:equivalentClass [ owl:unionOf ( k:Fork k:Knife ) ] .
 k:NotCup owl:complementOf k:Cup ."""
     diff = graph_diff(None, parse_rdf(text, format="turtle"))
-    assert 'k:TwoArmedRobot subClassOf (k:hasArm min 2)' in diff.added
+    assert "k:TwoArmedRobot subClassOf (k:hasArm min 2)" in diff.added
     assert "k:Utensil equivalentClass (k:Fork or k:Knife)" in diff.added
 
 
@@ -108,9 +116,11 @@ def test_long_lists_and_blank_node_chains_diff_in_linear_time():
     # the rest of the list. This used to exhaust the recursion limit (a 500 on upload) and took
     # time quadratic in the length (a 500-item list: 1.7 s per save, 4000 items: 110 s).
     items = " ".join(f"k:waypoint{i}" for i in range(3000))
-    old_text = ("@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
-                "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
-                f"k:Waypoint owl:equivalentClass [ owl:oneOf ( {items} ) ] .\n")
+    old_text = (
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+        "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
+        f"k:Waypoint owl:equivalentClass [ owl:oneOf ( {items} ) ] .\n"
+    )
     new_text = old_text.replace("k:waypoint1500 ", "k:waypoint1500b ")
     chain = "".join(f"_:n{i} k:next _:n{i + 1} .\n" for i in range(3000))
     old_text += f"k:route k:next _:n0 .\n{chain}"

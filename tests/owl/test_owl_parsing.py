@@ -1,5 +1,6 @@
 """Safe parsing: real KnowRob/RoboEarth files parse exactly as rdflib parses them, hostile XML is
 refused quickly with a message naming the trick, and every parse error names line and column."""
+
 from __future__ import annotations
 
 import time
@@ -11,10 +12,13 @@ from rdflib.compare import isomorphic
 
 from planner.owl.parsing import OwlParseError, parse_rdf
 
-RDF_HEAD = ('<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
-            'xmlns:rdfs="http://www.w3.org/2000/01/rdf-schema#">')
+RDF_HEAD = (
+    '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
+    'xmlns:rdfs="http://www.w3.org/2000/01/rdf-schema#">'
+)
 
-BILLION_LAUGHS = """<?xml version="1.0"?>
+BILLION_LAUGHS = (
+    """<?xml version="1.0"?>
 <!DOCTYPE rdf:RDF [
  <!ENTITY lol "lol">
  <!ENTITY lol1 "&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;">
@@ -27,55 +31,85 @@ BILLION_LAUGHS = """<?xml version="1.0"?>
  <!ENTITY lol8 "&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;&lol7;">
  <!ENTITY lol9 "&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;&lol8;">
 ]>
-""" + RDF_HEAD + """<rdf:Description rdf:about="http://example.org/x"><rdfs:label>&lol9;</rdfs:label>
+"""
+    + RDF_HEAD
+    + """<rdf:Description rdf:about="http://example.org/x"><rdfs:label>&lol9;</rdfs:label>
 </rdf:Description></rdf:RDF>
 """
+)
 
 # A few hundred bytes whose nested entities expand quadratically under rdflib alone (measured:
 # ~13 s of CPU and a 2.4 MB literal for a 579-byte variant).
-QUADRATIC_NESTED = """<?xml version="1.0"?>
+QUADRATIC_NESTED = (
+    """<?xml version="1.0"?>
 <!DOCTYPE rdf:RDF [
  <!ENTITY a "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa">
  <!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">
  <!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;">
 ]>
-""" + RDF_HEAD + """<rdf:Description rdf:about="http://example.org/x">
+"""
+    + RDF_HEAD
+    + """<rdf:Description rdf:about="http://example.org/x">
 <rdfs:comment>&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;</rdfs:comment>
 </rdf:Description></rdf:RDF>
 """
+)
 
 # The classic quadratic blowup: one long flat entity referenced many times.
-QUADRATIC_FLAT = ("""<?xml version="1.0"?>
-<!DOCTYPE rdf:RDF [<!ENTITY x \"""" + "x" * 60000 + """\">]>
-""" + RDF_HEAD + """<rdf:Description rdf:about="http://example.org/x"><rdfs:comment>"""
-                  + "&x;" * 20000 + "</rdfs:comment></rdf:Description></rdf:RDF>\n")
+QUADRATIC_FLAT = (
+    """<?xml version="1.0"?>
+<!DOCTYPE rdf:RDF [<!ENTITY x \""""
+    + "x" * 60000
+    + """\">]>
+"""
+    + RDF_HEAD
+    + """<rdf:Description rdf:about="http://example.org/x"><rdfs:comment>"""
+    + "&x;" * 20000
+    + "</rdfs:comment></rdf:Description></rdf:RDF>\n"
+)
 
-EXTERNAL_ENTITY = """<?xml version="1.0"?>
+EXTERNAL_ENTITY = (
+    """<?xml version="1.0"?>
 <!DOCTYPE rdf:RDF [<!ENTITY secret SYSTEM "file:///etc/passwd">]>
-""" + RDF_HEAD + """<rdf:Description rdf:about="http://example.org/x"><rdfs:label>&secret;</rdfs:label>
+"""
+    + RDF_HEAD
+    + """<rdf:Description rdf:about="http://example.org/x"><rdfs:label>&secret;</rdfs:label>
 </rdf:Description></rdf:RDF>
 """
+)
 
-EXTERNAL_DTD = """<?xml version="1.0"?>
+EXTERNAL_DTD = (
+    """<?xml version="1.0"?>
 <!DOCTYPE rdf:RDF SYSTEM "http://attacker.example/evil.dtd">
-""" + RDF_HEAD + """<rdf:Description rdf:about="http://example.org/x"/></rdf:RDF>
 """
+    + RDF_HEAD
+    + """<rdf:Description rdf:about="http://example.org/x"/></rdf:RDF>
+"""
+)
 
-PARAMETER_ENTITY = """<?xml version="1.0"?>
+PARAMETER_ENTITY = (
+    """<?xml version="1.0"?>
 <!DOCTYPE rdf:RDF [
  <!ENTITY % remote SYSTEM "file:///etc/passwd">
  %remote;
 ]>
-""" + RDF_HEAD + """<rdf:Description rdf:about="http://example.org/x"/></rdf:RDF>
 """
+    + RDF_HEAD
+    + """<rdf:Description rdf:about="http://example.org/x"/></rdf:RDF>
+"""
+)
 
-INTERNAL_PARAMETER_ENTITY = """<?xml version="1.0"?>
+INTERNAL_PARAMETER_ENTITY = (
+    """<?xml version="1.0"?>
 <!DOCTYPE rdf:RDF [
  <!ENTITY % p "<!ENTITY owl 'http://www.w3.org/2002/07/owl#'>">
  %p;
 ]>
-""" + RDF_HEAD + """<rdf:Description rdf:about="&owl;x"/></rdf:RDF>
 """
+    + RDF_HEAD
+    + """<rdf:Description rdf:about="&owl;x"/></rdf:RDF>
+"""
+)
 
 KNOWROB_STYLE = """<?xml version="1.0"?>
 <!DOCTYPE rdf:RDF [
@@ -111,8 +145,15 @@ def _timed_refusal(text: str) -> tuple[OwlParseError, float]:
         (PARAMETER_ENTITY, "parameter entity %remote;"),
         (INTERNAL_PARAMETER_ENTITY, "parameter entity %p;"),
     ],
-    ids=["billion-laughs", "quadratic-nested", "quadratic-flat", "external-entity", "external-dtd",
-         "parameter-entity", "internal-parameter-entity"],
+    ids=[
+        "billion-laughs",
+        "quadratic-nested",
+        "quadratic-flat",
+        "external-entity",
+        "external-dtd",
+        "parameter-entity",
+        "internal-parameter-entity",
+    ],
 )
 def test_hostile_xml_is_refused_fast_with_a_clear_message(attack, words):
     error, cpu = _timed_refusal(attack)
@@ -138,8 +179,13 @@ def test_external_entity_content_never_reaches_the_graph(tmp_path):
 
 def test_flat_entity_references_beyond_the_expansion_budget_are_refused():
     dtd = '<?xml version="1.0"?><!DOCTYPE rdf:RDF [<!ENTITY e "' + "e" * 500 + '">]>\n'
-    text = dtd + RDF_HEAD + '<rdf:Description rdf:about="http://example.org/x"><rdfs:comment>' \
-        + "&e;" * 4000 + "</rdfs:comment></rdf:Description></rdf:RDF>"
+    text = (
+        dtd
+        + RDF_HEAD
+        + '<rdf:Description rdf:about="http://example.org/x"><rdfs:comment>'
+        + "&e;" * 4000
+        + "</rdfs:comment></rdf:Description></rdf:RDF>"
+    )
     error, cpu = _timed_refusal(text)
     assert "expand the document beyond" in error.message
     assert cpu < 1.0
@@ -153,9 +199,12 @@ def test_knowrob_style_internal_entities_are_expanded():
 
 
 def test_entity_values_may_use_predefined_and_character_references():
-    text = ('<?xml version="1.0"?>\n<!DOCTYPE rdf:RDF [<!ENTITY q "http://example.org/find?kind=cup&amp;n=1#">]>\n'
-            + RDF_HEAD + '<rdf:Description rdf:about="&q;x"><rdfs:label>&#x41;&q;</rdfs:label>'
-            '</rdf:Description></rdf:RDF>')
+    text = (
+        '<?xml version="1.0"?>\n<!DOCTYPE rdf:RDF [<!ENTITY q "http://example.org/find?kind=cup&amp;n=1#">]>\n'
+        + RDF_HEAD
+        + '<rdf:Description rdf:about="&q;x"><rdfs:label>&#x41;&q;</rdfs:label>'
+        "</rdf:Description></rdf:RDF>"
+    )
     graph = parse_rdf(text)
     subject = rdflib.URIRef("http://example.org/find?kind=cup&n=1#x")
     assert graph.value(subject, rdflib.RDFS.label) == rdflib.Literal("Ahttp://example.org/find?kind=cup&n=1#")
@@ -165,8 +214,12 @@ def test_a_long_multiline_literal_parses_in_linear_time():
     # rdflib alone accumulates literals chunk by chunk (one chunk per line): 80k lines cost 0.35 s,
     # a few MB of lines minutes. Buffered character data makes this cheap.
     body = "a line of a long rdfs:comment\n" * 100_000
-    text = RDF_HEAD + '<rdf:Description rdf:about="http://example.org/x"><rdfs:comment>' + body \
+    text = (
+        RDF_HEAD
+        + '<rdf:Description rdf:about="http://example.org/x"><rdfs:comment>'
+        + body
         + "</rdfs:comment></rdf:Description></rdf:RDF>"
+    )
     start = time.process_time()
     graph = parse_rdf(text)
     assert time.process_time() - start < 2.0
@@ -239,17 +292,21 @@ def test_turtle_error_names_line_column_and_what_was_expected():
 
 
 def test_ntriples_error_names_the_line():
-    text = ('<http://ias.cs.tum.edu/kb/knowrob.owl#Cup> <http://www.w3.org/2000/01/rdf-schema#subClassOf> '
-            '<http://ias.cs.tum.edu/kb/knowrob.owl#Container> .\n'
-            '<http://ias.cs.tum.edu/kb/knowrob.owl#Mug> <http://www.w3.org/2000/01/rdf-schema#subClassOf> .\n')
+    text = (
+        "<http://ias.cs.tum.edu/kb/knowrob.owl#Cup> <http://www.w3.org/2000/01/rdf-schema#subClassOf> "
+        "<http://ias.cs.tum.edu/kb/knowrob.owl#Container> .\n"
+        "<http://ias.cs.tum.edu/kb/knowrob.owl#Mug> <http://www.w3.org/2000/01/rdf-schema#subClassOf> .\n"
+    )
     with pytest.raises(OwlParseError) as info:
         parse_rdf(text, format="nt", source="cups.nt")
     assert info.value.line == 2 and "N-Triples" in info.value.message
 
 
 def test_rdfxml_structural_error_names_the_line():
-    text = (RDF_HEAD + '\n<rdf:Description rdf:about="http://example.org/x">\n'
-            '<rdfs:label rdf:ID="not an ncname">text</rdfs:label>\n</rdf:Description></rdf:RDF>')
+    text = (
+        RDF_HEAD + '\n<rdf:Description rdf:about="http://example.org/x">\n'
+        '<rdfs:label rdf:ID="not an ncname">text</rdfs:label>\n</rdf:Description></rdf:RDF>'
+    )
     with pytest.raises(OwlParseError) as info:
         parse_rdf(text, source="x.owl")
     assert (info.value.line, info.value.column) == (3, 1)
@@ -261,8 +318,10 @@ def test_json_ld_remote_context_is_refused_and_inline_context_works():
     with pytest.raises(OwlParseError) as info:
         parse_rdf(remote, source="x.jsonld")
     assert "remote context" in info.value.message and "https://schema.org/" in info.value.message
-    inline = ('{"@context": {"label": "http://www.w3.org/2000/01/rdf-schema#label"}, '
-              '"@id": "http://example.org/x", "label": "a cup"}')
+    inline = (
+        '{"@context": {"label": "http://www.w3.org/2000/01/rdf-schema#label"}, '
+        '"@id": "http://example.org/x", "label": "a cup"}'
+    )
     graph = parse_rdf(inline, source="x.jsonld")
     assert graph.value(rdflib.URIRef("http://example.org/x"), rdflib.RDFS.label) == rdflib.Literal("a cup")
 
@@ -309,12 +368,25 @@ def test_empty_document_is_an_error():
         parse_rdf("  \n", source="empty.owl")
 
 
-@pytest.mark.parametrize("fmt, text", [
-    ("turtle", "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "[ k:p " * 5000 + "k:b" + " ]" * 5000 + " ."),
-    ("turtle", "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "( " * 5000 + "k:b" + " )" * 5000 + " ."),
-    ("json-ld", '{"@id": "http://e.org/a", "http://e.org/p": ' + '{"http://e.org/p": ' * 5000 + '"v"' + "}" * 5001),
-    ("json-ld", "[" * 100000 + "]" * 100000),
-])
+@pytest.mark.parametrize(
+    "fmt, text",
+    [
+        (
+            "turtle",
+            "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p "
+            + "[ k:p " * 5000
+            + "k:b"
+            + " ]" * 5000
+            + " .",
+        ),
+        (
+            "turtle",
+            "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\nk:a k:p " + "( " * 5000 + "k:b" + " )" * 5000 + " .",
+        ),
+        ("json-ld", '{"@id": "http://e.org/a", "http://e.org/p": ' + '{"http://e.org/p": ' * 5000 + '"v"' + "}" * 5001),
+        ("json-ld", "[" * 100000 + "]" * 100000),
+    ],
+)
 def test_deeply_nested_documents_are_refused_with_a_message_not_a_crash(fmt, text):
     # rdflib's Turtle and JSON-LD parsers (and json) recurse per level: a RecursionError escaped
     # as a 500 for a ~30 kB upload.
@@ -325,9 +397,11 @@ def test_deeply_nested_documents_are_refused_with_a_message_not_a_crash(fmt, tex
 def test_turtle_string_without_its_closing_quote_is_a_located_error_not_a_crash():
     # at the very end of a file (no newline after it) rdflib's notation3 parser raises a bare
     # AssertionError for this (it escaped as a 500)
-    text = ("@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
-            "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
-            'k:Cup rdfs:label "cup .')
+    text = (
+        "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
+        'k:Cup rdfs:label "cup .'
+    )
     with pytest.raises(OwlParseError) as info:
         parse_rdf(text, format="turtle", source="cup.ttl")
     assert "a string is not closed: expected its closing quote" in info.value.message

@@ -1,7 +1,6 @@
 """Ontology summaries, kind guessing and import resolution on real KnowRob/RoboEarth files."""
-from __future__ import annotations
 
-import re
+from __future__ import annotations
 
 import pytest
 
@@ -13,19 +12,23 @@ from tests.corpus_index import corpus_kinds
 
 
 def _parse(corpus_dir, name):
-    return parse_rdf((corpus_dir / "owl" / name).read_bytes(), source=name,
-                     base_iri="http://example.org/doc")
+    return parse_rdf((corpus_dir / "owl" / name).read_bytes(), source=name, base_iri="http://example.org/doc")
 
 
 def test_summary_of_the_amigo_srdl(corpus_dir):
     summary = summarize(_parse(corpus_dir, "flavoi_roboearth__re_ontology_owl_amigo.owl"))
     assert summary.ontology_iri == "http://www.roboearth.org/kb/amigo.owl"
-    assert summary.imports == ("file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl",)
+    assert summary.imports == (
+        "file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl",
+    )
     assert "http://www.roboearth.org/kb/amigo.owl#Amigo" in {e.iri for e in summary.classes}
     assert len(summary.individuals) == 171 and summary.triple_count == 727
     # classes merely restated from imported vocabularies are not "defined" here
-    assert all(e.iri.startswith("http://www.roboearth.org/kb/amigo.owl#") or e.kind != "class"
-               for e in summary.classes if e.iri != "http://www.roboearth.org/kb/amigo.owl#Amigo")
+    assert all(
+        e.iri.startswith("http://www.roboearth.org/kb/amigo.owl#") or e.kind != "class"
+        for e in summary.classes
+        if e.iri != "http://www.roboearth.org/kb/amigo.owl#Amigo"
+    )
 
 
 def test_summary_of_knowrob_has_labels_classes_and_properties(corpus_dir):
@@ -59,13 +62,16 @@ def test_annotation_kind_from_plan_ontology_individuals():
     assert guess_kind(parse_rdf(text, format="turtle")) == "annotation"
 
 
-@pytest.mark.parametrize(("iri", "name"), [
-    ("package://ias_knowledge_base/owl/knowrob.owl", "knowrob.owl"),
-    ("file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl", "roboearth.owl"),
-    ("http://ias.cs.tum.edu/kb/knowrob.owl#", "knowrob.owl"),
-    ("http://ias.cs.tum.edu/kb/PR2.owl", "pr2.owl"),
-    ("package://knowrob.owl", "knowrob.owl"),
-])
+@pytest.mark.parametrize(
+    ("iri", "name"),
+    [
+        ("package://ias_knowledge_base/owl/knowrob.owl", "knowrob.owl"),
+        ("file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl", "roboearth.owl"),
+        ("http://ias.cs.tum.edu/kb/knowrob.owl#", "knowrob.owl"),
+        ("http://ias.cs.tum.edu/kb/PR2.owl", "pr2.owl"),
+        ("package://knowrob.owl", "knowrob.owl"),
+    ],
+)
 def test_file_name_of_import_forms(iri, name):
     assert file_name(iri) == name
 

@@ -1,5 +1,6 @@
 """Fixtures for the browser-page tests: real corpus files (located by the suite's ``corpus_dir``
 fixture) and accounts."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -44,5 +45,12 @@ def test_bot(db, owner):
     """A small SRDL-style robot in Turtle with one blank-node restriction and two imports."""
     from roboearth_web.knowledge import services
 
-    return services.document_create(owner=owner, kind="robot", slug="test-bot", title="Test bot",
-                                    source=TEST_BOT_TTL, format="turtle", message="First description")
+    return services.document_create(
+        owner=owner,
+        kind="robot",
+        slug="test-bot",
+        title="Test bot",
+        source=TEST_BOT_TTL,
+        format="turtle",
+        message="First description",
+    )

@@ -1,4 +1,5 @@
 """Who may read and write: anonymous read of public documents, editors write, owners manage roles."""
+
 from __future__ import annotations
 
 import pytest
@@ -13,13 +14,21 @@ pytestmark = pytest.mark.django_db
 
 @pytest.fixture
 def private_bot(owner):
-    return services.document_create(owner=owner, kind="robot", slug="secret-bot", title="Secret bot",
-                                    source=TEST_BOT_TTL, format="turtle", is_public=False)
+    return services.document_create(
+        owner=owner,
+        kind="robot",
+        slug="secret-bot",
+        title="Secret bot",
+        source=TEST_BOT_TTL,
+        format="turtle",
+        is_public=False,
+    )
 
 
 def edit_post(client, slug, base=1, source=TEST_BOT_TTL.replace("move_base", "move_arm")):
-    return client.post(reverse("pages:revision-edit", args=[slug]),
-                       {"source": source, "message": "m", "base_revision": base})
+    return client.post(
+        reverse("pages:revision-edit", args=[slug]), {"source": source, "message": "m", "base_revision": base}
+    )
 
 
 def test_anonymous_reads_public_documents(client, test_bot):
@@ -29,8 +38,10 @@ def test_anonymous_reads_public_documents(client, test_bot):
 
 
 def test_anonymous_is_sent_to_login_for_private_documents_and_writes(client, test_bot, private_bot):
-    for url in (reverse("pages:document-detail", args=["secret-bot"]),
-                reverse("pages:revision-edit", args=["test-bot"])):
+    for url in (
+        reverse("pages:document-detail", args=["secret-bot"]),
+        reverse("pages:revision-edit", args=["test-bot"]),
+    ):
         response = client.get(url)
         assert response.status_code == 302
         assert response["Location"].startswith(reverse("login")) and "next=" in response["Location"]
@@ -74,7 +85,9 @@ def test_owner_grants_and_revokes_the_editor_role(client, owner, editor, test_bo
 
     client.force_login(editor)
     assert edit_post(client, "test-bot").status_code == 302
-    assert client.get(reverse("pages:document-roles", args=["test-bot"])).status_code == 403  # editors do not manage roles
+    assert (
+        client.get(reverse("pages:document-roles", args=["test-bot"])).status_code == 403
+    )  # editors do not manage roles
 
     client.force_login(owner)
     client.post(reverse("pages:document-role-revoke", args=["test-bot"]), {"user_id": editor.pk})

@@ -1,4 +1,5 @@
 """Reading the knowledge base: search, the document summary with imports, downloads, discussions."""
+
 from __future__ import annotations
 
 import json
@@ -17,8 +18,14 @@ BOT = "http://example.org/kb/test-bot.owl#"
 
 @pytest.fixture
 def srdl_cap(owner, corpus_path):
-    return services.document_create(owner=owner, kind="ontology", slug="srdl2-cap", title="SRDL capabilities",
-                                    source=corpus_path(SRDL2_CAP).read_text(encoding="utf-8"), format="xml")
+    return services.document_create(
+        owner=owner,
+        kind="ontology",
+        slug="srdl2-cap",
+        title="SRDL capabilities",
+        source=corpus_path(SRDL2_CAP).read_text(encoding="utf-8"),
+        format="xml",
+    )
 
 
 class TestSearch:
@@ -41,12 +48,19 @@ class TestDocumentPage:
         assert "http://example.org/kb/not-uploaded.owl" in page
         assert "not in the knowledge base" in page
         imported = client.get(reverse("pages:document-detail", args=["srdl2-cap"])).content.decode()
-        imported_by = imported[imported.index('id="imported-by"'):]
+        imported_by = imported[imported.index('id="imported-by"') :]
         assert reverse("pages:document-detail", args=["test-bot"]) in imported_by
 
     def test_private_imports_are_not_named_to_strangers(self, client, owner, stranger, corpus_path, test_bot):
-        services.document_create(owner=owner, kind="ontology", slug="srdl2-cap", title="Secret capabilities",
-                                 source=corpus_path(SRDL2_CAP).read_bytes(), format="xml", is_public=False)
+        services.document_create(
+            owner=owner,
+            kind="ontology",
+            slug="srdl2-cap",
+            title="Secret capabilities",
+            source=corpus_path(SRDL2_CAP).read_bytes(),
+            format="xml",
+            is_public=False,
+        )
         client.force_login(stranger)
         page = client.get(reverse("pages:document-detail", args=["test-bot"])).content.decode()
         assert "Secret capabilities" not in page and "a private document you cannot read" in page
@@ -54,8 +68,9 @@ class TestDocumentPage:
         assert "Secret capabilities" in client.get(reverse("pages:document-detail", args=["test-bot"])).content.decode()
 
     def test_large_real_file_renders(self, client, owner, knowrob_source):
-        services.document_create(owner=owner, kind="ontology", slug="knowrob", title="KnowRob",
-                                 source=knowrob_source, format="xml")
+        services.document_create(
+            owner=owner, kind="ontology", slug="knowrob", title="KnowRob", source=knowrob_source, format="xml"
+        )
         response = client.get(reverse("pages:document-detail", args=["knowrob"]))
         assert response.status_code == 200
         assert b"http://ias.cs.tum.edu/kb/knowrob.owl" in response.content
@@ -72,10 +87,15 @@ class TestDownload:
         assert response["Content-Type"].startswith("text/turtle")
         assert response.content.decode() == TEST_BOT_TTL
 
-    @pytest.mark.parametrize("query, content_type, parser", [
-        ("xml", "application/rdf+xml", "xml"), ("nt", "application/n-triples", "nt"),
-        ("json-ld", "application/ld+json", "json-ld"), ("turtle", "text/turtle", "turtle"),
-    ])
+    @pytest.mark.parametrize(
+        "query, content_type, parser",
+        [
+            ("xml", "application/rdf+xml", "xml"),
+            ("nt", "application/n-triples", "nt"),
+            ("json-ld", "application/ld+json", "json-ld"),
+            ("turtle", "text/turtle", "turtle"),
+        ],
+    )
     def test_query_format(self, client, test_bot, query, content_type, parser):
         response = client.get(self.url(format=query))
         assert response.status_code == 200
@@ -103,8 +123,14 @@ class TestDownload:
         assert b"text/turtle" in response.content
 
     def test_old_revision_download(self, client, owner, test_bot):
-        services.revision_create(document=test_bot, author=owner, source=TEST_BOT_TTL.replace("move_base", "move_arm"),
-                                 format="turtle", message="arm", base_revision_number=1)
+        services.revision_create(
+            document=test_bot,
+            author=owner,
+            source=TEST_BOT_TTL.replace("move_base", "move_arm"),
+            format="turtle",
+            message="arm",
+            base_revision_number=1,
+        )
         old = client.get(reverse("pages:revision-download", args=["test-bot", 1]))
         assert old.content.decode() == TEST_BOT_TTL
         assert "test-bot-r1.ttl" in old["Content-Disposition"]
@@ -113,10 +139,14 @@ class TestDownload:
 class TestDiscussions:
     def test_thread_about_an_entity_with_comments_closed_and_reopened(self, client, owner, stranger, test_bot):
         client.force_login(stranger)
-        response = client.post(reverse("pages:thread-list", args=["test-bot"]), {
-            "title": "Is move_base right?", "entity_iri": f"{BOT}TestBot",
-            "body": "The test bot has no wheels in the URDF.",
-        })
+        response = client.post(
+            reverse("pages:thread-list", args=["test-bot"]),
+            {
+                "title": "Is move_base right?",
+                "entity_iri": f"{BOT}TestBot",
+                "body": "The test bot has no wheels in the URDF.",
+            },
+        )
         assert response.status_code == 302
         thread_url = response["Location"]
         page = client.get(thread_url).content.decode()
@@ -129,7 +159,9 @@ class TestDiscussions:
         assert "holonomic base" in page
         assert '<span class="thread-status closed" id="thread-status">closed</span>' in page
 
-        listing = client.get(reverse("pages:thread-list", args=["test-bot"]), {"entity": f"{BOT}TestBot"}).content.decode()
+        listing = client.get(
+            reverse("pages:thread-list", args=["test-bot"]), {"entity": f"{BOT}TestBot"}
+        ).content.decode()
         assert "Is move_base right?" in listing
         assert "closed" in listing
 

@@ -1,4 +1,5 @@
 """Upload, edit (parse errors and stale bases), diff and revert through the browser pages."""
+
 from __future__ import annotations
 
 import re
@@ -6,9 +7,9 @@ from html import unescape
 
 import pytest
 import rdflib
-from pages_sources import AMIGO, SRDL2_CAP, TEST_BOT_TTL
 from django.core.files.uploadedfile import SimpleUploadedFile
 from django.urls import reverse
+from pages_sources import AMIGO, SRDL2_CAP, TEST_BOT_TTL
 
 from roboearth_web.knowledge.models import Document, Revision
 
@@ -31,10 +32,17 @@ class TestUpload:
     def test_upload_a_real_corpus_file(self, client, owner, corpus_path):
         path = corpus_path(SRDL2_CAP)
         client.force_login(owner)
-        response = client.post(reverse("pages:document-upload"), {
-            "kind": "ontology", "title": "SRDL capabilities", "slug": "srdl2-cap", "is_public": "on",
-            "message": "From KnowRob", "file": SimpleUploadedFile(path.name, path.read_bytes()),
-        })
+        response = client.post(
+            reverse("pages:document-upload"),
+            {
+                "kind": "ontology",
+                "title": "SRDL capabilities",
+                "slug": "srdl2-cap",
+                "is_public": "on",
+                "message": "From KnowRob",
+                "file": SimpleUploadedFile(path.name, path.read_bytes()),
+            },
+        )
         assert response.status_code == 302
         assert response["Location"] == reverse("pages:document-detail", args=["srdl2-cap"])
         document = Document.objects.get(slug="srdl2-cap")
@@ -50,27 +58,43 @@ class TestUpload:
     def test_kind_is_detected_when_left_open(self, client, owner, corpus_path):
         path = corpus_path(AMIGO)
         client.force_login(owner)
-        response = client.post(reverse("pages:document-upload"), {
-            "kind": "", "is_public": "on", "file": SimpleUploadedFile("amigo.owl", path.read_bytes()),
-        })
+        response = client.post(
+            reverse("pages:document-upload"),
+            {
+                "kind": "",
+                "is_public": "on",
+                "file": SimpleUploadedFile("amigo.owl", path.read_bytes()),
+            },
+        )
         assert response.status_code == 302
         document = Document.objects.get(slug="amigo")
         assert (document.kind, document.title) == ("robot", "amigo")
 
     def test_taken_identifier_is_named_and_nothing_changes(self, client, owner, test_bot):
         client.force_login(owner)
-        response = client.post(reverse("pages:document-upload"), {
-            "kind": "robot", "title": "Test bot", "source": TEST_BOT_TTL.replace("move_base", "move_arm"),
-        })
+        response = client.post(
+            reverse("pages:document-upload"),
+            {
+                "kind": "robot",
+                "title": "Test bot",
+                "source": TEST_BOT_TTL.replace("move_base", "move_arm"),
+            },
+        )
         assert response.status_code == 400
         assert b"already exists" in response.content
         assert revision_count("test-bot") == 1
 
     def test_upload_by_paste(self, client, owner):
         client.force_login(owner)
-        response = client.post(reverse("pages:document-upload"), {
-            "kind": "robot", "title": "Test bot", "source": TEST_BOT_TTL, "is_public": "on",
-        })
+        response = client.post(
+            reverse("pages:document-upload"),
+            {
+                "kind": "robot",
+                "title": "Test bot",
+                "source": TEST_BOT_TTL,
+                "is_public": "on",
+            },
+        )
         assert response.status_code == 302
         document = Document.objects.get(slug="test-bot")
         assert document.kind == "robot"
@@ -79,10 +103,14 @@ class TestUpload:
 
     def test_upload_with_a_parse_error_keeps_the_text_and_stores_nothing(self, client, owner):
         client.force_login(owner)
-        response = client.post(reverse("pages:document-upload"), {
-            "kind": "robot", "title": "Broken bot",
-            "file": SimpleUploadedFile("broken-bot.ttl", BROKEN_TTL.encode()),
-        })
+        response = client.post(
+            reverse("pages:document-upload"),
+            {
+                "kind": "robot",
+                "title": "Broken bot",
+                "file": SimpleUploadedFile("broken-bot.ttl", BROKEN_TTL.encode()),
+            },
+        )
         assert response.status_code == 400
         page = response.content.decode()
         assert "nothing was saved" in page
@@ -100,8 +128,10 @@ class TestUpload:
 
 class TestEdit:
     def edit(self, client, document, source, *, base, message="change"):
-        return client.post(reverse("pages:revision-edit", args=[document.slug]),
-                           {"source": source, "message": message, "base_revision": base})
+        return client.post(
+            reverse("pages:revision-edit", args=[document.slug]),
+            {"source": source, "message": message, "base_revision": base},
+        )
 
     def test_edit_form_starts_from_the_current_revision(self, client, owner, test_bot):
         client.force_login(owner)
@@ -147,8 +177,9 @@ class TestEdit:
         from roboearth_web.knowledge import services
 
         windows = TEST_BOT_TTL.replace("\n", "\r\n")
-        document = services.document_create(owner=owner, kind="robot", slug="windows-bot", title="Windows bot",
-                                            source=windows.encode(), format="turtle")
+        document = services.document_create(
+            owner=owner, kind="robot", slug="windows-bot", title="Windows bot", source=windows.encode(), format="turtle"
+        )
         client.force_login(owner)
         changed = windows.replace("move_base", "move_arm")
         assert self.edit(client, document, changed, base=1).status_code == 302
@@ -198,10 +229,14 @@ class TestDiffAndRevert:
     def edited_bot(self, test_bot, owner):
         from roboearth_web.knowledge import services
 
-        services.revision_create(document=test_bot, author=owner,
-                                 source=TEST_BOT_TTL.replace("move_base", "move_arm").replace(
-                                     '"test bot one"', '"test bot number one"'),
-                                 format="turtle", message="arm, relabel", base_revision_number=1)
+        services.revision_create(
+            document=test_bot,
+            author=owner,
+            source=TEST_BOT_TTL.replace("move_base", "move_arm").replace('"test bot one"', '"test bot number one"'),
+            format="turtle",
+            message="arm, relabel",
+            base_revision_number=1,
+        )
         return test_bot
 
     def test_diff_shows_added_and_removed_triples_and_text(self, client, edited_bot):

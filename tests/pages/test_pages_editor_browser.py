@@ -1,5 +1,6 @@
 """The editor's small JavaScript in a real browser (Debian's Chromium through Playwright): after a
 parse error the caret lands on the line the error names, and long entity lists filter as one types."""
+
 from __future__ import annotations
 
 import pytest
@@ -11,12 +12,14 @@ from roboearth_web.knowledge.models import Document
 
 pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
 
+
 @pytest.fixture
 def browser_page(chromium, live_server, django_user_model):
     """A signed-in page on the live server, with the small test robot in the knowledge base."""
     user = django_user_model.objects.create_user("ada", password="pw-ada-123")
-    services.document_create(owner=user, kind="robot", slug="test-bot", title="Test bot",
-                             source=TEST_BOT_TTL, format="turtle")
+    services.document_create(
+        owner=user, kind="robot", slug="test-bot", title="Test bot", source=TEST_BOT_TTL, format="turtle"
+    )
     context = chromium.new_context()
     page = context.new_page()
     page.goto(f"{live_server.url}/accounts/login/")
@@ -49,8 +52,14 @@ def test_parse_error_puts_the_caret_on_the_named_line(browser_page, live_server)
 def test_entity_list_filters_as_one_types(browser_page, live_server):
     page = browser_page
     many = TEST_BOT_TTL + "".join(f"bot:Part{i} a owl:Class .\n" for i in range(20))  # 21 classes: filterable
-    services.revision_create(document=Document.objects.get(slug="test-bot"), author=User.objects.get(username="ada"),
-                             source=many, format="turtle", message="parts", base_revision_number=1)
+    services.revision_create(
+        document=Document.objects.get(slug="test-bot"),
+        author=User.objects.get(username="ada"),
+        source=many,
+        format="turtle",
+        message="parts",
+        base_revision_number=1,
+    )
     page.goto(f"{live_server.url}/documents/test-bot/")
     page.fill("input[data-filter-list='#classes-list']", "part1")
     visible = page.locator("#classes-list > li:visible")

@@ -1,4 +1,5 @@
 """The upload and edit forms: they shape input (file or paste, size, encoding, names) and never parse OWL."""
+
 from __future__ import annotations
 
 from django.core.files.uploadedfile import SimpleUploadedFile

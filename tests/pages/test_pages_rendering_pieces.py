@@ -1,4 +1,5 @@
 """Pure pieces of the pages: download-format negotiation, source highlighting, display filters."""
+
 from __future__ import annotations
 
 import time
@@ -15,10 +16,20 @@ class TestDownloadNegotiation:
     def test_query_parameter_wins_over_accept(self):
         assert requested_format(query_value="ttl", accept="application/rdf+xml") == "turtle"
 
-    @pytest.mark.parametrize("value, name", [
-        ("xml", "xml"), ("rdfxml", "xml"), ("owl", "xml"), ("turtle", "turtle"), ("TTL", "turtle"),
-        ("nt", "nt"), ("n-triples", "nt"), ("json-ld", "json-ld"), ("jsonld", "json-ld"),
-    ])
+    @pytest.mark.parametrize(
+        "value, name",
+        [
+            ("xml", "xml"),
+            ("rdfxml", "xml"),
+            ("owl", "xml"),
+            ("turtle", "turtle"),
+            ("TTL", "turtle"),
+            ("nt", "nt"),
+            ("n-triples", "nt"),
+            ("json-ld", "json-ld"),
+            ("jsonld", "json-ld"),
+        ],
+    )
     def test_query_aliases(self, value, name):
         assert requested_format(query_value=value, accept=None) == name
 
@@ -88,13 +99,16 @@ class TestSourceHighlighting:
 
 
 class TestDisplayFilters:
-    @pytest.mark.parametrize("iri, name", [
-        ("http://ias.cs.tum.edu/kb/knowrob.owl#Drink", "Drink"),
-        ("http://roboearth-deliberation.org/kb/paper-world.owl#door1", "door1"),
-        ("http://example.org/robots/amigo/", "amigo"),
-        ("urn:isbn:0451450523", "0451450523"),
-        ("", ""),
-    ])
+    @pytest.mark.parametrize(
+        "iri, name",
+        [
+            ("http://ias.cs.tum.edu/kb/knowrob.owl#Drink", "Drink"),
+            ("http://roboearth-deliberation.org/kb/paper-world.owl#door1", "door1"),
+            ("http://example.org/robots/amigo/", "amigo"),
+            ("urn:isbn:0451450523", "0451450523"),
+            ("", ""),
+        ],
+    )
     def test_local_name(self, iri, name):
         assert local_name(iri) == name
 

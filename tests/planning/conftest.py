@@ -1,9 +1,11 @@
 """The paper's experiment as knowledge-base documents, shared by the planning tests."""
+
 import pytest
 from django.contrib.auth import get_user_model
 
 from roboearth_web.knowledge.corpus import fixture_files, fixture_kind
 from roboearth_web.knowledge.services import document_import
+
 
 @pytest.fixture
 def owner():

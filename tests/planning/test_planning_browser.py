@@ -4,7 +4,6 @@ and watch the replay."""
 
 import pytest
 
-
 pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
 KB = "http://roboearth-deliberation.org/kb/"
 

@@ -1,5 +1,6 @@
 """Planning on the knowledge base: the paper's experiment stored as documents, planned through the
 site's service, the `plan` command and the pages; every run names the revisions it read."""
+
 import json
 from pathlib import Path
 
@@ -30,7 +31,9 @@ def paper_kb(paper_documents, owner):
     """The paper's fixtures imported as documents, kinds from their folders, plus an armless robot."""
     docs = dict(paper_documents)
     pioneer = REPO / "tests" / "deliberation" / "data" / "pioneer.owl"
-    docs["pioneer"] = document_import(owner=owner, source=pioneer.read_bytes(), file_name="pioneer.owl", kind="robot").document
+    docs["pioneer"] = document_import(
+        owner=owner, source=pioneer.read_bytes(), file_name="pioneer.owl", kind="robot"
+    ).document
     return docs
 
 
@@ -51,8 +54,13 @@ def test_a_new_revision_changes_what_the_next_run_reads(paper_kb, owner):
     first = plan_run_create(task_iri=TASK, robot_iri=COB, environment_iri=WORLD, params=DROP_OFF)
     cob = paper_kb["cob3-4"]
     source = cob.current_revision.source + "\n<!-- reviewed -->\n"
-    revision_create(document=cob, author=owner, source=source, message="comment only",
-                    base_revision_number=cob.current_revision.number)
+    revision_create(
+        document=cob,
+        author=owner,
+        source=source,
+        message="comment only",
+        base_revision_number=cob.current_revision.number,
+    )
     second = plan_run_create(task_iri=TASK, robot_iri=COB, environment_iri=WORLD, params=DROP_OFF)
     numbers = lambda run: {r["slug"]: r["number"] for r in run.revisions}  # noqa: E731
     assert numbers(second)["cob3-4"] == numbers(first)["cob3-4"] + 1
@@ -74,7 +82,18 @@ def test_unknown_identifier_is_a_clear_error_and_stores_nothing(paper_kb):
 
 
 def test_plan_command_prints_json(paper_kb, capsys):
-    call_command("plan", "--task", TASK, "--robot", AMIGO, "--environment", WORLD, "--param", f"toLocation={DROP_OFF['toLocation']}", "--json")
+    call_command(
+        "plan",
+        "--task",
+        TASK,
+        "--robot",
+        AMIGO,
+        "--environment",
+        WORLD,
+        "--param",
+        f"toLocation={DROP_OFF['toLocation']}",
+        "--json",
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["executable"] is True and out["chosen"] == 0 and len(out["plans"]) == 2
     assert {r["slug"] for r in out["revisions"]} >= {"transport-drink", "amigo", "paper-world"}
@@ -88,7 +107,10 @@ def test_recipe_page_lists_robots_and_plans(paper_kb, owner, client):
     assert verdict[AMIGO] and verdict[COB] and not verdict[PIONEER]
 
     client.force_login(owner)
-    response = client.post(reverse("planning:run-create"), {"task": TASK, "robot": AMIGO, "environment": WORLD, "params": f"toLocation={DROP_OFF['toLocation']}"})
+    response = client.post(
+        reverse("planning:run-create"),
+        {"task": TASK, "robot": AMIGO, "environment": WORLD, "params": f"toLocation={DROP_OFF['toLocation']}"},
+    )
     assert response.status_code == 302
     run = PlanRun.objects.get()
     detail = client.get(response["Location"])
@@ -99,8 +121,9 @@ def test_recipe_page_lists_robots_and_plans(paper_kb, owner, client):
 
 def test_bad_plan_request_keeps_the_input_and_says_why(paper_kb, owner, client):
     client.force_login(owner)
-    response = client.post(reverse("planning:run-create"),
-                           {"task": TASK, "robot": KB + "nobody.owl#r2d2", "environment": WORLD})
+    response = client.post(
+        reverse("planning:run-create"), {"task": TASK, "robot": KB + "nobody.owl#r2d2", "environment": WORLD}
+    )
     assert response.status_code == 400
     assert b"no document in the knowledge base defines" in response.content
     assert (KB + "nobody.owl#r2d2").encode() in response.content
@@ -109,7 +132,9 @@ def test_bad_plan_request_keeps_the_input_and_says_why(paper_kb, owner, client):
 
 def test_plan_as_background_job(paper_kb, owner, django_capture_on_commit_callbacks):
     with django_capture_on_commit_callbacks(execute=True):
-        job = job_create(kind="plan", user=owner, params={"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF})
+        job = job_create(
+            kind="plan", user=owner, params={"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF}
+        )
     job.refresh_from_db()
     assert job.status == Job.Status.SUCCEEDED, job.error
     run = PlanRun.objects.get(pk=job.result["plan_run"])

@@ -63,8 +63,10 @@ def test_plan_form_suggests_only_readable_robots(client, paper_kb, stranger):
 def test_nobody_plans_with_a_private_robot_they_may_not_read(client, paper_kb, stranger):
     client.force_login(stranger)
     for extra in ({}, {"background": "1"}):
-        response = client.post(reverse("planning:run-create"),
-                               {"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF, **extra})
+        response = client.post(
+            reverse("planning:run-create"),
+            {"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF, **extra},
+        )
         assert response.status_code == 400
         assert b"private document" in response.content and b"cob3-4" in response.content
         assert COB.encode() in response.content  # the input is kept
@@ -74,24 +76,38 @@ def test_nobody_plans_with_a_private_robot_they_may_not_read(client, paper_kb, s
 def test_a_viewer_of_the_private_robot_may_plan_with_it(client, paper_kb, owner, stranger):
     DocumentRole.objects.create(document=paper_kb["cob3-4"], user=stranger, role="viewer", granted_by=owner)
     client.force_login(stranger)
-    response = client.post(reverse("planning:run-create"),
-                           {"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF})
+    response = client.post(
+        reverse("planning:run-create"), {"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF}
+    )
     assert response.status_code == 302
     assert client.get(response["Location"]).status_code == 200
 
 
 def test_a_run_made_from_a_private_document_is_shown_only_to_its_readers(client, paper_kb, owner, stranger):
-    private_run = plan_run_create(task_iri=TASK, robot_iri=COB, environment_iri=WORLD,
-                                  params={"toLocation": KB + "paper-world.owl#bed1-top"}, user=owner)
-    public_run = plan_run_create(task_iri=TASK, robot_iri=AMIGO, environment_iri=WORLD,
-                                 params={"toLocation": KB + "paper-world.owl#bed1-top"}, user=owner)
-    sim = SimulationRun.objects.create(plan_run=private_run, success=True, report={"steps": []},
-                                       replay_html="<!DOCTYPE html><title>replay</title>")
-    pages = [reverse("planning:run-detail", args=[private_run.pk]),
-             reverse("planning:run-download", args=[private_run.pk, "domain.lisp"]),
-             reverse("planning:run-download", args=[private_run.pk, "plan.lisp"]),
-             reverse("planning:simulation-detail", args=[sim.pk]),
-             reverse("planning:simulation-replay", args=[sim.pk])]
+    private_run = plan_run_create(
+        task_iri=TASK,
+        robot_iri=COB,
+        environment_iri=WORLD,
+        params={"toLocation": KB + "paper-world.owl#bed1-top"},
+        user=owner,
+    )
+    public_run = plan_run_create(
+        task_iri=TASK,
+        robot_iri=AMIGO,
+        environment_iri=WORLD,
+        params={"toLocation": KB + "paper-world.owl#bed1-top"},
+        user=owner,
+    )
+    sim = SimulationRun.objects.create(
+        plan_run=private_run, success=True, report={"steps": []}, replay_html="<!DOCTYPE html><title>replay</title>"
+    )
+    pages = [
+        reverse("planning:run-detail", args=[private_run.pk]),
+        reverse("planning:run-download", args=[private_run.pk, "domain.lisp"]),
+        reverse("planning:run-download", args=[private_run.pk, "plan.lisp"]),
+        reverse("planning:simulation-detail", args=[sim.pk]),
+        reverse("planning:simulation-replay", args=[sim.pk]),
+    ]
 
     for url in pages:  # anonymous: to the login page, as for the private document itself
         response = client.get(url)
@@ -110,8 +126,10 @@ def test_a_run_made_from_a_private_document_is_shown_only_to_its_readers(client,
     client.force_login(owner)
     for url in pages:
         assert client.get(url).status_code == 200, url
-    assert {run.pk for run in client.get(reverse("planning:run-list")).context["runs"]} == {private_run.pk,
-                                                                                            public_run.pk}
+    assert {run.pk for run in client.get(reverse("planning:run-list")).context["runs"]} == {
+        private_run.pk,
+        public_run.pk,
+    }
 
 
 def test_anonymous_visitor_of_a_private_recipe_is_sent_to_login(client, paper_kb, stranger):
@@ -126,8 +144,7 @@ def test_anonymous_visitor_of_a_private_recipe_is_sent_to_login(client, paper_kb
 
 
 def test_only_who_started_a_job_or_staff_may_cancel_it(client, owner, stranger):
-    job = Job.objects.create(kind="plan", params={"task": TASK, "robot": AMIGO, "environment": WORLD},
-                             created_by=owner)
+    job = Job.objects.create(kind="plan", params={"task": TASK, "robot": AMIGO, "environment": WORLD}, created_by=owner)
     client.force_login(stranger)
     page = client.get(reverse("jobs:detail", args=[job.pk]))
     assert page.status_code == 200 and b"Cancel</button>" not in page.content
@@ -159,24 +176,37 @@ PRIVATE_ANNOTATION = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
 
 def test_someone_elses_private_annotations_neither_block_nor_shape_my_plans(paper_kb, owner, stranger):
     """A private HTN annotation document of one researcher is left out of another's plan requests."""
-    document_import(owner=owner, source=PRIVATE_ANNOTATION.encode(), file_name="lab-notes.ttl", kind="annotation",
-                    is_public=False)
-    mine = plan_run_create(task_iri=TASK, robot_iri=AMIGO, environment_iri=WORLD,
-                           params={"toLocation": KB + "paper-world.owl#bed1-top"}, user=stranger)
+    document_import(
+        owner=owner, source=PRIVATE_ANNOTATION.encode(), file_name="lab-notes.ttl", kind="annotation", is_public=False
+    )
+    mine = plan_run_create(
+        task_iri=TASK,
+        robot_iri=AMIGO,
+        environment_iri=WORLD,
+        params={"toLocation": KB + "paper-world.owl#bed1-top"},
+        user=stranger,
+    )
     assert mine.executable and len(mine.plans) == 2
     assert "lab-notes" not in {r["slug"] for r in mine.revisions}
     assert mine.created_by == stranger
     # the owner's own requests do read the draft (which is unfinished: its operator has no head)
     with pytest.raises(PlanRequestError, match="draft-operator: has no plan:hasHead"):
-        plan_run_create(task_iri=TASK, robot_iri=AMIGO, environment_iri=WORLD,
-                        params={"toLocation": KB + "paper-world.owl#bed1-top"}, user=owner)
+        plan_run_create(
+            task_iri=TASK,
+            robot_iri=AMIGO,
+            environment_iri=WORLD,
+            params={"toLocation": KB + "paper-world.owl#bed1-top"},
+            user=owner,
+        )
 
 
 def test_background_plan_runs_belong_to_who_asked(client, paper_kb, owner, django_capture_on_commit_callbacks):
     client.force_login(owner)
     with django_capture_on_commit_callbacks(execute=True):
-        response = client.post(reverse("planning:run-create"), {
-            "task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF, "background": "1"})
+        response = client.post(
+            reverse("planning:run-create"),
+            {"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF, "background": "1"},
+        )
     assert response.status_code == 302
     job = Job.objects.get(kind="plan")
     assert job.status == Job.Status.SUCCEEDED, job.error
@@ -184,8 +214,12 @@ def test_background_plan_runs_belong_to_who_asked(client, paper_kb, owner, djang
 
 
 def test_a_bugs_traceback_is_shown_to_staff_only(client, owner, stranger):
-    job = Job.objects.create(kind="plan", status=Job.Status.FAILED, created_by=owner,
-                             error='internal error:\nTraceback (most recent call last):\n  File "/srv/app/x.py"')
+    job = Job.objects.create(
+        kind="plan",
+        status=Job.Status.FAILED,
+        created_by=owner,
+        error='internal error:\nTraceback (most recent call last):\n  File "/srv/app/x.py"',
+    )
     client.force_login(stranger)
     page = client.get(reverse("jobs:detail", args=[job.pk]))
     assert b"Traceback" not in page.content and b"internal error" in page.content

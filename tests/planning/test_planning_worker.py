@@ -1,4 +1,5 @@
 """Planning and simulation jobs through the real parts: committed rows, Redis, a separate worker."""
+
 import os
 import time
 
@@ -23,10 +24,18 @@ def _wait(job: Job, timeout: float = 120.0) -> Job:
 
 
 def test_worker_plans_and_simulates_amigo(celery_worker, paper_documents, owner):
-    plan = _wait(job_create(kind="plan", user=owner, params={
-        "task": KB + "transport-drink.owl#TransportADrink", "robot": KB + "amigo.owl#amigo-robot1",
-        "environment": KB + "paper-world.owl#paper-world-map",
-        "params": {"toLocation": KB + "paper-world.owl#bed1-top"}}))
+    plan = _wait(
+        job_create(
+            kind="plan",
+            user=owner,
+            params={
+                "task": KB + "transport-drink.owl#TransportADrink",
+                "robot": KB + "amigo.owl#amigo-robot1",
+                "environment": KB + "paper-world.owl#paper-world-map",
+                "params": {"toLocation": KB + "paper-world.owl#bed1-top"},
+            },
+        )
+    )
     assert plan.status == Job.Status.SUCCEEDED, plan.error
     assert int(plan.worker.rsplit(":", 1)[1]) != os.getpid()
     run = PlanRun.objects.get(pk=plan.result["plan_run"])

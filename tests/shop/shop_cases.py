@@ -3,11 +3,12 @@ times, for the planner's tests and ``bench/planner.py``.
 
 Not a test module (no ``test_`` prefix); test modules import it by name (pytest puts this folder on
 ``sys.path``; ``bench/planner.py`` does the same)."""
+
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from planner.shop import parse_domain, parse_problems
@@ -17,13 +18,13 @@ from roboearth_web.knowledge.corpus import shop_benchmarks_dir
 BENCH = shop_benchmarks_dir()
 
 
-@lru_cache(maxsize=None)
+@cache
 def domain(rel: str):
     path = BENCH / rel
     return parse_domain(path.read_text(), str(path))
 
 
-@lru_cache(maxsize=None)
+@cache
 def problems(rel: str) -> dict:
     path = BENCH / rel
     return {p.name: p for p in parse_problems(path.read_text(), str(path))}
@@ -39,9 +40,17 @@ def expected_toy_results() -> list[dict]:
         plans = []
         for p in rec.get(":plans", ()) or ():
             plans.append((float(p[0]), [tuple(s) for s in p[1:]]))
-        out.append({"file": str(rec[":file"]), "problem": call[0], "which": opts.get(":which", ":first"),
-                    "optimize": opts.get(":optimize-cost"), "n": rec.get(":n"), "plans": plans,
-                    "error": rec.get(":error")})
+        out.append(
+            {
+                "file": str(rec[":file"]),
+                "problem": call[0],
+                "which": opts.get(":which", ":first"),
+                "optimize": opts.get(":optimize-cost"),
+                "n": rec.get(":n"),
+                "plans": plans,
+                "error": rec.get(":error"),
+            }
+        )
     return out
 
 
@@ -70,14 +79,23 @@ def shop3_figures(readme: Path | None = None) -> dict[str, Shop3Figure]:
     """SHOP3's measured times from the benchmark README, by lower-case problem name."""
     readme = readme or shop_benchmarks_dir() / "README.md"
     out = {}
-    row = re.compile(r"^(blocks|logistics)\s+(\S+)\s+FIRST\s+(\d+)\s+(\d+)\s+(\d+)\s+([\d.]+)\s+([\d.]+)\s+"
-                     r"([\d.]+)\s+(\S+)\s*$")
+    row = re.compile(
+        r"^(blocks|logistics)\s+(\S+)\s+FIRST\s+(\d+)\s+(\d+)\s+(\d+)\s+([\d.]+)\s+([\d.]+)\s+"
+        r"([\d.]+)\s+(\S+)\s*$"
+    )
     for line in readme.read_text().splitlines():
         m = row.match(line.strip())
         if m:
             name = m.group(2).lower()
-            out[name] = Shop3Figure(m.group(1), name, int(m.group(4)), int(m.group(5)), float(m.group(6)),
-                                    float(m.group(7)), m.group(9) == "ref=exact")
+            out[name] = Shop3Figure(
+                m.group(1),
+                name,
+                int(m.group(4)),
+                int(m.group(5)),
+                float(m.group(6)),
+                float(m.group(7)),
+                m.group(9) == "ref=exact",
+            )
     return out
 
 
@@ -95,13 +113,25 @@ def benchmark_cases() -> list[BenchmarkCase]:
     root = shop_benchmarks_dir()
     cases = []
     for n in (100, 200, 300):
-        cases.append(BenchmarkCase("blocks", f"bw_ran_{n}_1", root / "blocks" / "block2.lisp",
-                                   root / "blocks" / f"problem{n}.lisp",
-                                   root / "expected" / "blocks" / f"bw_ran_{n}_1.plan.sexp"))
+        cases.append(
+            BenchmarkCase(
+                "blocks",
+                f"bw_ran_{n}_1",
+                root / "blocks" / "block2.lisp",
+                root / "blocks" / f"problem{n}.lisp",
+                root / "expected" / "blocks" / f"bw_ran_{n}_1.plan.sexp",
+            )
+        )
     for n in range(15, 65, 5):
         for k in range(1, 11):
             name = f"log-ran-{n}-{k}"
-            cases.append(BenchmarkCase("logistics", name, root / "logistic" / "logistic.lisp",
-                                       root / "logistic" / f"Log_ran_problems_{n}.lisp",
-                                       root / "expected" / "logistic" / f"{name}.plan.sexp"))
+            cases.append(
+                BenchmarkCase(
+                    "logistics",
+                    name,
+                    root / "logistic" / "logistic.lisp",
+                    root / "logistic" / f"Log_ran_problems_{n}.lisp",
+                    root / "expected" / "logistic" / f"{name}.plan.sexp",
+                )
+            )
     return cases

@@ -1,19 +1,22 @@
 """SHOP3's own benchmark problems: every plan passes the independent validator, reaches the goals the
 tasks ask for, and equals SHOP3's reference plan step for step (all 100 logistics plans and the blocks
 plans are identical to SHOP3's; bench/planner.py runs the full sweep with timings)."""
+
 import pytest
+import shop_cases
+from shop_cases import benchmark_cases
 
 from planner.shop import find_plans, parse_plan
-from shop_cases import benchmark_cases
 from planner.shop.validate import validate_plan
-
-import shop_cases
 
 CASES = {c.name: c for c in benchmark_cases()}
 # Representative subset: every logistics problem of sizes 15 and 20, one of every larger size, and
 # the 100- and 200-block problems (the full sweep is bench/planner.py's job).
-SUBSET = ([f"log-ran-{n}-{k}" for n in (15, 20) for k in range(1, 11)]
-          + [f"log-ran-{n}-1" for n in range(25, 65, 5)] + ["bw_ran_100_1", "bw_ran_200_1"])
+SUBSET = (
+    [f"log-ran-{n}-{k}" for n in (15, 20) for k in range(1, 11)]
+    + [f"log-ran-{n}-1" for n in range(25, 65, 5)]
+    + ["bw_ran_100_1", "bw_ran_200_1"]
+)
 
 
 def _load(case):
@@ -53,7 +56,7 @@ def test_validator_rejects_broken_plans():
     domain, problem = _load(case)
     steps = list(find_plans(domain, problem).plans[0].steps)
     swapped = steps[:]
-    swapped[0], swapped[1] = swapped[1], swapped[0]     # load before the truck is there
+    swapped[0], swapped[1] = swapped[1], swapped[0]  # load before the truck is there
     assert not validate_plan(domain, problem, swapped).ok
     drive_away = steps[:1] + [("!drive-truck", "truck8-1", "loc8-3", "loc8-1")] + steps[1:]
     assert "protected" in validate_plan(domain, problem, drive_away).error

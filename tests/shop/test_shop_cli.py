@@ -1,21 +1,26 @@
 """``python -m planner shop``: output forms and exit statuses on good and bad input."""
+
 import json
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+import shop_cases
 
 from planner.shop import parse_plan
-
-import shop_cases
 
 REPO = Path(__file__).resolve().parents[2]
 
 
 def cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "planner", "shop", *map(str, args)], cwd=cwd or REPO,
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "planner", "shop", *map(str, args)],
+        cwd=cwd or REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def test_prints_plan_in_shop_syntax_and_exit_0():
@@ -62,15 +67,24 @@ def test_limit_exits_2(tmp_path):
     assert r.returncode == 2 and "depth limit" in r.stderr
 
 
-@pytest.mark.parametrize("domain_text, fragment, line", [
-    ("(defdomain d ((:method (m) () ((!a)))\n (:operator (!a) () () ())", "never closed", 1),
-    ("(defdomain d ((:method (m) () ((!nope)))))", "unknown operator !nope", 1),
-    ("(defdomain d (\n (:method (m) () ((!a)))\n (:operator (!a) () () ((at ?where)))))",
-     "unbound variable ?where", 3),
-    ("(defdomain d (\n (:method (m) ((eval (shell \"ls\"))) ((!a)))\n (:operator (!a) () () ())))",
-     "'shell' is not in the planner's safe set", 2),
-    ("(defdomain d ((:method (m) () ((!a))) (:operator (!a) () () ()))) )", "unbalanced ')'", 1),
-])
+@pytest.mark.parametrize(
+    "domain_text, fragment, line",
+    [
+        ("(defdomain d ((:method (m) () ((!a)))\n (:operator (!a) () () ())", "never closed", 1),
+        ("(defdomain d ((:method (m) () ((!nope)))))", "unknown operator !nope", 1),
+        (
+            "(defdomain d (\n (:method (m) () ((!a)))\n (:operator (!a) () () ((at ?where)))))",
+            "unbound variable ?where",
+            3,
+        ),
+        (
+            '(defdomain d (\n (:method (m) ((eval (shell "ls"))) ((!a)))\n (:operator (!a) () () ())))',
+            "'shell' is not in the planner's safe set",
+            2,
+        ),
+        ("(defdomain d ((:method (m) () ((!a))) (:operator (!a) () () ()))) )", "unbalanced ')'", 1),
+    ],
+)
 def test_bad_input_exits_3_with_file_and_line(tmp_path, domain_text, fragment, line):
     dom = tmp_path / "bad.lisp"
     dom.write_text(domain_text)
@@ -91,11 +105,13 @@ def test_missing_file_and_unknown_problem_exit_3(tmp_path):
 
 
 def test_planner_command_lists_its_subcommands():
-    r = subprocess.run([sys.executable, "-m", "planner", "--help"], cwd=REPO, capture_output=True, text=True,
-                       timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "planner", "--help"], cwd=REPO, capture_output=True, text=True, timeout=60
+    )
     assert r.returncode == 0 and "shop" in r.stdout and "instantiate" in r.stdout
-    r = subprocess.run([sys.executable, "-m", "planner", "shop", "--help"], cwd=REPO, capture_output=True,
-                       text=True, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "planner", "shop", "--help"], cwd=REPO, capture_output=True, text=True, timeout=60
+    )
     assert r.returncode == 0 and "--which" in r.stdout and "exit" in r.stdout.lower()
 
 
@@ -108,41 +124,52 @@ def test_endless_recursion_exits_3(tmp_path):
     assert r.returncode == 3 and "recurses without end" in r.stderr
 
 
-@pytest.mark.parametrize("expr, fragment", [
-    ("(mod 1 0)", "mod: cannot evaluate (mod 1 0)"),
-    ("(sqrt -1)", "sqrt: cannot evaluate (sqrt -1)"),
-    ("(max)", "max: cannot evaluate (max)"),
-    ("(expt 0 -1)", "expt: cannot evaluate (expt 0 -1)"),
-    ("(expt -8 0.5)", "is a complex number"),
-    ("(expt 10 (expt 10 9))", "has more than"),
-])
+@pytest.mark.parametrize(
+    "expr, fragment",
+    [
+        ("(mod 1 0)", "mod: cannot evaluate (mod 1 0)"),
+        ("(sqrt -1)", "sqrt: cannot evaluate (sqrt -1)"),
+        ("(max)", "max: cannot evaluate (max)"),
+        ("(expt 0 -1)", "expt: cannot evaluate (expt 0 -1)"),
+        ("(expt -8 0.5)", "is a complex number"),
+        ("(expt 10 (expt 10 9))", "has more than"),
+    ],
+)
 def test_a_lisp_domain_error_in_an_expression_exits_3_not_a_traceback(tmp_path, expr, fragment):
     """SHOP2 manual, assign/eval: a Lisp error in an evaluated expression is the domain author's to fix;
     the CLI reports it with file and line (exit 3), never a Python traceback (which exited 1, the code
     of "no plan"), and a huge power is refused instead of computed for minutes."""
     dom = tmp_path / "arith.lisp"
-    dom.write_text(f"(defdomain d (\n (:operator (!a ?x) ((assign ?c {expr})) () ((done ?c)))\n"
-                   " (:method (m ?x) () ((!a ?x)))))")
+    dom.write_text(
+        f"(defdomain d (\n (:operator (!a ?x) ((assign ?c {expr})) () ((done ?c)))\n (:method (m ?x) () ((!a ?x)))))"
+    )
     prob = tmp_path / "p.lisp"
     prob.write_text("(defproblem p d ((thing x)) ((m x)))")
-    r = subprocess.run([sys.executable, "-m", "planner", "shop", str(dom), str(prob)], cwd=REPO,
-                       capture_output=True, text=True, timeout=30)
+    r = subprocess.run(
+        [sys.executable, "-m", "planner", "shop", str(dom), str(prob)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert r.returncode == 3, r.stderr
     assert "Traceback" not in r.stderr
     assert fragment in r.stderr and f"{dom}:2" in r.stderr
 
 
-@pytest.mark.parametrize("args", [
-    ["shop", "only-a-domain.lisp"],
-    ["shop", "d.lisp", "p.lisp", "--which", "bogus"],
-    ["shop", "d.lisp", "p.lisp", "--timeout", "soon"],
-    ["instantiate", "--task", "recipe:TransportADrink"],
-    [],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["shop", "only-a-domain.lisp"],
+        ["shop", "d.lisp", "p.lisp", "--which", "bogus"],
+        ["shop", "d.lisp", "p.lisp", "--timeout", "soon"],
+        ["instantiate", "--task", "recipe:TransportADrink"],
+        [],
+    ],
+)
 def test_a_command_line_usage_error_exits_3_not_the_limit_status(args):
     """Issue 3: exit 2 means a limit stopped the search, 3 bad input; argparse's own usage errors
     exited 2, so a script could not tell a typo on the command line from a timeout."""
-    r = subprocess.run([sys.executable, "-m", "planner", *args], cwd=REPO, capture_output=True, text=True,
-                       timeout=60)
+    r = subprocess.run([sys.executable, "-m", "planner", *args], cwd=REPO, capture_output=True, text=True, timeout=60)
     assert r.returncode == 3, r.stderr
     assert "error:" in r.stderr and "usage:" in r.stderr

@@ -1,11 +1,19 @@
 """Language features, each pinned to the SHOP2 manual case it implements, and SHOP3's own results
 for its toy and feature examples (expected/toy-and-features.sexp)."""
+
 import pytest
-
-from planner.shop import (ShopError, UnboundVariableError, UnknownTaskError, UnsupportedFunctionError,
-                          find_plans, parse_domain, parse_problems, validate_plan)
-
 import shop_cases
+
+from planner.shop import (
+    ShopError,
+    UnboundVariableError,
+    UnknownTaskError,
+    UnsupportedFunctionError,
+    find_plans,
+    parse_domain,
+    parse_problems,
+    validate_plan,
+)
 
 
 def plans_of(result):
@@ -20,8 +28,11 @@ def _records():
         # and :shallowest + :optimize-cost t (shallowest, then cheapest).  :shallowest alone or with a
         # cost bound is compared with our "shortest" (fewest actions): on these problems the
         # shallowest decomposition is also the one with fewest actions.
-        if which == ":all-shallowest" or (which == ":all" and opt is not None) \
-                or (which == ":shallowest" and opt == "t"):
+        if (
+            which == ":all-shallowest"
+            or (which == ":all" and opt is not None)
+            or (which == ":shallowest" and opt == "t")
+        ):
             continue
         out.append(pytest.param(rec, id=f"{rec['file'].rsplit('/', 1)[-1]}:{rec['problem']}:{which}:{opt}"))
     return out
@@ -96,18 +107,18 @@ def run(tasks, which="first", state=STATE, **kw):
 
 def test_first_takes_only_the_first_satisfier():
     """SHOP2 manual, logical precondition (:first ...): only the first satisfier is used."""
-    assert plans_of(run("((first-only))", "all")) == [(1.0, [("!visit", "c")])]   # newest fact first
+    assert plans_of(run("((first-only))", "all")) == [(1.0, [("!visit", "c")])]  # newest fact first
     # method preconditions otherwise give every satisfier, in SHOP3's order (as written here)
     assert [p[1][0][1] for p in plans_of(run("((all-items))", "all"))] == ["a", "b", "c"]
 
 
 def test_forall_exists_imply_or_not():
     """SHOP2 manual, logical expressions: forall, exists, imply, or, not (negation as failure)."""
-    assert not run("((forall-test))").plans           # (ok c) is missing
+    assert not run("((forall-test))").plans  # (ok c) is missing
     assert run("((forall-test))", state="((item a) (ok a))").plans
     assert run("((exists-test))").plans
-    assert plans_of(run("((imply-test c))")) == []    # (item c) holds, (ok c) does not
-    assert run("((imply-test z))").plans              # antecedent false: implication holds
+    assert plans_of(run("((imply-test c))")) == []  # (item c) holds, (ok c) does not
+    assert run("((imply-test z))").plans  # antecedent false: implication holds
     # SHOP3's or gathers each disjunct's answers and then prepends each one's continuations, so a
     # method sees (item ?x) answers newest fact first here -- unlike a plain (item ?x) precondition
     assert [p[1][0][1] for p in plans_of(run("((or-test))", "all"))] == ["c", "b", "a"]
@@ -118,8 +129,8 @@ def test_setof_assign_call_eval():
     """SHOP2 manual: (assign ?v expr), (call f args), (eval expr); SHOP3's setof."""
     assert plans_of(run("((setof-test))")) == [(1.0, [("!visit", 3)])]
     assert plans_of(run("((arith 2 3))")) == [(1.0, [("!visit", 5)])]
-    assert not run("((arith 4 3))").plans               # 4 is not a member of (1 2 3)
-    assert not run("((arith 2 9))").plans               # 11 is not < 10
+    assert not run("((arith 4 3))").plans  # 4 is not a member of (1 2 3)
+    assert not run("((arith 2 9))").plans  # 11 is not < 10
 
 
 def test_recursive_axioms():
@@ -136,7 +147,8 @@ def test_axiom_branches_cut_like_if_then_else():
     assert plans_of(find_plans(d, ps["testing-labeled-axioms"])) == [(1.0, [("!operator",)])]
     assert find_plans(d, ps["testing-check-constraint"]).plans == ()
     assert plans_of(find_plans(d, ps["this-should-work-if-patch-is-ok"])) == [
-        (2.0, [("!establish-bad-axiom",), ("!check-bad-axiom",)])]
+        (2.0, [("!establish-bad-axiom",), ("!check-bad-axiom",)])
+    ]
 
 
 def test_internal_operators_are_not_actions():
@@ -149,15 +161,18 @@ def test_internal_operators_are_not_actions():
 PROTECTIONS = shop_cases.BENCH / "features" / "protection-test.lisp"
 
 
-@pytest.mark.parametrize("tasks, plannable", [
-    ("((!positive-op) (!add-protect) (!negative-op))", False),                   # item three
-    ("((!add-neg-protect) (!positive-op))", False),
-    ("((!positive-op) (!add-protect) (!remove-protect) (!negative-op))", True),  # items four, five
-    ("((!add-neg-protect) (!remove-neg-protect) (!positive-op))", True),
-    ("((!positive-op) (!add-protect) (!add-protect) (!remove-protect) (!negative-op))", False),  # six
-    ("((!positive-op) (!add-protect) (!add-protect) (!remove-protect) (!remove-protect) (!negative-op))", True),
-    ("((!remove-protect) (!positive-op) (!negative-op))", True),  # removing an absent protection is a no-op
-])
+@pytest.mark.parametrize(
+    "tasks, plannable",
+    [
+        ("((!positive-op) (!add-protect) (!negative-op))", False),  # item three
+        ("((!add-neg-protect) (!positive-op))", False),
+        ("((!positive-op) (!add-protect) (!remove-protect) (!negative-op))", True),  # items four, five
+        ("((!add-neg-protect) (!remove-neg-protect) (!positive-op))", True),
+        ("((!positive-op) (!add-protect) (!add-protect) (!remove-protect) (!negative-op))", False),  # six
+        ("((!positive-op) (!add-protect) (!add-protect) (!remove-protect) (!remove-protect) (!negative-op))", True),
+        ("((!remove-protect) (!positive-op) (!negative-op))", True),  # removing an absent protection is a no-op
+    ],
+)
 def test_protections_and_protection_arithmetic(tasks, plannable):
     """SHOP2 manual, protections: (:protection a) in add/delete lists; counts add up (protection-test.lisp)."""
     d = parse_domain(PROTECTIONS.read_text(), str(PROTECTIONS))
@@ -211,7 +226,7 @@ def test_limits_return_what_was_found_and_never_hang():
     assert r.limit == "time" and r.stats.seconds < 2.0
     d, p = _modes("((go))")
     r = find_plans(d, p, which="all", max_nodes=5)
-    assert r.limit == "nodes" and len(r.plans) == 1   # the plan found before the limit is kept
+    assert r.limit == "nodes" and len(r.plans) == 1  # the plan found before the limit is kept
 
 
 def test_progress_reports_nodes_expanded():
@@ -239,6 +254,7 @@ def test_plan_tree_and_stats():
             assert plan.steps[n.step].call() == n.task
         for c in n.children:
             walk(c)
+
     for root in roots:
         walk(root)
     assert sorted(step_indexes) == list(range(len(plan.steps)))
@@ -254,8 +270,15 @@ def test_explanation_names_the_first_failing_literal():
     assert r.plans == ()
     report = r.explanation.to_dict()["tasks"][0]
     assert report["task"] == "(deep)"
-    assert report["branches"] == [{"method": "deep", "branch": "branch-1", "outcome": "applicable",
-                                   "failed_literal": None, "line": report["branches"][0]["line"]}]
+    assert report["branches"] == [
+        {
+            "method": "deep",
+            "branch": "branch-1",
+            "outcome": "applicable",
+            "failed_literal": None,
+            "line": report["branches"][0]["line"],
+        }
+    ]
     (p,) = parse_problems("(defproblem p feats ((item a) (ok a)) ((not-test)))")
     text = find_plans(d, p).explanation.to_text()
     assert "not-test / branch-1" in text and "fails at (not (ok ?x))" in text
@@ -263,20 +286,23 @@ def test_explanation_names_the_first_failing_literal():
 
 def test_explanation_reports_the_deepest_dead_end_in_its_state():
     """Where the search got furthest: the steps done, and why the next task could not be done there."""
-    d = parse_domain("""(defdomain deliver (
+    d = parse_domain(
+        """(defdomain deliver (
       (:operator (!move ?from ?to) ((at ?from) (road ?from ?to)) ((at ?from)) ((at ?to)))
       (:operator (!drop ?p ?where) ((at ?where) (holding ?p)) ((holding ?p)) ((delivered ?p)))
       (:method (deliver ?p ?to) () ((go ?to) (!drop ?p ?to)))
-      (:method (go ?to) here ((at ?to)) () step ((at ?x) (road ?x ?to)) ((!move ?x ?to)))))""", "d.lisp")
-    (p,) = parse_problems("(defproblem p deliver ((at a) (road a b) (holding parcel)) "
-                          "((!move a b) (deliver parcel c)))")
+      (:method (go ?to) here ((at ?to)) () step ((at ?x) (road ?x ?to)) ((!move ?x ?to)))))""",
+        "d.lisp",
+    )
+    (p,) = parse_problems(
+        "(defproblem p deliver ((at a) (road a b) (holding parcel)) ((!move a b) (deliver parcel c)))"
+    )
     r = find_plans(d, p)
     deepest = r.explanation.to_dict()["deepest"]
     assert deepest["steps_done"] == 1 and deepest["last_steps"] == ["(!move a b)"]
     (go,) = deepest["pending"]
     assert go["task"] == "(go c)"
-    assert [(b["branch"], b["failed_literal"]) for b in go["branches"]] == [("here", "(at c)"),
-                                                                           ("step", "(road ?x c)")]
+    assert [(b["branch"], b["failed_literal"]) for b in go["branches"]] == [("here", "(at c)"), ("step", "(road ?x c)")]
 
 
 def test_unknown_task_unbound_effect_and_unsupported_function_errors():
@@ -291,8 +317,9 @@ def test_unknown_task_unbound_effect_and_unsupported_function_errors():
     with pytest.raises(UnboundVariableError, match=r"\?y") as e:
         find_plans(bad, p)
     assert e.value.source == "b.lisp" and e.value.line == 1
-    evil = parse_domain("(defdomain e (\n(:method (m) ((eval (run-program \"rm\"))) ((!a)))\n"
-                        "(:operator (!a) () () ())))", "e.lisp")
+    evil = parse_domain(
+        '(defdomain e (\n(:method (m) ((eval (run-program "rm"))) ((!a)))\n(:operator (!a) () () ())))', "e.lisp"
+    )
     (p,) = parse_problems("(defproblem p e () ((m)))")
     with pytest.raises(UnsupportedFunctionError, match="run-program") as e:
         find_plans(evil, p)
@@ -301,8 +328,12 @@ def test_unknown_task_unbound_effect_and_unsupported_function_errors():
 
 def test_explanation_looks_inside_first():
     """The blocks domain's (:first ...) preconditions: the failing literal is named, not the form."""
-    d = parse_domain(DOMAIN.replace("(:method (first-only) (:first (item ?x))",
-                                    "(:method (first-only) (:first (item ?x) (ok ?x) (on ?x ?y))"), "f.lisp")
+    d = parse_domain(
+        DOMAIN.replace(
+            "(:method (first-only) (:first (item ?x))", "(:method (first-only) (:first (item ?x) (ok ?x) (on ?x ?y))"
+        ),
+        "f.lisp",
+    )
     (p,) = parse_problems("(defproblem p feats ((item a) (ok a)) ((first-only)))")
     text = find_plans(d, p).explanation.to_text()
     assert "fails at (on ?x ?y)" in text
@@ -312,6 +343,7 @@ def test_results_and_domains_serialise():
     """Plans go to JSON (API, jobs) and domains survive pickling (worker processes) with no caches."""
     import json
     import pickle
+
     d = shop_cases.domain("toy/basic-example.lisp")
     p = shop_cases.problems("toy/basic-example.lisp")["problem1"]
     result = find_plans(d, p)
@@ -326,9 +358,12 @@ def test_results_and_domains_serialise():
 
 def test_depth_cut_is_not_a_limit_when_a_first_plan_is_found():
     """SHOP's depth cutoff prunes; a first plan found beside a cut branch is a plain success."""
-    d = parse_domain("""(defdomain dc ((:operator (!tick) () () ())
+    d = parse_domain(
+        """(defdomain dc ((:operator (!tick) () () ())
         (:method (spin) deep () ((!tick) (spin)))
-        (:method (spin) () ((!tick)))))""", "dc.lisp")
+        (:method (spin) () ((!tick)))))""",
+        "dc.lisp",
+    )
     (p,) = parse_problems("(defproblem p dc () ((spin)))")
     r = find_plans(d, p, max_depth=20)
     assert r.limit is None and len(r.plans[0].steps) == 10
@@ -338,8 +373,9 @@ def test_depth_cut_is_not_a_limit_when_a_first_plan_is_found():
 
 def test_endless_axiom_recursion_is_a_shop_error():
     """SHOP2 manual, axioms: a recursive axiom without a reachable base case is reported, not a crash."""
-    d = parse_domain("(defdomain r ((:- (p ?x) ((p ?x))) (:method (m) ((p 1)) ((!a))) "
-                     "(:operator (!a) () () ())))", "r.lisp")
+    d = parse_domain(
+        "(defdomain r ((:- (p ?x) ((p ?x))) (:method (m) ((p 1)) ((!a))) (:operator (!a) () () ())))", "r.lisp"
+    )
     (p,) = parse_problems("(defproblem pr r () ((m)))")
     with pytest.raises(ShopError, match="recurses without end"):
         find_plans(d, p)
@@ -348,13 +384,16 @@ def test_endless_axiom_recursion_is_a_shop_error():
 def test_forall_in_delete_and_add_lists():
     """SHOP2 manual, operators: (forall (?v) bounds effects) in delete and add lists, expanded in the
     state before the operator applies."""
-    d = parse_domain("""(defdomain fe (
+    d = parse_domain(
+        """(defdomain fe (
         (:operator (!sweep ?room)
                    ()
                    ((forall (?x) ((in ?x ?room)) ((in ?x ?room))))
                    ((forall (?x) ((in ?x ?room)) ((in ?x bin))) (swept ?room)))
         (:operator (!check ?x) ((in ?x bin) (not (in ?x kitchen))) () ())
-        (:method (tidy ?r) () ((!sweep ?r) (!check cup) (!check fork)))))""", "fe.lisp")
+        (:method (tidy ?r) () ((!sweep ?r) (!check cup) (!check fork)))))""",
+        "fe.lisp",
+    )
     (p,) = parse_problems("(defproblem p fe ((in cup kitchen) (in fork kitchen) (in sofa hall)) ((tidy kitchen)))")
     r = find_plans(d, p)
     assert [s.call() for s in r.plans[0].steps] == [("!sweep", "kitchen"), ("!check", "cup"), ("!check", "fork")]
@@ -396,10 +435,12 @@ def test_paper_like_navigation_with_recursion_and_a_door():
       ((navigate amigo start bed)))""")
     result = find_plans(d, p)
     actions = [s.call() for s in result.plans[0].actions]
-    assert actions == [("!move-to", "amigo", "start", "button-space"),
-                       ("!press-button", "amigo", "button1", "door1"),
-                       ("!pass-door", "amigo", "button-space", "east", "door1"),
-                       ("!move-to", "amigo", "east", "bed")]
+    assert actions == [
+        ("!move-to", "amigo", "start", "button-space"),
+        ("!press-button", "amigo", "button1", "door1"),
+        ("!pass-door", "amigo", "button-space", "east", "door1"),
+        ("!move-to", "amigo", "east", "bed"),
+    ]
     shortest = find_plans(d, p, which="shortest", max_depth=200)
     assert [s.call() for s in shortest.plans[0].actions] == actions
     assert all(validate_plan(d, p, pl.steps).ok for pl in find_plans(d, p, which="all", max_depth=200).plans)
@@ -415,11 +456,14 @@ def test_an_empty_task_list_has_the_empty_plan():
 
 def test_time_limit_interrupts_a_long_proof():
     """The time limit holds inside one precondition too: an exponential axiom proof is stopped."""
-    d = parse_domain("""(defdomain slow (
+    d = parse_domain(
+        """(defdomain slow (
       (:- (path ?x ?y) ((edge ?x ?y)) ((edge ?x ?z) (path ?z ?y) (never)))
       (:- (never) ((missing)))
       (:method (m) ((path n0 nowhere)) ((!a)))
-      (:operator (!a) () () ())))""", "slow.lisp")
+      (:operator (!a) () () ())))""",
+        "slow.lisp",
+    )
     edges = " ".join(f"(edge n{i} n{j})" for i in range(30) for j in range(i + 1, 30))
     (p,) = parse_problems(f"(defproblem p slow ({edges}) ((m)))")
     r = find_plans(d, p, time_limit=0.3)
@@ -428,10 +472,13 @@ def test_time_limit_interrupts_a_long_proof():
 
 def test_effect_items_given_by_variables():
     """SHOP3 domains assert facts handed over whole: (:op (!!assert ?fact) :add (?fact))."""
-    d = parse_domain("""(defdomain facts (
+    d = parse_domain(
+        """(defdomain facts (
        (:op (!!assert ?fact) :add (?fact))
        (:op (!use ?x) :precond ((ready ?x)))
-       (:method (prepare-and-use ?x) () ((!!assert (ready ?x)) (!use ?x)))))""", "facts.lisp")
+       (:method (prepare-and-use ?x) () ((!!assert (ready ?x)) (!use ?x)))))""",
+        "facts.lisp",
+    )
     (p,) = parse_problems("(defproblem p facts () ((prepare-and-use cup)))")
     r = find_plans(d, p)
     assert [s.call() for s in r.plans[0].steps] == [("!!assert", ("ready", "cup")), ("!use", "cup")]

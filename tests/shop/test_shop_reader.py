@@ -1,18 +1,18 @@
 """The reader and loader: SHOP files as they are found in the wild (SHOP2 manual, section 3:
 "Domain and problem definitions"), and the errors a domain author gets for malformed input."""
-import pytest
 
-from planner.shop import ShopSyntaxError, parse_domain, parse_problems, parse_plan
+import pytest
+import shop_cases
+
+from planner.shop import ShopSyntaxError, parse_domain, parse_plan, parse_problems
 from planner.shop.model import TaskAtom, TaskList
 from planner.shop.sexpr import DottedList, read_all
 from planner.shop.terms import Var
 
-import shop_cases
-
 
 def test_symbols_are_case_insensitive_numbers_stay_numbers_and_nil_is_the_empty_list():
     """Lisp reader rules SHOP relies on: symbols fold to one case, nil == ()."""
-    (form,) = read_all("(On-Table B1 ?X 3 -2 .1 15.0 1/2 nil () |MixedCase| \"A string\")")
+    (form,) = read_all('(On-Table B1 ?X 3 -2 .1 15.0 1/2 nil () |MixedCase| "A string")')
     assert form[:3] == ("on-table", "b1", Var("?x"))
     assert form[3:8] == (3, -2, 0.1, 15.0, 0.5)
     assert form[8] == () and form[9] == ()
@@ -33,12 +33,15 @@ def test_comments_quotes_and_dotted_lists():
     assert forms[3] == ("a", "b", "c")
 
 
-@pytest.mark.parametrize("text, line, column, fragment", [
-    ("(defdomain d (\n  (:operator (!a) () () ())", 1, 14, "never closed"),
-    ("(a b))", 1, 6, "unbalanced ')'"),
-    ("(a\n  #| never closed", 2, 3, "unterminated #|"),
-    ("(a . b c)", 1, 4, "exactly one form"),
-])
+@pytest.mark.parametrize(
+    "text, line, column, fragment",
+    [
+        ("(defdomain d (\n  (:operator (!a) () () ())", 1, 14, "never closed"),
+        ("(a b))", 1, 6, "unbalanced ')'"),
+        ("(a\n  #| never closed", 2, 3, "unterminated #|"),
+        ("(a . b c)", 1, 4, "exactly one form"),
+    ],
+)
 def test_malformed_input_reports_file_line_and_column(text, line, column, fragment):
     """Reader errors point at the innermost unclosed list / the stray character."""
     with pytest.raises(ShopSyntaxError) as err:
@@ -62,8 +65,10 @@ def test_shop1_style_operators_without_precondition():
     d = shop_cases.domain("logistic/logistic.lisp")
     load = d.operator("!load-truck")
     assert load.precondition == ()
-    assert load.delete == (("obj-at", Var("?obj"), Var("?loc")),
-                           (":protection", ("truck-at", Var("?truck"), Var("?loc"))))
+    assert load.delete == (
+        ("obj-at", Var("?obj"), Var("?loc")),
+        (":protection", ("truck-at", Var("?truck"), Var("?loc"))),
+    )
     assert d.operator("!add-protection").cost == 0
     assert shop_cases.domain("blocks/block2.lisp").operator("!!assert").add == Var("?g")
 
@@ -102,7 +107,7 @@ def test_defproblem_shop2_and_shop3_forms_and_make_problem():
     made = shop_cases.problems("blocks/problem100.lisp")["bw_ran_100_1"]
     assert made.domain_name == "blocks-normal" and ("arm-empty",) in made.state
     assert made.tasks.items[0].name == "achieve-goals"
-    bare = shop_cases.problems("toy/ordering-example.lisp")["p1"]   # a bare task, not a list of tasks
+    bare = shop_cases.problems("toy/ordering-example.lisp")["p1"]  # a bare task, not a list of tasks
     assert bare.tasks == TaskList(True, (TaskAtom("a-and-b", ("smurf",)),))
 
 
@@ -135,13 +140,16 @@ def test_parse_plan_reads_shop_output_forms():
 
 def test_shop3_keyword_operators():
     """SHOP3's (:op head :precond P :delete D :add A :cost C), every keyword optional."""
-    d = parse_domain("""(defdomain sar (
+    d = parse_domain(
+        """(defdomain sar (
        (:op (!move-to ?agent ?location ?destination)
         :add ((in ?agent ?destination))
         :delete ((in ?agent ?location))
         :precond (in ?agent ?location))
        (:op (!!assert ?fact) :add (?fact))
-       (:op (!rest) :cost 0.5)))""", "sar.lisp")
+       (:op (!rest) :cost 0.5)))""",
+        "sar.lisp",
+    )
     move = d.operator("!move-to")
     assert move.precondition == ("in", Var("?agent"), Var("?location"))
     assert move.delete == (("in", Var("?agent"), Var("?location")),) and move.cost == 1.0

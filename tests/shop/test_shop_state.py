@@ -1,5 +1,6 @@
 """The state: SHOP3's :mixed encoding order (newest fact first; an undone deletion comes back in
 front), kept by every index, and restored exactly by the undo log."""
+
 from planner.shop.state import State
 
 

@@ -43,11 +43,17 @@ class PlanRuns:
         if key not in self.reports:
             from simulator.execution import run_plan
             from simulator.plan_input import read_plan
+
             frames, progress, detections = [], [], []
-            self.reports[key] = run_plan(self.world, robot, read_plan(DATA / plan),
-                                         frame_callback=frames.append, frame_rate=5.0,
-                                         progress=lambda k, n, s: progress.append((k, n, s)),
-                                         detection_callback=detections.append)
+            self.reports[key] = run_plan(
+                self.world,
+                robot,
+                read_plan(DATA / plan),
+                frame_callback=frames.append,
+                frame_rate=5.0,
+                progress=lambda k, n, s: progress.append((k, n, s)),
+                detection_callback=detections.append,
+            )
             self.frames[key], self.progress[key], self.detections[key] = frames, progress, detections
         return self.reports[key]
 

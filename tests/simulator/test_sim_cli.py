@@ -13,15 +13,26 @@ from simulator.srdl import CORE
 
 
 def run_cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "simulator", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "simulator", *args], cwd=cwd, capture_output=True, text=True, timeout=120
+    )
 
 
 def test_run_json_is_the_only_stdout_and_failure_exits_1(repo, paper_world, tmp_path):
     replay = tmp_path / "r.html"
-    done = run_cli("run", "--environment", str(paper_world), "--robot", "cob3-4", "--plan",
-                   str(repo / "tests" / "simulator" / "data" / "cob-press-while-holding.json"), "--json",
-                   "--record", str(replay), cwd=repo)
+    done = run_cli(
+        "run",
+        "--environment",
+        str(paper_world),
+        "--robot",
+        "cob3-4",
+        "--plan",
+        str(repo / "tests" / "simulator" / "data" / "cob-press-while-holding.json"),
+        "--json",
+        "--record",
+        str(replay),
+        cwd=repo,
+    )
     assert done.returncode == 1, done.stderr
     report = json.loads(done.stdout)  # fails if Bullet's banners leaked into stdout
     assert report["success"] is False

@@ -108,29 +108,34 @@ def test_wrong_number_of_arguments_is_refused(paper_world):
 
 
 def test_internal_operators_are_skipped(paper_world):
-    report = run_plan(paper_world, "amigo", [("!!assert-holding", "x"), ("!park-arm", "amigo-arm-left")],
-                      record=False)
+    report = run_plan(paper_world, "amigo", [("!!assert-holding", "x"), ("!park-arm", "amigo-arm-left")], record=False)
     assert report.steps[0].outcome == "done" and "internal" in report.steps[0].reason
     assert report.success is False and report.steps[1].outcome == "done"  # nothing released: no drop-off
 
 
 def test_unknown_symbols_are_refused_with_what_is_known(paper_world):
     with pytest.raises(UnknownSymbolError, match=r"step 2 .*'nowhere' is not a pose .*known: bed1-top, coke1-pose"):
-        run_plan(paper_world, "amigo", [("!park-arm", "amigo-arm-left"), ("!move-arm-to", "amigo-arm-left", "nowhere")],
-                 record=False)
+        run_plan(
+            paper_world,
+            "amigo",
+            [("!park-arm", "amigo-arm-left"), ("!move-arm-to", "amigo-arm-left", "nowhere")],
+            record=False,
+        )
     with pytest.raises(UnknownSymbolError, match="'cobarm' is not an arm of amigo"):
         run_plan(paper_world, "amigo", [("!park-arm", "cobarm")], record=False)
 
 
 def test_a_move_from_where_the_robot_is_not_fails(paper_world):
-    report = run_plan(paper_world, "amigo", [("!move-to", "amigo-robot1", "cabinet1-reachable-space", "start-region")],
-                      record=False)
+    report = run_plan(
+        paper_world, "amigo", [("!move-to", "amigo-robot1", "cabinet1-reachable-space", "start-region")], record=False
+    )
     assert report.failed_step.reason == "amigo-robot1 is not at cabinet1-reachable-space (it is at start-region)"
 
 
 def test_a_move_between_regions_that_are_not_adjacent_fails(paper_world):
-    report = run_plan(paper_world, "cob3-4", [("!move-to", "cob3-4-robot1", "start-region", "bed1-reachable-space")],
-                      record=False)
+    report = run_plan(
+        paper_world, "cob3-4", [("!move-to", "cob3-4-robot1", "start-region", "bed1-reachable-space")], record=False
+    )
     assert "not adjacent" in report.failed_step.reason
 
 
@@ -145,14 +150,20 @@ def test_planner_json_with_no_plans_is_a_plan_format_error(paper_world):
 
 
 def test_an_srdl_fixture_selects_the_platform(paper_world, repo):
-    report = run_plan(paper_world, repo / "fixtures" / "robots" / "cob3-4.owl",
-                      [("!move-tray", "cobtray", "tray-up")], record=False)
+    report = run_plan(
+        paper_world, repo / "fixtures" / "robots" / "cob3-4.owl", [("!move-tray", "cobtray", "tray-up")], record=False
+    )
     assert report.robot == "cob3-4-robot1" and report.steps[0].outcome == "done"
 
 
 def test_a_run_can_be_time_limited(paper_world):
-    report = run_plan(paper_world, "amigo", [("!move-to", "amigo-robot1", "start-region", "cabinet1-reachable-space")],
-                      record=False, time_limit=0.0)
+    report = run_plan(
+        paper_world,
+        "amigo",
+        [("!move-to", "amigo-robot1", "start-region", "cabinet1-reachable-space")],
+        record=False,
+        time_limit=0.0,
+    )
     assert report.failed_step.reason == "the run exceeded its wall-clock time limit"
 
 
@@ -177,15 +188,24 @@ def test_an_obstacle_in_the_way_blocks_the_base(paper_world, tmp_path):
             g.add((w["matrix-table9"], kr[f"m{i}{j}"], Literal(value, datatype=XSD.float)))
     cluttered = tmp_path / "cluttered.owl"
     g.serialize(cluttered, format="xml")
-    report = run_plan(cluttered, "cob3-4", [("!move-to", "cob3-4-robot1", "start-region", "cabinet1-reachable-space")],
-                      record=False)
+    report = run_plan(
+        cluttered, "cob3-4", [("!move-to", "cob3-4-robot1", "start-region", "cabinet1-reachable-space")], record=False
+    )
     assert "blocked by table9" in report.failed_step.reason
 
 
 def test_plan_symbols_can_be_mapped_to_the_iris_they_stand_for(paper_world):
     world = "http://roboearth-deliberation.org/kb/paper-world.owl#"
-    report = run_plan(paper_world, "cob3-4", [("!move-to", "robot", "here", "cupboard-front")], record=False,
-                      symbols={"robot": "http://roboearth-deliberation.org/kb/cob3-4.owl#cob3-4-robot1",
-                               "here": world + "start-region", "cupboard-front": world + "cabinet1-reachable-space"})
+    report = run_plan(
+        paper_world,
+        "cob3-4",
+        [("!move-to", "robot", "here", "cupboard-front")],
+        record=False,
+        symbols={
+            "robot": "http://roboearth-deliberation.org/kb/cob3-4.owl#cob3-4-robot1",
+            "here": world + "start-region",
+            "cupboard-front": world + "cabinet1-reachable-space",
+        },
+    )
     assert report.steps[0].outcome == "done"
     assert report.steps[0].step == ("!move-to", "cob3-4-robot1", "start-region", "cabinet1-reachable-space")

@@ -9,8 +9,13 @@ from simulator.plan_input import read_plan, steps_from_data, steps_from_text
 
 
 def test_planner_json_uses_the_chosen_plan():
-    data = {"plans": [{"steps": [["!park-arm", "cobarm"]], "cost": 1},
-                      {"steps": [["!MOVE-TRAY", "CobTray", "tray-up"]], "cost": 1}], "chosen": 1}
+    data = {
+        "plans": [
+            {"steps": [["!park-arm", "cobarm"]], "cost": 1},
+            {"steps": [["!MOVE-TRAY", "CobTray", "tray-up"]], "cost": 1},
+        ],
+        "chosen": 1,
+    }
     assert steps_from_data(data) == [("!move-tray", "cobtray", "tray-up")]
 
 
@@ -21,8 +26,11 @@ def test_shop_plan_file_with_costs_and_comments(tmp_path, repo):
 
 
 def test_iris_in_steps_become_the_planners_symbols():
-    step = ["!grasp", "http://roboearth-deliberation.org/kb/cob3-4.owl#cobarm",
-            "http://roboearth-deliberation.org/kb/paper-world.owl#coke1"]
+    step = [
+        "!grasp",
+        "http://roboearth-deliberation.org/kb/cob3-4.owl#cobarm",
+        "http://roboearth-deliberation.org/kb/paper-world.owl#coke1",
+    ]
     assert steps_from_data([step]) == [("!grasp", "cobarm", "coke1")]
 
 

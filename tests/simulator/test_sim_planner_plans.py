@@ -20,10 +20,30 @@ def instantiate(repo, robot: str) -> dict:
     kb = [fixtures / d for d in ("ontology", "environment", "recipes", "annotations")]
     kb += sorted((fixtures / "robots").glob("*.owl"))
     proc = subprocess.run(
-        [sys.executable, "-m", "planner", "instantiate", "--task", TASK,
-         "--robot", f"http://roboearth-deliberation.org/kb/{robot}.owl#{robot}-robot1", "--environment", MAP,
-         "--kb", *map(str, kb), "--param", "objectActedOn=world:coke1", "--param", "knowrob:toLocation=world:bed1-top",
-         "--json"], cwd=repo, capture_output=True, text=True, timeout=300)
+        [
+            sys.executable,
+            "-m",
+            "planner",
+            "instantiate",
+            "--task",
+            TASK,
+            "--robot",
+            f"http://roboearth-deliberation.org/kb/{robot}.owl#{robot}-robot1",
+            "--environment",
+            MAP,
+            "--kb",
+            *map(str, kb),
+            "--param",
+            "objectActedOn=world:coke1",
+            "--param",
+            "knowrob:toLocation=world:bed1-top",
+            "--json",
+        ],
+        cwd=repo,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout)
 
@@ -33,8 +53,12 @@ def test_the_planners_plans_succeed_in_simulation(repo, paper_world, robot, plan
     result = instantiate(repo, robot)
     assert len(result["plans"]) == plans
     for index in range(plans):
-        report = run_plan(paper_world, repo / "fixtures" / "robots" / f"{robot}.owl",
-                          {"plans": result["plans"], "chosen": index}, record=False)
+        report = run_plan(
+            paper_world,
+            repo / "fixtures" / "robots" / f"{robot}.owl",
+            {"plans": result["plans"], "chosen": index},
+            record=False,
+        )
         assert report.success, [s.to_dict() for s in report.steps if s.outcome != "done"]
         ops = [s.step[0] for s in report.steps]
         assert "!press-button" in ops and ops.count("!move-to") == 5

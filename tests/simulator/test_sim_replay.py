@@ -13,6 +13,7 @@ import umsgpack
 from simulator.recording import Recording
 from simulator.replay import scene_commands, write_replay_html
 
+
 @pytest.fixture(scope="module")
 def recording(plan_runs) -> Recording:
     return plan_runs.run("amigo", "amigo-paper-plan.json").recording
@@ -33,8 +34,12 @@ def test_recording_has_every_body_and_link_over_the_whole_run(recording, plan_ru
 def test_animation_keys_only_what_moves(recording):
     commands = [umsgpack.unpackb(c) for c in scene_commands(recording)]
     (anim,) = [c for c in commands if c["type"] == "set_animation"]
-    keys = {a["path"].rsplit("/", 1)[-1] if "amigo" not in a["path"] else a["path"].split("world/")[1]:
-            len(a["clip"]["tracks"][0]["keys"]) for a in anim["animations"]}
+    keys = {
+        a["path"].rsplit("/", 1)[-1] if "amigo" not in a["path"] else a["path"].split("world/")[1]: len(
+            a["clip"]["tracks"][0]["keys"]
+        )
+        for a in anim["animations"]
+    }
     assert keys["cabinet1"] <= 2  # still: the first and last pose are enough
     assert keys["coke1"] > 50 and keys["amigo/base"] > 50
     objects = [c for c in commands if c["type"] == "set_object"]
@@ -55,8 +60,9 @@ def test_replay_renders_the_scene_in_headless_chromium(recording, tmp_path, chro
     scene = tmp_path / "replay.html"
     scene.write_text(write_replay_html(recording), encoding="utf-8")
     empty = tmp_path / "empty.html"
-    empty.write_text(write_replay_html(Recording(nodes=[], frames=[{"x": (0, 0, 0, 0, 0, 0, 1)}], times=[0.0])),
-                     encoding="utf-8")
+    empty.write_text(
+        write_replay_html(Recording(nodes=[], frames=[{"x": (0, 0, 0, 0, 0, 0, 1)}], times=[0.0])), encoding="utf-8"
+    )
     shots = {}
     for name, path in (("scene", scene), ("empty", empty)):
         page = chromium.new_page(viewport={"width": 640, "height": 480})
@@ -83,8 +89,15 @@ def test_live_view_gets_the_scene_first_then_frames_as_meshcat_commands(paper_wo
     from simulator.replay import frame_commands
 
     scenes, frames = [], []
-    run_plan(paper_world, "cob3-4", [("!move-tray", "cobtray", "tray-up")], record=False,
-             scene_callback=scenes.append, frame_callback=frames.append, frame_rate=20.0)
+    run_plan(
+        paper_world,
+        "cob3-4",
+        [("!move-tray", "cobtray", "tray-up")],
+        record=False,
+        scene_callback=scenes.append,
+        frame_callback=frames.append,
+        frame_rate=20.0,
+    )
     (scene,) = scenes
     kinds = [umsgpack.unpackb(c)["type"] for c in scene]
     assert "set_object" in kinds and "set_animation" not in kinds

@@ -8,8 +8,8 @@ import warnings
 
 import pytest
 import rdflib
-from rdflib import RDF, RDFS
 from pybullet_utils import bullet_client
+from rdflib import RDF, RDFS
 
 from simulator.errors import RobotModelError
 from simulator.kinematic_chains import robot_structure
@@ -95,26 +95,40 @@ def test_real_amigo_converts_to_two_arms_with_grippers(corpus):
 def test_real_amigo_matches_knowrobs_amigo_owl_by_structure(corpus):
     _, _, ours = convert(corpus / "robots" / "amigo" / "amigo.urdf")
     theirs = rdflib.Graph().parse(corpus / "owl" / "flavoi_roboearth__re_ontology_owl_amigo.owl", format="xml")
-    assert class_capabilities(ours) == class_capabilities(theirs) == {
-        "GraspingCapability", "gripper_action", "move_arm", "move_base"}
+    assert (
+        class_capabilities(ours)
+        == class_capabilities(theirs)
+        == {"GraspingCapability", "gripper_action", "move_arm", "move_base"}
+    )
+
     # KnowRob's arms end at the same finger links (by urdfName) as ours.
     def arm_end_names(g):
         result = set()
         for arm in g.subjects(COMP.endLinkOfComposition, None):
             if "Gripper" in local_name(arm):
                 continue
-            names = frozenset(n for e in g.objects(arm, COMP.endLinkOfComposition)
-                              for n in (urdf_names(g, e) or {local_name(e).replace("amigo_", "")}))
+            names = frozenset(
+                n
+                for e in g.objects(arm, COMP.endLinkOfComposition)
+                for n in (urdf_names(g, e) or {local_name(e).replace("amigo_", "")})
+            )
             result.add(names)
         return result
-    assert arm_end_names(ours) >= {frozenset({"finger1_left", "finger2_left"}),
-                                   frozenset({"finger1_right", "finger2_right"})}
-    assert arm_end_names(theirs) >= {frozenset({"finger1_left", "finger2_left"}),
-                                     frozenset({"finger1_right", "finger2_right"})}
+
+    assert arm_end_names(ours) >= {
+        frozenset({"finger1_left", "finger2_left"}),
+        frozenset({"finger1_right", "finger2_right"}),
+    }
+    assert arm_end_names(theirs) >= {
+        frozenset({"finger1_left", "finger2_left"}),
+        frozenset({"finger1_right", "finger2_right"}),
+    }
+
     # KnowRob's file is of an older Amigo (omni-wheel spheres, a spindle); the arms' joints are the same
     # joints, named by urdfName and linked to their links with succeedingLink in both.
     def joint_names(g):
         return {str(n) for j in g.subjects(COMP.succeedingLink, None) for n in g.objects(j, COMP.urdfName)}
+
     arm_joints = {n for n in joint_names(theirs) if n.startswith(("shoulder_", "elbow_", "wrist_", "finger"))}
     assert len(arm_joints) == 18
     assert arm_joints <= joint_names(ours)
@@ -139,8 +153,10 @@ def test_committed_srdl_fixtures_are_the_converters_output(robot, repo):
     model = read_urdf(models / f"{robot}.urdf")
     text = srdl_text(urdf_to_srdl(model, robot_structure(model, models / f"{robot}.srdf"), SrdlNames.for_robot(robot)))
     committed = (repo / "fixtures" / "robots" / f"{robot}.owl").read_text()
-    assert text == committed, f"regenerate: python -m simulator urdf2srdl simulator/models/{robot}.urdf " \
-                              f"--groups simulator/models/{robot}.srdf -o fixtures/robots/{robot}.owl"
+    assert text == committed, (
+        f"regenerate: python -m simulator urdf2srdl simulator/models/{robot}.urdf "
+        f"--groups simulator/models/{robot}.srdf -o fixtures/robots/{robot}.owl"
+    )
 
 
 def test_fixture_names_follow_the_contract(repo):
@@ -159,7 +175,9 @@ def test_fixture_names_follow_the_contract(repo):
 
 def test_groups_file_naming_a_missing_link_is_an_error(tmp_path, repo):
     srdf = tmp_path / "bad.srdf"
-    srdf.write_text('<robot name="amigo"><group name="arm"><chain base_link="nope" tip_link="hand_left"/></group></robot>')
+    srdf.write_text(
+        '<robot name="amigo"><group name="arm"><chain base_link="nope" tip_link="hand_left"/></group></robot>'
+    )
     with pytest.raises(RobotModelError, match="names link 'nope'"):
         robot_structure(read_urdf(repo / "simulator" / "models" / "amigo.urdf"), srdf)
 
@@ -171,12 +189,18 @@ def test_malformed_urdf_is_an_error_with_the_line(tmp_path):
         read_urdf(bad)
 
 
-@pytest.mark.parametrize("urdf, arms, caps", [
-    ("kuka_iiwa/model.urdf", [("lbr_iiwa_link_0", "lbr_iiwa_link_7", 7, ())], ["move_arm"]),
-    ("franka_panda/panda.urdf", [("panda_link0", "panda_hand", 7, ("panda_leftfinger", "panda_rightfinger"))],
-     ["move_arm", "gripper_action", "GraspingCapability"]),
-    ("husky/husky.urdf", [], ["move_base"]),
-])
+@pytest.mark.parametrize(
+    "urdf, arms, caps",
+    [
+        ("kuka_iiwa/model.urdf", [("lbr_iiwa_link_0", "lbr_iiwa_link_7", 7, ())], ["move_arm"]),
+        (
+            "franka_panda/panda.urdf",
+            [("panda_link0", "panda_hand", 7, ("panda_leftfinger", "panda_rightfinger"))],
+            ["move_arm", "gripper_action", "GraspingCapability"],
+        ),
+        ("husky/husky.urdf", [], ["move_base"]),
+    ],
+)
 def test_arms_grippers_and_bases_are_inferred_from_any_tree(urdf, arms, caps):
     import pybullet_data
 

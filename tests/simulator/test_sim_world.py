@@ -151,8 +151,9 @@ def test_a_closing_door_waits_for_what_stands_in_the_doorway(paper_map):
         world.step(int(4.0 / world.dt))
         assert door.state == "open"
         b = world.bullet
-        box = b.createMultiBody(5.0, b.createCollisionShape(b.GEOM_BOX, halfExtents=[0.2, 0.2, 0.2]), -1,
-                                [6.5, 4.0, 0.2])
+        box = b.createMultiBody(
+            5.0, b.createCollisionShape(b.GEOM_BOX, halfExtents=[0.2, 0.2, 0.2]), -1, [6.5, 4.0, 0.2]
+        )
         world.info[box] = BodyInfo("crate", "dynamic")
         world.step(int(50.0 / world.dt))
         assert door.state == "moving" and 0.0 < door.opening < 1.0

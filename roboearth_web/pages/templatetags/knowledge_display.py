@@ -1,4 +1,5 @@
 """Template filters for showing RDF to people: short names for IRIs, coloured unified diffs."""
+
 from __future__ import annotations
 
 from django import template

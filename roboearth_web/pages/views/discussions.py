@@ -3,6 +3,7 @@
 Anyone who may read a document may read its threads; taking part needs an account. Who may close a
 thread is the knowledge base's rule (``thread_set_status``).
 """
+
 from __future__ import annotations
 
 from django.contrib import messages
@@ -32,21 +33,36 @@ def thread_list(request, document):
         if form.is_valid():
             data = form.cleaned_data
             try:
-                thread = services.thread_create(document=document, author=request.user, title=data["title"],
-                                                body=data["body"], entity_iri=data["entity_iri"].strip())
+                thread = services.thread_create(
+                    document=document,
+                    author=request.user,
+                    title=data["title"],
+                    body=data["body"],
+                    entity_iri=data["entity_iri"].strip(),
+                )
             except exceptions.InvalidInputError as error:
                 form.add_error(error.field if error.field in form.fields else None, str(error))
             else:
                 return redirect("pages:thread-detail", slug=document.slug, thread_id=thread.pk)
         status = 400
-    threads = (selectors.document_threads(document=document, entity_iri=entity_iri or None)
-               .annotate(comment_count=Count("comments"))
-               .order_by("-status", "-created_at"))  # "open" sorts after "closed": open ones first
-    return render(request, "pages/thread_list.html", {
-        "document": document, "form": form, "entity_iri": entity_iri, "threads": threads,
-        "entities": selectors.revision_summary(revision=document.current_revision).entities,
-        "tab": "discussions",
-    }, status=status)
+    threads = (
+        selectors.document_threads(document=document, entity_iri=entity_iri or None)
+        .annotate(comment_count=Count("comments"))
+        .order_by("-status", "-created_at")
+    )  # "open" sorts after "closed": open ones first
+    return render(
+        request,
+        "pages/thread_list.html",
+        {
+            "document": document,
+            "form": form,
+            "entity_iri": entity_iri,
+            "threads": threads,
+            "entities": selectors.revision_summary(revision=document.current_revision).entities,
+            "tab": "discussions",
+        },
+        status=status,
+    )
 
 
 @document_page(needs="view")
@@ -67,9 +83,18 @@ def thread_detail(request, document, thread_id: int):
                 return redirect("pages:thread-detail", slug=document.slug, thread_id=thread.pk)
         status = 400
     comments = thread.comments.select_related("author").order_by("created_at", "pk")
-    return render(request, "pages/thread_detail.html", {
-        "document": document, "thread": thread, "comments": comments, "form": form, "tab": "discussions",
-    }, status=status)
+    return render(
+        request,
+        "pages/thread_detail.html",
+        {
+            "document": document,
+            "thread": thread,
+            "comments": comments,
+            "form": form,
+            "tab": "discussions",
+        },
+        status=status,
+    )
 
 
 @document_page(needs="view")

@@ -1,4 +1,5 @@
 """A document's title, kind, description and visibility (its content changes only by revisions)."""
+
 from __future__ import annotations
 
 from django.contrib import messages
@@ -15,8 +16,12 @@ from ..forms import DocumentSettingsForm
 @require_http_methods(["GET", "POST"])
 def document_settings(request, document):
     may_change_visibility = user_may("admin", request.user, document)
-    initial = {"title": document.title, "kind": document.kind, "description": document.description,
-               "is_public": document.is_public}
+    initial = {
+        "title": document.title,
+        "kind": document.kind,
+        "description": document.description,
+        "is_public": document.is_public,
+    }
     form = DocumentSettingsForm(request.POST or None, initial=initial, may_change_visibility=may_change_visibility)
     status = 200
     if request.method == "POST":
@@ -24,7 +29,10 @@ def document_settings(request, document):
             data = form.cleaned_data
             try:
                 services.document_update(
-                    document=document, user=request.user, title=data["title"], kind=data["kind"],
+                    document=document,
+                    user=request.user,
+                    title=data["title"],
+                    kind=data["kind"],
                     description=data["description"],
                     is_public=data["is_public"] if may_change_visibility else None,
                 )
@@ -34,5 +42,6 @@ def document_settings(request, document):
                 messages.success(request, "Saved the document's settings.")
                 return redirect("pages:document-detail", slug=document.slug)
         status = 400
-    return render(request, "pages/document_settings.html",
-                  {"document": document, "form": form, "tab": "settings"}, status=status)
+    return render(
+        request, "pages/document_settings.html", {"document": document, "form": form, "tab": "settings"}, status=status
+    )

@@ -1,4 +1,5 @@
 """Documents: the searchable list, one document's page, upload, and download in any RDF format."""
+
 from __future__ import annotations
 
 from django.contrib import messages
@@ -28,10 +29,18 @@ def document_list(request):
         q = form.cleaned_data["q"].strip() or None
     documents = selectors.document_list(user=request.user, kind=kind, q=q)
     page = Paginator(documents, PAGE_SIZE).get_page(request.GET.get("page"))
-    return render(request, "pages/document_list.html", {
-        "form": form, "page": page, "documents": page.object_list, "kind": kind, "q": q,
-        "kinds": form.fields["kind"].choices[1:],
-    })
+    return render(
+        request,
+        "pages/document_list.html",
+        {
+            "form": form,
+            "page": page,
+            "documents": page.object_list,
+            "kind": kind,
+            "q": q,
+            "kinds": form.fields["kind"].choices[1:],
+        },
+    )
 
 
 @document_page(needs="view")
@@ -45,21 +54,30 @@ def document_detail(request, document):
         return response
     revision = document.current_revision
     # Private documents on either side of an import are named only to those who may read them.
-    imports = [(iri, target, target is not None and user_may("view", request.user, target))
-               for iri, target in selectors.document_imports(revision=revision)]
-    imported_by = [other for other in selectors.document_imported_by(document=document).order_by("title")
-                   if user_may("view", request.user, other)]
-    return render(request, "pages/document_detail.html", {
-        "document": document,
-        "revision": revision,
-        "summary": selectors.revision_summary(revision=revision),
-        "imports": imports,
-        "imported_by": imported_by,
-        "source": source_highlight(revision.source, revision.format),
-        "formats": RDF_FORMATS,
-        "can_edit": user_may("edit", request.user, document),
-        "tab": "document",
-    })
+    imports = [
+        (iri, target, target is not None and user_may("view", request.user, target))
+        for iri, target in selectors.document_imports(revision=revision)
+    ]
+    imported_by = [
+        other
+        for other in selectors.document_imported_by(document=document).order_by("title")
+        if user_may("view", request.user, other)
+    ]
+    return render(
+        request,
+        "pages/document_detail.html",
+        {
+            "document": document,
+            "revision": revision,
+            "summary": selectors.revision_summary(revision=revision),
+            "imports": imports,
+            "imported_by": imported_by,
+            "source": source_highlight(revision.source, revision.format),
+            "formats": RDF_FORMATS,
+            "can_edit": user_may("edit", request.user, document),
+            "tab": "document",
+        },
+    )
 
 
 @login_required
@@ -72,9 +90,16 @@ def document_upload(request):
         data = form.cleaned_data
         try:
             document = services.document_create(
-                owner=request.user, kind=data["kind"], slug=data["slug"], title=data["title"],
-                source=data["source_data"], format=data["format"], description=data["description"],
-                message=data["message"], is_public=data["is_public"], source_name=data["source_name"],
+                owner=request.user,
+                kind=data["kind"],
+                slug=data["slug"],
+                title=data["title"],
+                source=data["source_data"],
+                format=data["format"],
+                description=data["description"],
+                message=data["message"],
+                is_public=data["is_public"],
+                source_name=data["source_name"],
             )
         except exceptions.DocumentParseError as error:
             parse_error = error
@@ -91,9 +116,12 @@ def document_upload(request):
             return redirect("pages:document-detail", slug=document.slug)
     elif request.method == "POST":
         status = 400
-    return render(request, "pages/document_upload.html",
-                  {"form": form, "parse_error": parse_error, "max_upload_bytes": max_upload_bytes()},
-                  status=status)
+    return render(
+        request,
+        "pages/document_upload.html",
+        {"form": form, "parse_error": parse_error, "max_upload_bytes": max_upload_bytes()},
+        status=status,
+    )
 
 
 @document_page(needs="view")

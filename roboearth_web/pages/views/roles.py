@@ -1,4 +1,5 @@
 """Per-document roles: the owner grants and revokes editor and viewer."""
+
 from __future__ import annotations
 
 from django.contrib import messages
@@ -23,9 +24,17 @@ def document_roles(request, document):
             messages.success(request, f"{user.get_username()} is now {role} of {document.title}.")
             return redirect("pages:document-roles", slug=document.slug)
         status = 400
-    return render(request, "pages/document_roles.html", {
-        "document": document, "form": form, "roles": selectors.document_roles(document=document), "tab": "roles",
-    }, status=status)
+    return render(
+        request,
+        "pages/document_roles.html",
+        {
+            "document": document,
+            "form": form,
+            "roles": selectors.document_roles(document=document),
+            "tab": "roles",
+        },
+        status=status,
+    )
 
 
 @document_page(needs="admin")

@@ -4,6 +4,7 @@ One line per file (imported / unchanged / rejected with the reason), then ``impo
 rejected M``; exit status 1 when anything was rejected. Re-importing an unchanged file stores
 nothing, so the command can run on every deployment.
 """
+
 from __future__ import annotations
 
 from pathlib import Path

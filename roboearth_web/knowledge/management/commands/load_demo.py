@@ -5,18 +5,19 @@ printed), imports the real KnowRob/RoboEarth corpus (``fixtures/corpus/owl``, or
 ``ROBOEARTH_SHARED`` names) and the paper's fixtures from ``fixtures/`` with kinds taken from their
 folders.
 """
+
 from __future__ import annotations
 
 import os
 import secrets
-from pathlib import Path
 
 from django.contrib.auth import get_user_model
 from django.core.management.base import BaseCommand, CommandError
 
-from roboearth_web.knowledge.management.commands.import_owl import import_paths, rdf_files
 from roboearth_web.knowledge import corpus as corpus_location
 from roboearth_web.knowledge.corpus import REPO_ROOT, fixture_files, fixture_kind
+from roboearth_web.knowledge.management.commands.import_owl import import_paths, rdf_files
+
 
 class Command(BaseCommand):
     help = "Create the demo user and import the real OWL corpus and the paper's fixtures (idempotent)."
@@ -42,13 +43,17 @@ class Command(BaseCommand):
         total_imported += imported
         total_rejected += rejected
         fixtures = REPO_ROOT / "fixtures"
-        imported, fixtures_rejected = import_paths(fixture_files(REPO_ROOT), owner=user, kind=None, write=self.stdout.write,
-                                                   kind_for=fixture_kind)
+        imported, fixtures_rejected = import_paths(
+            fixture_files(REPO_ROOT), owner=user, kind=None, write=self.stdout.write, kind_for=fixture_kind
+        )
         total_imported += imported
         total_rejected += fixtures_rejected
-        self.stdout.write(f"imported {total_imported}, rejected {total_rejected} "
-                          "(the corpus has malformed files on purpose)")
+        self.stdout.write(
+            f"imported {total_imported}, rejected {total_rejected} (the corpus has malformed files on purpose)"
+        )
         if fixtures_rejected:
             # the corpus is real-world data and may be broken; the project's own fixtures may not
-            raise CommandError(f"{fixtures_rejected} of the project's own files under {fixtures} were rejected "
-                               "(reasons above); fix them")
+            raise CommandError(
+                f"{fixtures_rejected} of the project's own files under {fixtures} were rejected "
+                "(reasons above); fix them"
+            )

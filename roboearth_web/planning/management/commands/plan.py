@@ -1,6 +1,7 @@
 """python manage.py plan --task IRI --robot IRI --environment IRI [--param property=IRI ...]
 [--json] [--cpl-out FILE] [--shop-out DIR]: the deliberation pipeline on the knowledge base's
 documents (their current revisions, which the stored plan run records)."""
+
 import json
 from pathlib import Path
 
@@ -16,8 +17,13 @@ class Command(BaseCommand):
         parser.add_argument("--task", required=True, help="IRI of the recipe (task) class")
         parser.add_argument("--robot", required=True, help="IRI of the robot individual (SRDL)")
         parser.add_argument("--environment", required=True, help="IRI of the environment (semantic map)")
-        parser.add_argument("--param", action="append", default=[], metavar="PROPERTY=IRI",
-                            help="bind a recipe parameter, e.g. knowrob:objectActedOn=world:coke1")
+        parser.add_argument(
+            "--param",
+            action="append",
+            default=[],
+            metavar="PROPERTY=IRI",
+            help="bind a recipe parameter, e.g. knowrob:objectActedOn=world:coke1",
+        )
         parser.add_argument("--json", action="store_true", help="print the result as JSON")
         parser.add_argument("--cpl-out", type=Path, help="write the CRAM plan to this file")
         parser.add_argument("--shop-out", type=Path, help="write domain.lisp and problem.lisp to this folder")
@@ -30,8 +36,9 @@ class Command(BaseCommand):
                 raise CommandError(f"--param {item!r}: expected PROPERTY=IRI")
             params[prop] = value
         try:
-            run = plan_run_create(task_iri=opts["task"], robot_iri=opts["robot"],
-                                  environment_iri=opts["environment"], params=params)
+            run = plan_run_create(
+                task_iri=opts["task"], robot_iri=opts["robot"], environment_iri=opts["environment"], params=params
+            )
         except PlanRequestError as exc:
             raise CommandError(str(exc)) from exc
         if opts["cpl_out"] and run.cpl:
