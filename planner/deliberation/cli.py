@@ -14,6 +14,7 @@ from pathlib import Path
 
 from .errors import DeliberationError
 from .namespaces import local_name
+from .parameters import parse_assignments
 from .pipeline import DEFAULT
 from .sources import sources_from_paths
 
@@ -42,21 +43,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--timeout", type=float, default=30.0, metavar="S", help="planning time limit in seconds")
 
 
-def _params(items: list[str]) -> dict:
-    out = {}
-    for item in items:
-        prop, sep, value = item.partition("=")
-        if not sep or not prop or not value:
-            raise DeliberationError(f"--param {item!r}: expected PROPERTY=IRI, e.g. objectActedOn=world:coke1")
-        out[prop.strip()] = value.strip()
-    return out
-
-
 def run(args) -> int:
     try:
         sources = sources_from_paths(args.kb)
         result = DEFAULT.instantiate(
-            args.task, args.robot, args.environment, sources, params=_params(args.param), time_limit=args.timeout
+            args.task,
+            args.robot,
+            args.environment,
+            sources,
+            params=parse_assignments(args.param),
+            time_limit=args.timeout,
         )
     except DeliberationError as exc:
         print(f"error: {exc}", file=sys.stderr)

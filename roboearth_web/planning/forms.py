@@ -1,5 +1,7 @@
 from django import forms
 
+from planner.deliberation.parameters import ParameterSyntaxError, parse_assignments
+
 
 class PlanRequestForm(forms.Form):
     task = forms.CharField(label="Task (recipe class IRI)", max_length=2000)
@@ -13,13 +15,7 @@ class PlanRequestForm(forms.Form):
     )
 
     def clean_params(self) -> dict[str, str]:
-        out = {}
-        for n, line in enumerate(self.cleaned_data["params"].splitlines(), start=1):
-            line = line.strip()
-            if not line:
-                continue
-            prop, sep, value = line.partition("=")
-            if not sep or not prop.strip() or not value.strip():
-                raise forms.ValidationError(f"line {n}: expected PROPERTY=IRI, got {line!r}")
-            out[prop.strip()] = value.strip()
-        return out
+        try:
+            return parse_assignments(self.cleaned_data["params"].splitlines())
+        except ParameterSyntaxError as exc:
+            raise forms.ValidationError(f"line {exc.position}: expected PROPERTY=IRI, got {exc.text!r}") from None

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from django.core.management.base import BaseCommand, CommandError
 
+from planner.deliberation.parameters import ParameterSyntaxError, parse_assignments
 from roboearth_web.planning.services import PlanRequestError, plan_run_create
 
 
@@ -29,12 +30,10 @@ class Command(BaseCommand):
         parser.add_argument("--shop-out", type=Path, help="write domain.lisp and problem.lisp to this folder")
 
     def handle(self, *args, **opts):
-        params = {}
-        for item in opts["param"]:
-            prop, sep, value = item.partition("=")
-            if not sep or not prop or not value:
-                raise CommandError(f"--param {item!r}: expected PROPERTY=IRI")
-            params[prop] = value
+        try:
+            params = parse_assignments(opts["param"])
+        except ParameterSyntaxError as exc:
+            raise CommandError(f"--param: {exc}") from exc
         try:
             run = plan_run_create(
                 task_iri=opts["task"], robot_iri=opts["robot"], environment_iri=opts["environment"], params=params
