@@ -1,33 +1,22 @@
 # The whole platform at scale: web (gunicorn), a Celery worker, Redis and PostgreSQL.
-#   docker compose up --build
-# then open http://127.0.0.1:8000 (demo knowledge is loaded on first start).
+#   docker compose up --build        then open http://127.0.0.1:8000
+# The web container migrates and loads the demo knowledge on start, and on its first start generates
+# the secret key into the `secrets` volume (or set DJANGO_SECRET_KEY yourself). The password of the
+# `demo` account is printed in the web container's log (`docker compose logs web`).
 x-app: &app
-  build:
-    context: .
-    dockerfile_inline: |
-      FROM python:3.11-slim
-      WORKDIR /app
-      COPY pyproject.toml requirements.lock README.md ./
-      COPY roboearth_web roboearth_web
-      COPY planner planner
-      COPY simulator simulator
-      RUN pip install --no-cache-dir -c requirements.lock .
-      COPY . .
-  environment:
+  image: roboearth-deliberation:local
+  environment: &app-env
     DATABASE_URL: postgres://roboearth:roboearth@db:5432/roboearth
     REDIS_URL: redis://redis:6379/0
     DJANGO_SETTINGS_MODULE: roboearth_web.settings.production
-    DJANGO_SECRET_KEY: ${DJANGO_SECRET_KEY:-change-me-in-production}
+    DJANGO_SECRET_KEY_FILE: /run/roboearth/secret_key
     DJANGO_ALLOWED_HOSTS: "127.0.0.1,localhost,web"
     DJANGO_CSRF_TRUSTED_ORIGINS: "http://127.0.0.1:8000,http://localhost:8000"
-    ROBOEARTH_SHARED: /shared
+    # Plain HTTP on localhost: cookies without the Secure flag, no HTTPS redirect. Behind TLS set both to 1.
+    DJANGO_SECURE_COOKIES: "0"
+    DJANGO_SECURE_SSL_REDIRECT: "0"
   volumes:
-    - ../shared:/shared:ro
-  depends_on:
-    db:
-      condition: service_healthy
-    redis:
-      condition: service_started
+    - secrets:/run/roboearth
 
 services:
   db:
@@ -45,16 +34,43 @@ services:
   redis:
     image: redis:7
     command: ["redis-server", "--save", "", "--appendonly", "no"]
+    healthcheck:
+      test: ["CMD", "redis-cli", "ping"]
+      interval: 2s
+      retries: 30
   web:
     <<: *app
+    build: .
     command: >
-      sh -c "python manage.py migrate --noinput && python manage.py collectstatic --noinput &&
-             python manage.py load_demo && gunicorn roboearth_web.wsgi -b 0.0.0.0:8000 -w 3 --timeout 120"
+      sh -c "python -c 'import os, secrets; p = os.environ[\"DJANGO_SECRET_KEY_FILE\"];
+             os.path.exists(p) or open(p, \"w\").write(secrets.token_urlsafe(50))' &&
+             python manage.py migrate --noinput && python manage.py load_demo &&
+             exec gunicorn roboearth_web.wsgi -b 0.0.0.0:8000 -w 3 --timeout 120"
     ports:
       - "8000:8000"
+    depends_on:
+      db:
+        condition: service_healthy
+      redis:
+        condition: service_healthy
+    healthcheck:
+      test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/', timeout=5)"]
+      interval: 5s
+      start_period: 120s
+      retries: 10
   worker:
     <<: *app
+    pull_policy: never  # the image web builds
     command: celery -A roboearth_web worker --loglevel=INFO --concurrency=2
+    depends_on:
+      web:
+        condition: service_healthy
+    healthcheck:
+      test: ["CMD-SHELL", "celery -A roboearth_web inspect ping -d celery@$$HOSTNAME --timeout 5"]
+      interval: 30s
+      start_period: 30s
+      retries: 3
 
 volumes:
   pgdata:
+  secrets:
