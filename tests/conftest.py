@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from roboearth_web.knowledge import corpus
+from tests.tools import required_tool
 
 REPO = Path(__file__).resolve().parent.parent
 _NOT_RUN: list[str] = []
@@ -99,7 +100,7 @@ def chromium():
     os.environ["DJANGO_ALLOW_ASYNC_UNSAFE"] = "true"
     try:
         with sync_playwright() as playwright:
-            browser = playwright.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+            browser = playwright.chromium.launch(executable_path=required_tool("chromium"), args=CHROMIUM_ARGS)
             yield browser
             browser.close()
     finally:
