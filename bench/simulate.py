@@ -77,17 +77,20 @@ def main(argv=None) -> int:
         "replay write s",
         "replay MB",
     )
-    fmt = lambda m: (
-        f"{m['sim']:.1f}",
-        f"{m['wall']:.2f}",
-        f"{m['rtf']:.0f}x",
-        f"{m['cpu']:.2f}",
-        f"{m['rtf_cpu']:.0f}x",
-        f"{m['steps']:.0f}",
-        f"{m['steps_s']:.0f}",
-        f"{m['replay']:.2f}",
-        f"{m['replay_mb']:.1f}",
-    )
+
+    def fmt(m: dict[str, float]) -> tuple[str, ...]:
+        return (
+            f"{m['sim']:.1f}",
+            f"{m['wall']:.2f}",
+            f"{m['rtf']:.0f}x",
+            f"{m['cpu']:.2f}",
+            f"{m['rtf_cpu']:.0f}x",
+            f"{m['steps']:.0f}",
+            f"{m['steps_s']:.0f}",
+            f"{m['replay']:.2f}",
+            f"{m['replay_mb']:.1f}",
+        )
+
     if args.markdown:
         print("| " + " | ".join(header) + " |")
         print("|" + "---|" * len(header))

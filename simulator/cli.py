@@ -1,19 +1,50 @@
-"""``python -m simulator run ...`` and ``python -m simulator urdf2srdl ...``."""
+"""``python -m simulator run ...`` and ``python -m simulator urdf2srdl ...``.
+
+Exit status, as ``python -m planner`` has it: 0 the plan ran and its checks hold (``urdf2srdl``: the SRDL
+is written), 1 the plan failed in simulation, 3 bad input (a file that is missing, unreadable, hostile or
+not what it was given as; the message names it, and the line where there is one). Nothing is simulated
+before every input has been read and checked.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 import warnings
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NoReturn, TextIO
 
-from .errors import SimulatorError
+from .errors import OutputPathError, SimulatorError
+from .plan_input import Step
+
+EXIT_SUCCESS, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 3
 
 
-def _progress_bar(stream):
-    def show(k: int, n: int, step):
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with a usage error (a missing option, ``--time-limit abc``) reported as bad input,
+    exit status 3, as ``python -m planner`` reports it."""
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: give a number of seconds, 0 or more")
+    return value
+
+
+def _progress_bar(stream: TextIO) -> Callable[[int, int, Step], None]:
+    def show(k: int, n: int, step: Step) -> None:
         width = 24
         filled = int(width * (k - 1) / max(n, 1))
         text = " ".join(step)
@@ -23,11 +54,29 @@ def _progress_bar(stream):
     return show
 
 
-def cmd_run(args) -> int:
+def _writable(path: str, what: str) -> Path:
+    """``path`` if a file can be written there; checked before a run, so a typo does not cost the run."""
+    target = Path(path)
+    if target.is_dir():
+        raise OutputPathError(f"{target}: is a folder; give a file name for the {what}")
+    if not target.parent.is_dir():
+        raise OutputPathError(f"{target}: folder {target.parent} does not exist; cannot write the {what} there")
+    return target
+
+
+def _write(target: Path, text: str, what: str) -> None:
+    try:
+        target.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise OutputPathError(f"{target}: cannot write the {what}: {exc.strerror or exc}") from None
+
+
+def cmd_run(args: argparse.Namespace) -> int:
     from .execution import run_plan
     from .plan_input import read_plan
     from .replay import write_replay_html
 
+    record = _writable(args.record, "replay") if args.record else None
     steps = read_plan(args.plan)
     progress = None if args.quiet else _progress_bar(sys.stderr)
     report = run_plan(
@@ -35,17 +84,12 @@ def cmd_run(args) -> int:
         args.robot,
         steps,
         progress=progress,
-        record=bool(args.record),
+        record=record is not None,
         time_limit=args.time_limit,
         start_region=args.start_region,
     )
     if progress:
         sys.stderr.write("\n")
-    if args.record:
-        t0 = time.perf_counter()
-        Path(args.record).write_text(write_replay_html(report.recording), encoding="utf-8")
-        if not args.quiet:
-            sys.stderr.write(f"replay written to {args.record} in {time.perf_counter() - t0:.2f} s\n")
     if args.json:
         print(json.dumps(report.to_dict(), indent=2))
     else:
@@ -60,36 +104,44 @@ def cmd_run(args) -> int:
             f"{'success' if report.success else 'failure'}: {report.sim_time:.1f} s simulated in "
             f"{report.wall_time:.2f} s ({rtf:.0f}x real time)"
         )
-    return 0 if report.success else 1
+    if record is not None and report.recording is not None:
+        t0 = time.perf_counter()
+        _write(record, write_replay_html(report.recording), "replay")
+        if not args.quiet:
+            sys.stderr.write(f"replay written to {record} in {time.perf_counter() - t0:.2f} s\n")
+    return EXIT_SUCCESS if report.success else EXIT_FAILURE
 
 
-def cmd_urdf2srdl(args) -> int:
+def cmd_urdf2srdl(args: argparse.Namespace) -> int:
     from .kinematic_chains import robot_structure
     from .robot import missing_meshes
     from .srdl import SrdlNames, srdl_text, urdf_to_srdl
     from .urdf_model import read_urdf
 
+    output = None if args.output == "-" else _writable(args.output, "SRDL description")
     model = read_urdf(args.urdf)
     for mesh in missing_meshes(Path(args.urdf)):
         sys.stderr.write(f"warning: {args.urdf}: mesh {mesh} is missing (the SRDL does not need it)\n")
     structure = robot_structure(model, args.groups)
     names = SrdlNames.for_robot(args.name or model.name, args.namespace)
     text = srdl_text(urdf_to_srdl(model, structure, names))
-    if args.output == "-":
+    if output is None:
         sys.stdout.write(text)
     else:
-        Path(args.output).write_text(text, encoding="utf-8")
+        _write(output, text, "SRDL description")
         arms = ", ".join(f"{a.base_link}..{a.tip_link} ({len(a.joints)} joints)" for a in structure.arms)
         sys.stderr.write(
-            f"{args.output}: {len(model.links)} links, {len(model.joints)} joints, "
+            f"{output}: {len(model.links)} links, {len(model.joints)} joints, "
             f"{len(structure.arms)} arm(s) [{arms}], {len(structure.trays)} tray(s)\n"
         )
-    return 0
+    return EXIT_SUCCESS
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m simulator", description="Execute plans in PyBullet; convert URDF to SRDL."
+def build_parser() -> ArgumentParser:
+    parser = ArgumentParser(
+        prog="python -m simulator",
+        description="Execute plans in PyBullet; convert URDF to SRDL.",
+        epilog="Exit status: 0 success, 1 the plan failed in simulation, 3 bad input.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="execute a plan in the simulated world")
@@ -100,7 +152,7 @@ def main(argv=None) -> int:
     run.add_argument("--plan", required=True, help="the planner's --json output or a SHOP plan file")
     run.add_argument("--record", metavar="REPLAY.html", help="write a self-contained meshcat replay")
     run.add_argument("--json", action="store_true", help="print the report as JSON")
-    run.add_argument("--time-limit", type=float, help="give up after this many wall-clock seconds")
+    run.add_argument("--time-limit", type=_seconds, help="give up after this many wall-clock seconds")
     run.add_argument("--start-region", help="where the robot starts (default: the map's robotStartRegion)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=cmd_run)
@@ -111,11 +163,16 @@ def main(argv=None) -> int:
     conv.add_argument("--name", help="robot name for the IRIs (default: the URDF's robot name)")
     conv.add_argument("--namespace", help="ontology namespace (default http://roboearth-deliberation.org/kb/NAME.owl#)")
     conv.set_defaults(func=cmd_urdf2srdl)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    command: Callable[[argparse.Namespace], int] = args.func
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return args.func(args)
+            return command(args)
     except SimulatorError as exc:
         sys.stderr.write(f"error: {exc}\n")
-        return 2
+        return EXIT_BAD_INPUT

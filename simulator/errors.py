@@ -24,3 +24,7 @@ class UnknownOperatorError(SimulatorError):
 
 class UnknownSymbolError(SimulatorError):
     """A plan step names a symbol (arm, region, object, pose) that the world or robot does not know."""
+
+
+class OutputPathError(SimulatorError):
+    """A file the command line is asked to write (a replay, an SRDL description) cannot be written there."""

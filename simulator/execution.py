@@ -10,6 +10,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, NotRequired, TypedDict
 
 from .errors import RobotModelError, SemanticMapError, UnknownOperatorError, UnknownSymbolError
 from .native_output import native_stdout_to_stderr
@@ -19,11 +20,27 @@ from .platforms import Platform, platform_named
 from .process_modules import ARITY, CONTRACT, SIGNATURES, operators_for
 from .process_modules.context import ExecutionContext, StepFailure
 from .process_modules.gripper import resting_on
-from .recording import FrameStreamer, Recorder, Recording, snapshot
+from .recording import FrameStreamer, LiveFrame, Recorder, Recording, snapshot
 from .robot import Robot
 from .semantic_map import SemanticMap, read_semantic_map
 from .srdl_reader import platform_from_srdl
 from .world import World
+
+
+class Check(TypedDict):
+    """One final check of a run: whether it holds and, for a person, why."""
+
+    ok: bool
+    detail: str
+    object: NotRequired[str | None]
+    location: NotRequired[str | None]
+    holding: NotRequired[dict[str, str]]
+
+
+class DoorEvent(TypedDict):
+    door: str
+    event: str  # "pressed" | "open" | "closed"
+    time: float
 
 
 @dataclass(frozen=True)
@@ -35,7 +52,7 @@ class StepReport:
     wall_time: float
     started_at: float  # simulated time at the start of the step
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "step": list(self.step),
             "outcome": self.outcome,
@@ -54,10 +71,10 @@ class ExecutionReport:
     sim_time: float
     wall_time: float
     physics_steps: int
-    checks: dict
+    checks: dict[str, Check]
     total_steps: int
     detections: list[Detection] = field(default_factory=list)
-    door_events: list[dict] = field(default_factory=list)
+    door_events: list[DoorEvent] = field(default_factory=list)
     recording: Recording | None = None
 
     @property
@@ -72,8 +89,9 @@ class ExecutionReport:
     def failed_step(self) -> StepReport | None:
         return next((s for s in self.steps if s.outcome == "failed"), None)
 
-    def to_dict(self) -> dict:
-        first_seen = {}
+    def to_dict(self) -> dict[str, Any]:
+        """The report as the command line's ``--json`` prints it (and the web layer stores it)."""
+        first_seen: dict[str, float] = {}
         for d in self.detections:
             first_seen.setdefault(d.object, round(d.time, 3))
         return {
@@ -124,7 +142,7 @@ def known_symbols(platform: Platform, semantic_map: SemanticMap) -> dict[str, se
     }
 
 
-def validate(steps: list[Step], platform: Platform, semantic_map: SemanticMap | None = None):
+def validate(steps: list[Step], platform: Platform, semantic_map: SemanticMap | None = None) -> None:
     """Refuse, before anything moves, a plan the executor cannot run: an operator outside the contract or
     the platform's process modules, the wrong number of arguments, a symbol the world or robot lacks."""
     ops = operators_for(platform)
@@ -146,7 +164,7 @@ def validate(steps: list[Step], platform: Platform, semantic_map: SemanticMap | 
             raise UnknownOperatorError(
                 f"step {k} {' '.join(step)}: {name} takes {ARITY[name]} arguments, got {len(step) - 1}"
             )
-        if symbols is None:
+        if symbols is None or semantic_map is None:
             continue
         for kind, arg in zip(SIGNATURES[name], step[1:]):
             if arg not in symbols[kind]:
@@ -158,11 +176,11 @@ def validate(steps: list[Step], platform: Platform, semantic_map: SemanticMap | 
 
 
 def run_plan(
-    environment_source,
-    robot_source_or_name,
-    steps,
+    environment_source: str | Path | SemanticMap,
+    robot_source_or_name: str | Path | Platform,
+    steps: list[Step] | object,
     *,
-    frame_callback: Callable[[dict], None] | None = None,
+    frame_callback: Callable[[LiveFrame], None] | None = None,
     frame_rate: float = 10.0,
     progress: Callable[[int, int, Step], None] | None = None,
     record: bool = True,
@@ -178,90 +196,76 @@ def run_plan(
 
     ``time_limit`` bounds wall-clock seconds; ``goal`` is (object, symbolic location) for the final check,
     by default the object and location of the plan's last ``!release``. ``symbols`` maps plan symbols to
-    the identifiers (IRIs) of what they stand for, when those differ from the symbols themselves. ``scene_callback`` receives,
-    once the world is built, the meshcat commands of the scene (``replay.scene_commands``); the frames
-    that ``frame_callback`` then gets turn into viewer updates with ``replay.frame_commands``."""
+    the identifiers (IRIs) of what they stand for, when those differ from the symbols themselves.
+    ``scene_callback`` receives, once the world is built, the meshcat commands of the scene
+    (``replay.scene_commands``); the frames that ``frame_callback`` then gets turn into viewer updates
+    with ``replay.frame_commands``. Bad input (map, robot, plan) raises a :class:`SimulatorError` before
+    anything is simulated."""
     semantic_map = (
         environment_source if isinstance(environment_source, SemanticMap) else read_semantic_map(environment_source)
     )
     platform = resolve_platform(robot_source_or_name)
-    steps = (
-        steps_from_data(steps) if not (isinstance(steps, list) and all(isinstance(s, tuple) for s in steps)) else steps
-    )
+    plan = steps if isinstance(steps, list) and all(isinstance(s, tuple) for s in steps) else steps_from_data(steps)
     if symbols:
-        steps = [(s[0], *(plan_symbol(symbols.get(a, a)) for a in s[1:])) for s in steps]
-    validate(steps, platform, semantic_map)
+        plan = [(s[0], *(plan_symbol(symbols.get(a, a)) for a in s[1:])) for s in plan]
+    validate(plan, platform, semantic_map)
     start_name = start_region or semantic_map.start_region
     if start_name is None or start_name not in semantic_map.regions:
         raise SemanticMapError(
             f"{semantic_map.source}: no start region for the robot (core:robotStartRegion), "
             f"or {start_name!r} is not a region"
         )
+    options = _RunOptions(
+        frame_callback, frame_rate, progress, record, record_rate, detection_callback, time_limit, goal, scene_callback
+    )
     wall0 = time.perf_counter()
     with native_stdout_to_stderr():
         world = World(semantic_map)
         try:
-            return _execute(
-                world,
-                platform,
-                semantic_map,
-                steps,
-                start_name,
-                frame_callback,
-                frame_rate,
-                progress,
-                record,
-                record_rate,
-                detection_callback,
-                time_limit,
-                goal,
-                wall0,
-                scene_callback,
-            )
+            return _execute(world, platform, plan, start_name, options, wall0)
         finally:
             world.close()
 
 
+@dataclass(frozen=True)
+class _RunOptions:
+    frame_callback: Callable[[LiveFrame], None] | None
+    frame_rate: float
+    progress: Callable[[int, int, Step], None] | None
+    record: bool
+    record_rate: float
+    detection_callback: Callable[[Detection], None] | None
+    time_limit: float | None
+    goal: tuple[str, str] | None
+    scene_callback: Callable[[list[bytes]], None] | None
+
+
 def _execute(
-    world,
-    platform,
-    semantic_map,
-    steps,
-    start_name,
-    frame_callback,
-    frame_rate,
-    progress,
-    record,
-    record_rate,
-    detection_callback,
-    time_limit,
-    goal,
-    wall0,
-    scene_callback=None,
+    world: World, platform: Platform, steps: list[Step], start_name: str, options: _RunOptions, wall0: float
 ) -> ExecutionReport:
+    semantic_map = world.map
     robot = Robot(world.bullet, platform)
     world.attach_robot(robot, semantic_map.regions[start_name].pose)
     world.step(int(0.5 / world.dt))  # let the drink settle on the cabinet before anything moves
     world.time = 0.0
-    ctx = ExecutionContext(
-        world, robot, region=start_name, deadline_wall=time.monotonic() + time_limit if time_limit is not None else None
-    )
-    perception = PassivePerception(robot, detection_callback)
+    deadline = time.monotonic() + options.time_limit if options.time_limit is not None else None
+    ctx = ExecutionContext(world, robot, region=start_name, deadline_wall=deadline)
+    perception = PassivePerception(robot, options.detection_callback)
     world.observers.append(perception)
-    recorder = Recorder(world, record_rate) if record else None
+    recorder = Recorder(world, options.record_rate) if options.record else None
     if recorder:
         world.observers.append(recorder)
-    if frame_callback is not None:
-        world.observers.append(FrameStreamer(world, frame_callback, frame_rate))
-    if scene_callback is not None:
+    if options.frame_callback is not None:
+        world.observers.append(FrameStreamer(world, options.frame_callback, options.frame_rate))
+    if options.scene_callback is not None:
         from .replay import scene_commands
 
-        scene_callback(scene_commands(snapshot(world), animate=False))
+        options.scene_callback(scene_commands(snapshot(world), animate=False))
     ops = operators_for(platform)
     reports: list[StepReport] = []
     for k, step in enumerate(steps, 1):
-        if progress is not None:
-            progress(k, len(steps), step)
+        if options.progress is not None:
+            options.progress(k, len(steps), step)
         t0, w0 = world.time, time.perf_counter()
         name, args = step[0], step[1:]
         if name.startswith("!!"):
@@ -277,8 +281,10 @@ def _execute(
         reports.append(StepReport(step, outcome, reason, world.time - t0, time.perf_counter() - w0, t0))
         if outcome == "failed":
             break
-    checks = final_checks(ctx, steps, goal)
-    door_events = [{"door": d.name, "event": e, "time": round(t, 3)} for d in world.doors.values() for t, e in d.events]
+    checks = final_checks(ctx, steps, options.goal)
+    door_events: list[DoorEvent] = [
+        {"door": d.name, "event": e, "time": round(t, 3)} for d in world.doors.values() for t, e in d.events
+    ]
     return ExecutionReport(
         platform.robot_symbol,
         semantic_map.source,
@@ -294,17 +300,19 @@ def _execute(
     )
 
 
-def final_checks(ctx: ExecutionContext, steps: Iterable[Step], goal) -> dict:
+def final_checks(ctx: ExecutionContext, steps: Iterable[Step], goal: tuple[str, str] | None) -> dict[str, Check]:
+    """Whether the object of ``goal`` (by default: of the plan's last ``!release``) rests, let go of, on
+    its drop-off, and whether every arm is free."""
     if goal is None:
         releases = [s for s in steps if s[0] == "!release"]
         goal = (releases[-1][2], releases[-1][3]) if releases else None
-    checks = {}
+    checks: dict[str, Check] = {}
     if goal is not None:
         obj, location = goal
         m = ctx.world.map
         sp = m.symbolic_poses.get(location)
         support = sp.of if sp is not None else location
-        if obj in ctx.world.bodies and support in m.objects:
+        if obj in ctx.world.bodies and support in m.objects and support in ctx.world.bodies:
             ok, where = resting_on(ctx, obj, support)
             ok = bool(ok and ctx.holder_of(obj) is None)
             checks["drink_at_drop_off"] = {

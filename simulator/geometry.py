@@ -4,44 +4,45 @@ poses and PyBullet's (position, quaternion) pairs. Quaternions are (x, y, z, w),
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+"""A vector or matrix of floats: positions, rotation matrices, Jacobians, joint vectors."""
+
+Vector3 = tuple[float, float, float]
+Quaternion = tuple[float, float, float, float]
 
 
 @dataclass(frozen=True)
 class Pose:
     """A pose in the world frame: metres and an (x, y, z, w) unit quaternion."""
 
-    position: tuple[float, float, float]
-    orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    position: Vector3
+    orientation: Quaternion = (0.0, 0.0, 0.0, 1.0)
 
     @property
     def yaw(self) -> float:
         x, y, z, w = self.orientation
         return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
-    def matrix(self) -> np.ndarray:
+    def matrix(self) -> FloatArray:
         m = np.eye(4)
         m[:3, :3] = rotation_from_quaternion(self.orientation)
         m[:3, 3] = self.position
         return m
 
     @classmethod
-    def from_matrix(cls, m: np.ndarray) -> Pose:
-        m = np.asarray(m, dtype=float)
-        return cls(tuple(float(v) for v in m[:3, 3]), quaternion_from_rotation(m[:3, :3]))
-
-    @classmethod
-    def planar(cls, x: float, y: float, yaw: float, z: float = 0.0) -> Pose:
-        return cls((x, y, z), quaternion_from_yaw(yaw))
+    def from_matrix(cls, m: npt.ArrayLike) -> Pose:
+        a = np.asarray(m, dtype=float)
+        x, y, z = (float(v) for v in a[:3, 3])
+        return cls((x, y, z), quaternion_from_rotation(a[:3, :3]))
 
 
-def quaternion_from_yaw(yaw: float) -> tuple[float, float, float, float]:
-    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
-
-
-def rotation_from_quaternion(q) -> np.ndarray:
+def rotation_from_quaternion(q: Sequence[float]) -> FloatArray:
     x, y, z, w = q
     return np.array(
         [
@@ -52,9 +53,9 @@ def rotation_from_quaternion(q) -> np.ndarray:
     )
 
 
-def quaternion_from_rotation(r: np.ndarray) -> tuple[float, float, float, float]:
+def quaternion_from_rotation(rotation: npt.ArrayLike) -> Quaternion:
     """Shepperd's method; re-orthonormalises first because hand-written maps round their matrices."""
-    u, _, vt = np.linalg.svd(np.asarray(r, dtype=float))
+    u, _, vt = np.linalg.svd(np.asarray(rotation, dtype=float))
     r = u @ vt
     if np.linalg.det(r) < 0:
         r = u @ np.diag([1.0, 1.0, -1.0]) @ vt
@@ -72,7 +73,8 @@ def quaternion_from_rotation(r: np.ndarray) -> tuple[float, float, float, float]
         s = math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1]) * 2
         q = ((r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s)
     n = math.sqrt(sum(c * c for c in q))
-    return tuple(float(c / n) for c in q)
+    qx, qy, qz, qw = (float(c / n) for c in q)
+    return qx, qy, qz, qw
 
 
 def wrap_angle(a: float) -> float:

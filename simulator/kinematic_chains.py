@@ -10,13 +10,16 @@ base-controller plugin."""
 from __future__ import annotations
 
 import re
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree.ElementTree import Element
 
+from defusedxml import DefusedXmlException
 from defusedxml import ElementTree as SafeET
 
 from .errors import RobotModelError
-from .urdf_model import UrdfModel
+from .urdf_model import UrdfJoint, UrdfModel
 
 MIN_ARM_JOINTS = 6
 
@@ -54,32 +57,41 @@ class RobotStructure:
     base_link: str
 
 
-def _movable_below(model: UrdfModel, link: str, memo: dict) -> bool:
-    if link not in memo:
-        memo[link] = any(j.movable or _movable_below(model, j.child, memo) for j in model.children(link))
-    return memo[link]
+def _moving_links(model: UrdfModel) -> frozenset[str]:
+    """The links below which something moves (a movable joint anywhere in their subtree). Computed
+    leaves first over a breadth-first order, so a chain thousands of links long needs no recursion."""
+    order, queue = [], deque([model.root])
+    while queue:
+        link = queue.popleft()
+        order.append(link)
+        queue.extend(j.child for j in model.children(link))
+    moving: set[str] = set()
+    for link in reversed(order):
+        if any(j.movable or j.child in moving for j in model.children(link)):
+            moving.add(link)
+    return frozenset(moving)
 
 
-def _branches(model: UrdfModel, link: str, memo) -> list:
+def _branches(model: UrdfModel, link: str, moving: frozenset[str]) -> list[UrdfJoint]:
     """Child joints of ``link`` whose subtree moves (the joint itself or anything below it)."""
-    return [j for j in model.children(link) if j.movable or _movable_below(model, j.child, memo)]
+    return [j for j in model.children(link) if j.movable or j.child in moving]
 
 
-def _first_moving_link(model: UrdfModel, joint, memo) -> str:
+def _first_moving_link(model: UrdfModel, joint: UrdfJoint, moving: frozenset[str]) -> str:
     """Down a finger branch to the child of its first movable joint."""
     while not joint.movable:
-        nxt = _branches(model, joint.child, memo)
+        nxt = _branches(model, joint.child, moving)
         if not nxt:
             return joint.child
         joint = nxt[0]
     return joint.child
 
 
-def _starts_chain(model: UrdfModel, joint, memo) -> bool:
+def _starts_chain(model: UrdfModel, joint: UrdfJoint, moving: frozenset[str]) -> bool:
     """Whether a serial chain of rotational joints begins at ``joint``: going up through fixed joints,
     the tree branches (a torso carrying two arms and a head) before another rotational joint comes."""
     link = joint.parent
-    while len(_branches(model, link, memo)) == 1:
+    while len(_branches(model, link, moving)) == 1:
         above = model.joint_into(link)
         if above is None or (above.movable and not above.rotational):
             return True  # the root, or a prismatic/planar joint (a lift, a mobile base)
@@ -90,15 +102,15 @@ def _starts_chain(model: UrdfModel, joint, memo) -> bool:
 
 
 def infer_arms(model: UrdfModel) -> list[ArmChain]:
-    memo: dict = {}
+    moving = _moving_links(model)
     arms = []
     for start in model.joints:
-        if not start.rotational or not _starts_chain(model, start, memo):
+        if not start.rotational or not _starts_chain(model, start, moving):
             continue
         joints, j = [start.name], start
         tip = start.child
         while True:
-            nxt = _branches(model, tip, memo)
+            nxt = _branches(model, tip, moving)
             if len(nxt) != 1:
                 break
             j = nxt[0]
@@ -108,7 +120,7 @@ def infer_arms(model: UrdfModel) -> list[ArmChain]:
                 joints.append(j.name)
             tip = j.child
         if len(joints) >= MIN_ARM_JOINTS:
-            fingers = tuple(_first_moving_link(model, b, memo) for b in _branches(model, tip, memo))
+            fingers = tuple(_first_moving_link(model, b, moving) for b in _branches(model, tip, moving))
             if len(fingers) < 2:
                 fingers = ()
             arms.append(ArmChain(None, start.parent, tip, tuple(joints), fingers))
@@ -151,34 +163,49 @@ def read_groups(path: str | Path, model: UrdfModel) -> tuple[list[ArmChain], lis
         root = SafeET.parse(str(p)).getroot()
     except SafeET.ParseError as exc:
         raise RobotModelError(f"{p}, line {exc.position[0]}: not well-formed XML ({exc})") from None
-    memo: dict = {}
+    except DefusedXmlException as exc:
+        raise RobotModelError(f"{p}: refused to parse ({exc}); a groups file needs no DTD or entities") from None
+    moving = _moving_links(model)
     end_effectors = {ee.get("parent_link"): ee.get("name") for ee in root.findall("end_effector")}
     arms, trays = [], []
     for group in root.findall("group"):
-        name = group.get("name")
+        name = group.get("name") or ""
         chain = group.find("chain")
         if "tray" in name.lower():
-            joint_el = group.find("joint")
-            link_el = group.find("link")
-            if joint_el is not None:
-                j = model.joint(joint_el.get("name"))
-                trays.append(TrayPart(name, j.child, j.parent, j.name))
-            elif link_el is not None:
-                j = model.joint_into(link_el.get("name"))
-                trays.append(TrayPart(name, link_el.get("name"), j.parent if j else model.root, j.name if j else None))
+            tray = _tray_group(p, model, name, group)
+            if tray is not None:
+                trays.append(tray)
             continue
         if chain is None:
             continue
         base, tip = chain.get("base_link"), chain.get("tip_link")
+        if base is None or tip is None:
+            raise RobotModelError(f"{p}: group {name!r}: a <chain> needs base_link=... and tip_link=...")
         for link in (base, tip):
             if link not in model.links:
                 raise RobotModelError(f"{p}: group {name!r} names link {link!r}, which {model.source} lacks")
         joints = tuple(j.name for j in model.path(base, tip) if j.movable)
-        fingers = tuple(_first_moving_link(model, b, memo) for b in _branches(model, tip, memo))
+        fingers = tuple(_first_moving_link(model, b, moving) for b in _branches(model, tip, moving))
         arms.append(ArmChain(name, base, tip, joints, fingers if len(fingers) >= 2 else (), end_effectors.get(tip)))
     if not arms:
         raise RobotModelError(f"{p}: no <group> with a <chain base_link=... tip_link=...> (an arm)")
     return arms, trays
+
+
+def _tray_group(p: Path, model: UrdfModel, name: str, group: Element) -> TrayPart | None:
+    """A tray group: ``<joint name=.../>`` (the joint that moves the tray) or ``<link name=.../>``;
+    None for a group with neither."""
+    joint_el, link_el = group.find("joint"), group.find("link")
+    if joint_el is not None:
+        j = model.joint(joint_el.get("name") or "")
+        return TrayPart(name, j.child, j.parent, j.name)
+    if link_el is None:
+        return None
+    link = link_el.get("name")
+    if link is None or link not in model.links:
+        raise RobotModelError(f"{p}: tray group {name!r} names link {link!r}, which {model.source} lacks")
+    above = model.joint_into(link)
+    return TrayPart(name, link, above.parent if above else model.root, above.name if above else None)
 
 
 def robot_structure(model: UrdfModel, groups: str | Path | None = None) -> RobotStructure:

@@ -6,10 +6,11 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+from collections.abc import Iterator
 
 
 @contextlib.contextmanager
-def native_stdout_to_stderr():
+def native_stdout_to_stderr() -> Iterator[None]:
     """Send whatever C code writes to fd 1 to fd 2 for the duration; Python's own prints are unaffected
     because ``sys.stdout`` is flushed first and keeps writing through a duplicate of the original fd."""
     sys.stdout.flush()

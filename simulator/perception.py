@@ -6,10 +6,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .geometry import Pose
+
+if TYPE_CHECKING:
+    from .robot import Robot
+    from .world import World
 
 
 @dataclass(frozen=True)
@@ -19,7 +24,7 @@ class Detection:
     pose: Pose
     time: float
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "object": self.object,
             "type": self.type,
@@ -34,13 +39,13 @@ class PassivePerception:
 
     def __init__(
         self,
-        robot,
+        robot: Robot,
         callback: Callable[[Detection], None] | None = None,
         *,
         period: float = 0.5,
         half_angle: float = math.radians(30),
         max_range: float = 5.0,
-    ):
+    ) -> None:
         self.robot = robot
         self.callback = callback
         self.period = period
@@ -48,9 +53,8 @@ class PassivePerception:
         self.max_range = max_range
         self.next_time = 0.0
         self.detections: list[Detection] = []
-        self.first_seen: dict[str, float] = {}
 
-    def __call__(self, world):
+    def __call__(self, world: World) -> None:
         if world.time + 1e-9 < self.next_time:
             return
         self.next_time = world.time + self.period
@@ -76,8 +80,10 @@ class PassivePerception:
         for (body, info, pos, orn), hit in zip(visible, hits):
             if hit[0] != body:
                 continue
-            d = Detection(info.name, info.types[0] if info.types else "Thing", Pose(tuple(pos), tuple(orn)), world.time)
+            (x, y, z), (qx, qy, qz, qw) = pos, orn
+            d = Detection(
+                info.name, info.types[0] if info.types else "Thing", Pose((x, y, z), (qx, qy, qz, qw)), world.time
+            )
             self.detections.append(d)
-            self.first_seen.setdefault(info.name, world.time)
             if self.callback is not None:
                 self.callback(d)

@@ -33,7 +33,7 @@ class TraySpec:
     symbol: str
     joint: str
     link: str
-    configurations: dict  # symbol -> joint value
+    configurations: dict[str, float]  # symbol -> joint value
     slot: tuple[float, float, float]  # where an object stands, in the tray link's frame (its top surface)
 
 

@@ -4,9 +4,25 @@ that ``simulator.replay`` can rebuild the scene for meshcat without PyBullet."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, TypedDict
+
+from .bullet import BulletClient
+
+if TYPE_CHECKING:
+    from .world import World
+
+NodePose = tuple[float, float, float, float, float, float, float]
+"""A node's frame in the world: x, y, z, qx, qy, qz, qw."""
+
+
+class LiveFrame(TypedDict):
+    """What a frame callback receives: simulated time and each node's pose, rounded for the wire."""
+
+    time: float
+    poses: dict[str, list[float]]
 
 
 @dataclass(frozen=True)
@@ -29,7 +45,7 @@ class Node:
 class Recording:
     nodes: list[Node]
     times: list[float] = field(default_factory=list)
-    frames: list[dict[str, tuple]] = field(default_factory=list)  # node -> (x, y, z, qx, qy, qz, qw)
+    frames: list[dict[str, NodePose]] = field(default_factory=list)
     rate: float = 10.0
 
     @property
@@ -40,36 +56,40 @@ class Recording:
 _GEOM = {2: "sphere", 3: "box", 4: "cylinder", 5: "mesh", 7: "capsule"}
 
 
-def _shapes(bullet, body: int) -> dict[int, list[VisualShape]]:
+def _shapes(bullet: BulletClient, body: int) -> dict[int, list[VisualShape]]:
     out: dict[int, list[VisualShape]] = {}
     for v in bullet.getVisualShapeData(body):
         link, geom, dims, mesh, pos, orn, rgba = v[1], v[2], v[3], v[4], v[5], v[6], v[7]
         kind = _GEOM.get(geom)
         if kind is None:
             continue
-        mesh_name = mesh.decode(errors="replace") if isinstance(mesh, bytes) else mesh
+        mesh_name = mesh.decode(errors="replace") if isinstance(mesh, bytes) else str(mesh)
         if kind == "mesh" and (not mesh_name or not Path(mesh_name).is_file()):
             continue
         if kind == "sphere":
             dims = (dims[0],)
         elif kind in ("cylinder", "capsule"):
             dims = (dims[0], dims[1])
+        r, g, b, a = (float(c) for c in rgba)
+        x, y, z = (float(c) for c in pos)
+        qx, qy, qz, qw = (float(c) for c in orn)
         out.setdefault(link, []).append(
             VisualShape(
                 kind,
                 tuple(float(d) for d in dims),
-                tuple(rgba),
-                tuple(pos),
-                tuple(orn),
+                (r, g, b, a),
+                (x, y, z),
+                (qx, qy, qz, qw),
                 mesh_name if kind == "mesh" else None,
             )
         )
     return out
 
 
-def scene_nodes(world) -> tuple[list[Node], list[tuple[str, int, int]]]:
+def scene_nodes(world: World) -> tuple[list[Node], list[tuple[str, int, int]]]:
     """The nodes of the scene and, per node, (name, body, link) to read its pose from."""
-    nodes, sources = [], []
+    nodes: list[Node] = []
+    sources: list[tuple[str, int, int]] = []
     for body, info in world.info.items():
         shapes = _shapes(world.bullet, body)
         if info.kind == "robot":
@@ -88,29 +108,33 @@ class PoseSampler:
     """A world observer that samples every node's pose at ``rate`` Hz of simulated time: a link's URDF
     frame (which its visual shapes are relative to), a single body's base frame."""
 
-    def __init__(self, world, rate: float, sink: Callable[[float, dict], None]):
+    def __init__(self, world: World, rate: float, sink: Callable[[float, dict[str, NodePose]], None]) -> None:
         self.rate = rate
         self.sink = sink
         _, self.sources = scene_nodes(world)
         self.next_time = 0.0
 
-    def __call__(self, world):
+    def __call__(self, world: World) -> None:
         if world.time + 1e-9 < self.next_time:
             return
         self.next_time += 1.0 / self.rate
         b = world.bullet
-        poses = {}
+        poses: dict[str, NodePose] = {}
         for name, body, link in self.sources:
             if link < 0:
                 p, q = b.getBasePositionAndOrientation(body)
             else:
                 s = b.getLinkState(body, link)
                 p, q = s[4], s[5]
-            poses[name] = (*p, *q)
+            poses[name] = _node_pose(p, q)
         self.sink(world.time, poses)
 
 
-def snapshot(world) -> Recording:
+def _node_pose(p: Sequence[float], q: Sequence[float]) -> NodePose:
+    return (float(p[0]), float(p[1]), float(p[2]), float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+
+
+def snapshot(world: World) -> Recording:
     """The scene as it is now: its nodes and one frame of their poses (what a live viewer starts from)."""
     recorder = Recorder(world)
     recorder.sampler(world)
@@ -118,28 +142,30 @@ def snapshot(world) -> Recording:
 
 
 class Recorder:
-    def __init__(self, world, rate: float = 10.0):
+    """A world observer that keeps every sampled frame in a :class:`Recording`."""
+
+    def __init__(self, world: World, rate: float = 10.0) -> None:
         nodes, _ = scene_nodes(world)
         self.recording = Recording(nodes, rate=rate)
         self.sampler = PoseSampler(world, rate, self._keep)
 
-    def _keep(self, t, poses):
+    def _keep(self, t: float, poses: dict[str, NodePose]) -> None:
         self.recording.times.append(round(t, 4))
         self.recording.frames.append(poses)
 
-    def __call__(self, world):
+    def __call__(self, world: World) -> None:
         self.sampler(world)
 
 
 class FrameStreamer:
     """Delivers ``{"time": t, "poses": {node: [x, y, z, qx, qy, qz, qw]}}`` to a callback at ``rate`` Hz."""
 
-    def __init__(self, world, callback: Callable[[dict], None], rate: float):
+    def __init__(self, world: World, callback: Callable[[LiveFrame], None], rate: float) -> None:
         self.callback = callback
         self.sampler = PoseSampler(world, rate, self._send)
 
-    def _send(self, t, poses):
+    def _send(self, t: float, poses: dict[str, NodePose]) -> None:
         self.callback({"time": round(t, 4), "poses": {k: [round(v, 5) for v in p] for k, p in poses.items()}})
 
-    def __call__(self, world):
+    def __call__(self, world: World) -> None:
         self.sampler(world)

@@ -10,7 +10,9 @@ from __future__ import annotations
 import base64
 import html
 import warnings
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import umsgpack
@@ -21,7 +23,7 @@ with warnings.catch_warnings():  # meshcat's server module imports a deprecated 
     import meshcat.geometry as mg
     from meshcat.animation import Animation, AnimationClip
 
-from .geometry import rotation_from_quaternion
+from .geometry import FloatArray, rotation_from_quaternion
 from .recording import Recording, VisualShape
 
 VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
@@ -30,14 +32,14 @@ VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 class CommandCapture:
     """Stands in for meshcat's ``ViewerWindow``: keeps each command's msgpack bytes."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.commands: list[bytes] = []
 
-    def send(self, command):
+    def send(self, command: Any) -> None:  # a meshcat.commands object (meshcat is untyped)
         self.commands.append(umsgpack.packb(command.lower()))
 
 
-def _matrix(position, quaternion) -> np.ndarray:
+def _matrix(position: Sequence[float], quaternion: Sequence[float]) -> FloatArray:
     m = np.eye(4)
     m[:3, :3] = rotation_from_quaternion(quaternion)
     m[:3, 3] = position
@@ -47,7 +49,8 @@ def _matrix(position, quaternion) -> np.ndarray:
 _Y_TO_Z = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1.0]])  # three.js cylinders run along y
 
 
-def _geometry(shape: VisualShape):
+def _geometry(shape: VisualShape) -> tuple[Any, FloatArray | None]:
+    """meshcat's geometry for a shape (None when meshcat cannot show it) and the fix-up transform."""
     if shape.kind == "box":
         return mg.Box(list(shape.dimensions)), np.eye(4)
     if shape.kind == "sphere":
@@ -65,14 +68,18 @@ def _geometry(shape: VisualShape):
     return None, None
 
 
-def _material(rgba) -> mg.MeshLambertMaterial:
+def _material(rgba: Sequence[float]) -> mg.MeshLambertMaterial:
     r, g, b, a = (float(c) for c in rgba)
     colour = (int(r * 255) << 16) | (int(g * 255) << 8) | int(b * 255)
     return mg.MeshLambertMaterial(color=colour, opacity=a, transparent=a < 1.0)
 
 
 def scene_commands(
-    recording: Recording, *, animate: bool = True, camera_target=None, camera_offset=(0.0, -7.5, 8.0)
+    recording: Recording,
+    *,
+    animate: bool = True,
+    camera_target: tuple[float, float, float] | None = None,
+    camera_offset: tuple[float, float, float] = (0.0, -7.5, 8.0),
 ) -> list[bytes]:
     """meshcat commands that build the scene (objects, first poses, camera) and, if ``animate``, play the
     recording. Without the animation it is the start of a live view that ``frame_commands`` then moves."""
@@ -82,7 +89,7 @@ def scene_commands(
     for node in recording.nodes:
         for k, shape in enumerate(node.shapes):
             geometry, fix = _geometry(shape)
-            if geometry is None:
+            if geometry is None or fix is None:
                 continue
             child = root[node.name][f"shape{k}"]
             child.set_object(geometry, _material(shape.colour))
@@ -108,7 +115,7 @@ def scene_commands(
     return capture.commands
 
 
-def frame_commands(poses: dict) -> list[bytes]:
+def frame_commands(poses: Mapping[str, Sequence[float]]) -> list[bytes]:
     """One frame of a live run (``{node: [x, y, z, qx, qy, qz, qw]}``, as the frame callback delivers it)
     as meshcat ``set_transform`` commands for a viewer whose scene came from ``scene_commands``."""
     capture = CommandCapture()
@@ -118,14 +125,14 @@ def frame_commands(poses: dict) -> list[bytes]:
     return capture.commands
 
 
-def animation(recording: Recording, root_path) -> Animation:
+def animation(recording: Recording, root_path: Any) -> Animation:
     """One clip per node; a key only where the node starts or stops moving, so still bodies cost nothing."""
     anim = Animation(default_framerate=recording.rate)
     names = list(recording.frames[0]) if recording.frames else []
     for name in names:
         clip = AnimationClip(fps=recording.rate)
-        previous = None
-        held_key = None  # the last unchanged frame: keyed only if motion resumes after it
+        previous: tuple[float, ...] | None = None
+        held_key: tuple[int, Sequence[float]] | None = None  # the last unchanged frame: keyed if motion resumes
         for i, frame in enumerate(recording.frames):
             pose = frame.get(name)
             if pose is None:
@@ -145,7 +152,7 @@ def animation(recording: Recording, root_path) -> Animation:
     return anim
 
 
-def _key(clip: AnimationClip, frame: int, pose):
+def _key(clip: AnimationClip, frame: int, pose: Sequence[float]) -> None:
     clip.set_property(frame, "position", "vector3", [float(v) for v in pose[:3]])
     clip.set_property(frame, "quaternion", "quaternion", [float(v) for v in pose[3:]])
 

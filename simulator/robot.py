@@ -1,23 +1,29 @@
 """A robot model loaded into a PyBullet world: joints and links by name, motor commands, forward and
 inverse kinematics of its arms.
 
-IK is our own damped-least-squares iteration on PyBullet's Jacobian, restricted to the arm's joints
-(plus a torso where the platform has one), with joint limits and a pull towards the parking pose in the
-null space: ``calculateInverseKinematics`` on the whole body would also move the base and the other arm,
-and its single-shot answer stalls at the iiwa's upright singularity."""
+IK is our own damped-least-squares iteration on PyBullet's Jacobian, restricted to the arm's joints (a
+torso, where the platform has one, is set beforehand so that the shoulder stands above the target), with
+joint limits and a pull towards the arm's reaching posture in the null space. PyBullet's own
+``calculateInverseKinematics`` on the whole body would also move the base and the other arm, and its
+single-shot answer stalls at the iiwa's upright singularity."""
 
 from __future__ import annotations
 
 import math
+import tempfile
 import warnings
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 from defusedxml import ElementTree as SafeET
 
+from .bullet import BulletClient, BulletError
 from .errors import RobotModelError
-from .geometry import rotation_from_quaternion
+from .geometry import FloatArray, rotation_from_quaternion
 from .native_output import native_stdout_to_stderr
 from .platforms import ArmSpec, Platform
 
@@ -30,7 +36,7 @@ class IkResult:
     orientation_error: float
     collides_with: int | None = None  # a body the arm would be in contact with at the solution
 
-    def ok(self, position_tolerance=0.01, orientation_tolerance=0.08) -> bool:
+    def ok(self, position_tolerance: float = 0.01, orientation_tolerance: float = 0.08) -> bool:
         return self.position_error <= position_tolerance and self.orientation_error <= orientation_tolerance
 
 
@@ -53,7 +59,7 @@ def missing_meshes(urdf: Path) -> list[str]:
     URDF's folder, as the corpus lays packages out) that do not exist. Commented-out meshes don't count."""
     try:
         root = SafeET.parse(str(urdf)).getroot()
-    except Exception:  # unreadable XML: PyBullet's loader will report it
+    except Exception:  # noqa: BLE001 - unreadable or refused XML: the URDF reader or PyBullet's loader reports it
         return []
     names = sorted({m.get("filename", "") for m in root.iter("mesh")} - {""})
     return [n for n in names if not any(c.exists() for c in _mesh_candidates(urdf, n))]
@@ -62,8 +68,6 @@ def missing_meshes(urdf: Path) -> list[str]:
 def _without_missing_meshes(urdf: Path, missing: set[str]) -> str:
     """The URDF's text with each visual/collision whose mesh is missing removed (PyBullet refuses the
     whole robot otherwise) and relative mesh paths made absolute, so the copy loads from anywhere."""
-    import xml.etree.ElementTree as ET
-
     tree = SafeET.parse(str(urdf))
     for link in tree.getroot().iter("link"):
         for part in list(link):
@@ -80,10 +84,14 @@ def _without_missing_meshes(urdf: Path, missing: set[str]) -> str:
     return ET.tostring(tree.getroot(), encoding="unicode")
 
 
-def load_urdf(bullet, urdf: str | Path, *, base_position=(0, 0, 0), fixed_base=True) -> int:
+def load_urdf(
+    bullet: BulletClient,
+    urdf: str | Path,
+    *,
+    base_position: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    fixed_base: bool = True,
+) -> int:
     """Load any URDF; warns (``MeshWarning``) for each missing mesh and loads the robot without it."""
-    import tempfile
-
     path = Path(urdf)
     if not path.is_file():
         raise RobotModelError(f"{path}: URDF file not found")
@@ -93,26 +101,26 @@ def load_urdf(bullet, urdf: str | Path, *, base_position=(0, 0, 0), fixed_base=T
     bullet.setAdditionalSearchPath(str(path.parent))
     target, temporary = str(path), None
     if missing:
-        temporary = tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False)
-        temporary.write(_without_missing_meshes(path, set(missing)))
-        temporary.close()
-        target = temporary.name
+        with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as copy:
+            copy.write(_without_missing_meshes(path, set(missing)))
+        target = temporary = copy.name
     try:
         with native_stdout_to_stderr():
-            return bullet.loadURDF(
+            body: int = bullet.loadURDF(
                 target, base_position, useFixedBase=fixed_base, flags=bullet.URDF_USE_INERTIA_FROM_FILE
             )
-    except Exception as exc:  # pybullet raises bare `error` with "Cannot load URDF file."
+        return body
+    except BulletError as exc:  # "Cannot load URDF file."
         raise RobotModelError(
             f"{path}: PyBullet cannot load this URDF ({exc}); check that it is valid XML with one root link"
         ) from exc
     finally:
         if temporary is not None:
-            Path(temporary.name).unlink(missing_ok=True)
+            Path(temporary).unlink(missing_ok=True)
 
 
 class Robot:
-    def __init__(self, bullet, platform: Platform):
+    def __init__(self, bullet: BulletClient, platform: Platform) -> None:
         self.bullet = bullet
         self.platform = platform
         self.body = load_urdf(bullet, platform.urdf)
@@ -149,7 +157,7 @@ class Robot:
     # --- joints -------------------------------------------------------------------------------------
 
     def _effort(self, j: int) -> float:
-        return max(self.bullet.getJointInfo(self.body, j)[10], 50.0)
+        return max(float(self.bullet.getJointInfo(self.body, j)[10]), 50.0)
 
     def joint(self, name: str) -> int:
         try:
@@ -157,10 +165,10 @@ class Robot:
         except KeyError:
             raise RobotModelError(f"{self.platform.urdf}: no joint named {name!r}") from None
 
-    def positions(self, names) -> tuple[float, ...]:
-        return tuple(self.bullet.getJointState(self.body, self.joint(n))[0] for n in names)
+    def positions(self, names: Iterable[str]) -> tuple[float, ...]:
+        return tuple(float(self.bullet.getJointState(self.body, self.joint(n))[0]) for n in names)
 
-    def set_joints(self, targets: dict[str, float], *, reset=False, max_velocity=None):
+    def set_joints(self, targets: dict[str, float], *, reset: bool = False, max_velocity: float | None = None) -> None:
         for name, value in targets.items():
             j = self.joint(name)
             if reset:
@@ -171,11 +179,12 @@ class Robot:
             )
 
     def all_positions(self) -> list[float]:
-        return [s[0] for s in self.bullet.getJointStates(self.body, self.movable)]
+        return [float(s[0]) for s in self.bullet.getJointStates(self.body, self.movable)]
 
     # --- frames -------------------------------------------------------------------------------------
 
-    def link_pose(self, link: str | int):
+    def link_pose(self, link: str | int) -> tuple[FloatArray, FloatArray]:
+        """Position and rotation matrix of a link's frame in the world."""
         index = self.link_index[link] if isinstance(link, str) else link
         state = self.bullet.getLinkState(self.body, index, computeForwardKinematics=True)
         return np.array(state[4]), rotation_from_quaternion(state[5])
@@ -184,16 +193,26 @@ class Robot:
         x, y, yaw = self.positions(("base_x_joint", "base_y_joint", "base_yaw_joint"))
         return x, y, yaw
 
-    def links_of(self, names) -> set[int]:
+    def links_of(self, names: Iterable[str]) -> set[int]:
         return {self.link_index[n] for n in names if n in self.link_index}
 
     # --- inverse kinematics ---------------------------------------------------------------------------
 
     def solve_ik(
-        self, arm: ArmSpec, position, rotation=None, *, iterations=150, use_lift=True, seed=None, collision_bodies=None
+        self,
+        arm: ArmSpec,
+        position: npt.ArrayLike,
+        rotation: npt.ArrayLike | None = None,
+        *,
+        iterations: int = 150,
+        use_lift: bool = True,
+        seed: Sequence[float] | None = None,
+        collision_bodies: Iterable[int] | None = None,
     ) -> IkResult:
         """Damped least squares on position (and orientation if given), within joint limits."""
         chain = [self.joint(n) for n in arm.joints]
+        target_p = np.asarray(position, dtype=float)
+        target_r = None if rotation is None else np.asarray(rotation, dtype=float)
         lift = self.joint(arm.lift_joint) if (arm.lift_joint and use_lift) else None
         lift_value = None
         if lift is not None:
@@ -202,15 +221,15 @@ class Robot:
             current = self.bullet.getJointState(self.body, lift)[0]
             shoulder_z = self.bullet.getLinkState(self.body, chain[0], computeForwardKinematics=True)[4][2]
             lo, hi = arm.lift_range
-            lift_value = float(np.clip(current + (float(position[2]) + 0.3 - shoulder_z), lo, hi))
-        dofs = list(chain)
+            lift_value = float(np.clip(current + (float(target_p[2]) + 0.3 - shoulder_z), lo, hi))
+        dofs = chain
         cols = [self.dof_column[j] for j in dofs]
-        saved = {j: self.bullet.getJointState(self.body, j)[0] for j in dofs + ([lift] if lift is not None else [])}
+        saved = {
+            j: float(self.bullet.getJointState(self.body, j)[0]) for j in dofs + ([lift] if lift is not None else [])
+        }
         if lift is not None:
             self.bullet.resetJointState(self.body, lift, lift_value)
         tool = self.link_index[arm.tool_link]
-        target_p = np.asarray(position, dtype=float)
-        target_r = None if rotation is None else np.asarray(rotation, dtype=float)
         lower = np.array([self.limits[j][0] for j in dofs])
         upper = np.array([self.limits[j][1] for j in dofs])
         posture = arm.ready or arm.park
@@ -218,7 +237,7 @@ class Robot:
         q = np.array([saved[j] for j in dofs])
         if seed is not None:
             q[: len(chain)] = seed
-        best = None
+        best_q, best_err, best_score = q.copy(), (math.inf, math.inf), math.inf
         clash = None
         stalled = 0
         try:
@@ -230,8 +249,8 @@ class Robot:
                 e_r = np.zeros(3) if target_r is None else _rotation_error(r, target_r)
                 err = (float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r)))
                 score = err[0] + 0.2 * err[1]
-                if best is None or score < best[2] - 1e-5:
-                    best, stalled = (q.copy(), err, score), 0
+                if score < best_score - 1e-5:
+                    best_q, best_err, best_score, stalled = q.copy(), err, score, 0
                 else:
                     stalled += 1
                 if (err[0] < 0.002 and err[1] < 0.01) or stalled > 20:
@@ -260,19 +279,17 @@ class Robot:
                         break
                     free[pushing] = 0.0
                 q = np.clip(q + np.clip(dq, -0.3, 0.3), lower, upper)
-            q = best[0]
             if collision_bodies is not None:
-                for j, v in zip(dofs, q):
+                for j, v in zip(dofs, best_q):
                     self.bullet.resetJointState(self.body, j, float(v))
                 links = self.links_of(arm.gripper_links) | {self.joint(n) for n in arm.joints}
                 clash = self.collisions(links, collision_bodies)
         finally:
             for j, v in saved.items():
                 self.bullet.resetJointState(self.body, j, v)
-        q, (pe, oe), _ = best
-        return IkResult(tuple(float(v) for v in q[: len(chain)]), lift_value, pe, oe, clash)
+        return IkResult(tuple(float(v) for v in best_q[: len(chain)]), lift_value, *best_err, clash)
 
-    def collisions(self, links: set[int], bodies, margin: float = 0.005) -> int | None:
+    def collisions(self, links: set[int], bodies: Iterable[int], margin: float = 0.005) -> int | None:
         """The first of ``bodies`` that any of ``links`` touches (within ``margin``), or None."""
         for body in bodies:
             for c in self.bullet.getClosestPoints(self.body, body, margin):
@@ -281,7 +298,7 @@ class Robot:
         return None
 
 
-def _rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
+def _rotation_error(current: FloatArray, target: FloatArray) -> FloatArray:
     """Small-angle axis-angle (world frame) that turns ``current`` towards ``target``: vee of the
     skew part of target * current^T."""
     m = target @ current.T

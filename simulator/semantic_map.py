@@ -1,4 +1,5 @@
-"""Reads a KnowRob-style semantic map (OWL, RDF/XML or Turtle) into plain data the world builder uses.
+"""Reads a KnowRob-style semantic map (an OWL file in RDF/XML, Turtle, N-Triples or JSON-LD, through the
+project's safe parser) into plain data the world builder uses.
 
 Objects are ``knowrob:SemanticMapPerception`` events (``objectActedOn`` the object, ``eventOccursAt`` a
 ``knowrob:RotationMatrix3D`` with ``m00`` .. ``m33``); the latest perception of an object wins, as
@@ -17,9 +18,13 @@ from pathlib import Path
 import numpy as np
 import rdflib
 from rdflib import RDF, Literal, URIRef
+from rdflib.term import Node
+
+from planner.owl.names import local_name, symbol
 
 from .errors import SemanticMapError
-from .geometry import Pose
+from .geometry import FloatArray, Pose
+from .owl_files import read_owl_file
 
 # Classes whose instances are things a robot picks up: they become dynamic bodies.
 MANIPULABLE_TYPES = frozenset(
@@ -45,14 +50,23 @@ IGNORED_TYPES = frozenset({"hinge", "hingedjoint", "handle", "controlknob", "sem
 FLOOR_TYPES = frozenset({"area", "room", "roominaconstruction", "floor"})
 
 
+Size = tuple[float, float, float]
+
+
 @dataclass(frozen=True)
 class MapObject:
     name: str
     iri: str
     types: tuple[str, ...]
     pose: Pose | None
-    size: tuple[float, float, float] | None
+    size: Size | None  # width (x), depth (y), height (z) in metres
     on: str | None = None
+
+    def placed(self) -> tuple[Pose, Size]:
+        """Pose and size of an object the world has a body for (it has both, or it has no body)."""
+        if self.pose is None or self.size is None:
+            raise SemanticMapError(f"{self.iri}: the semantic map gives {self.name} no pose and size")
+        return self.pose, self.size
 
     def is_a(self, *type_names: str) -> bool:
         wanted = {t.lower() for t in type_names}
@@ -69,8 +83,6 @@ class Region:
 
     name: str
     pose: Pose
-    area: str | None = None
-    in_reach_of: str | None = None
 
 
 @dataclass(frozen=True)
@@ -129,52 +141,43 @@ class SemanticMap:
         return (a, b) in self.adjacency or self.passage_between(a, b) is not None
 
 
-def local_name(term) -> str:
-    text = str(term)
-    for sep in ("#", "/"):
-        if sep in text:
-            text = text.rsplit(sep, 1)[1]
-    return text
-
-
-def symbol(term) -> str:
-    """The planner's symbol for an OWL individual: its local name, lower-cased (fixtures/README.md)."""
-    return local_name(term).lower()
-
-
 class _Triples:
     """Triples indexed by subject and by the predicate's local name (any namespace)."""
 
-    def __init__(self, graph: rdflib.Graph):
-        self.by_subject: dict[URIRef, dict[str, list]] = defaultdict(lambda: defaultdict(list))
+    def __init__(self, graph: rdflib.Graph) -> None:
+        self.by_subject: dict[Node, dict[str, list[Node]]] = defaultdict(lambda: defaultdict(list))
         for s, p, o in graph:
             self.by_subject[s][local_name(p)].append(o)
         self.graph = graph
 
-    def values(self, s, prop: str) -> list:
-        return self.by_subject.get(s, {}).get(prop, [])
+    def values(self, s: Node, prop: str) -> list[Node]:
+        props = self.by_subject.get(s)
+        return props.get(prop, []) if props is not None else []
 
-    def value(self, s, prop: str):
+    def value(self, s: Node, prop: str) -> Node | None:
         vals = self.values(s, prop)
         return vals[0] if vals else None
 
-    def subjects_with(self, prop: str):
+    def subjects_with(self, prop: str) -> list[Node]:
         return [s for s, props in self.by_subject.items() if prop in props]
 
-    def types(self, s) -> tuple[str, ...]:
+    def types(self, s: Node) -> tuple[str, ...]:
         return tuple(local_name(t) for t in self.graph.objects(s, RDF.type) if local_name(t) != "NamedIndividual")
 
 
-def _number(term, where: str) -> float:
+def _number(term: Node, where: str) -> float:
     if not isinstance(term, Literal):
         raise SemanticMapError(f"{where}: expected a number, found {term!r}")
     try:
-        return float(term)
+        value = float(term)
     except (TypeError, ValueError):
         raise SemanticMapError(f"{where}: {term!r} is not a number") from None
+    if not math.isfinite(value):
+        raise SemanticMapError(f"{where}: {term} is not a finite number")
+    return value
 
 
-def _matrix(t: _Triples, node, where: str) -> np.ndarray:
+def _matrix(t: _Triples, node: Node, where: str) -> FloatArray:
     m = np.eye(4)
     for i in range(4):
         for j in range(4):
@@ -185,35 +188,44 @@ def _matrix(t: _Triples, node, where: str) -> np.ndarray:
 
 
 def read_semantic_map(source: str | Path) -> SemanticMap:
-    """Parse a semantic map file (RDF/XML ``.owl``/``.rdf`` or Turtle ``.ttl``)."""
+    """Read a semantic map file (RDF/XML, Turtle, N-Triples or JSON-LD) with the project's safe parser."""
     path = Path(source)
     if not path.is_file():
         raise SemanticMapError(
             f"{path}: semantic map file not found; pass an OWL file with a KnowRob "
             "semantic map (e.g. fixtures/environment/paper-world.owl)"
         )
-    fmt = "turtle" if path.suffix in (".ttl", ".turtle") else "xml"
-    graph = rdflib.Graph()
-    try:
-        graph.parse(str(path), format=fmt)
-    except Exception as exc:  # rdflib raises several unrelated types for malformed input
-        raise SemanticMapError(f"{path}: cannot parse as {'Turtle' if fmt == 'turtle' else 'RDF/XML'}: {exc}") from exc
+    graph = read_owl_file(path, what="semantic map", error=SemanticMapError)
     return semantic_map_from_graph(graph, str(path))
 
 
+_NOT_OBJECTS = frozenset(
+    {
+        "rotationmatrix3d",
+        "semanticmapperception",
+        "timepoint",
+        "class",
+        "objectproperty",
+        "datatypeproperty",
+        "ontology",
+        "annotationproperty",
+    }
+)
+
+
 def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> SemanticMap:
+    """The semantic map in ``graph``; ``source`` names it in error messages."""
     t = _Triples(graph)
 
     # Latest SemanticMapPerception of each object wins.
-    poses: dict = {}
-    stamps: dict = {}
+    poses: dict[Node, Pose] = {}
+    stamps: dict[Node, float] = {}
     for perception in t.subjects_with("objectActedOn"):
-        obj = t.value(perception, "objectActedOn")
+        obj = t.values(perception, "objectActedOn")[0]
         at = t.value(perception, "eventOccursAt")
         if at is None:
             continue
-        start = t.value(perception, "startTime")
-        stamp = _stamp(start)
+        stamp = _stamp(t.value(perception, "startTime"))
         if obj in stamps and stamps[obj] > stamp:
             continue
         stamps[obj] = stamp
@@ -225,17 +237,7 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
         if not isinstance(s, URIRef):
             continue
         types = t.types(s)
-        lowered = {x.lower() for x in types}
-        if not types or lowered & {
-            "rotationmatrix3d",
-            "semanticmapperception",
-            "timepoint",
-            "class",
-            "objectproperty",
-            "datatypeproperty",
-            "ontology",
-            "annotationproperty",
-        }:
+        if not types or {x.lower() for x in types} & _NOT_OBJECTS:
             continue
         size = None
         w, d, h = (t.value(s, k) for k in ("widthOfObject", "depthOfObject", "heightOfObject"))
@@ -259,14 +261,10 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
                 f"{source}: region {local_name(s)} ({s}) has no pose; give it a "
                 "SemanticMapPerception with a RotationMatrix3D (the robot's base pose)"
             )
-        area = t.value(s, "inArea") or t.value(s, "partOf") or t.value(s, "regionInArea")
-        reach = t.value(s, "inReachOf")
-        regions[symbol(s)] = Region(
-            symbol(s), pose, symbol(area) if area is not None else None, symbol(reach) if reach is not None else None
-        )
+        regions[symbol(s)] = Region(symbol(s), pose)
         objects.pop(symbol(s), None)
 
-    adjacency = set()
+    adjacency: set[tuple[str, str]] = set()
     for s in t.subjects_with("adjacentTo"):
         for o in t.values(s, "adjacentTo"):
             adjacency.add((symbol(s), symbol(o)))
@@ -274,7 +272,7 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
 
     passages = []
     for s in t.subjects_with("passageFrom"):
-        src, dst, door = t.value(s, "passageFrom"), t.value(s, "passageTo"), t.value(s, "throughDoor")
+        src, dst, door = t.values(s, "passageFrom")[0], t.value(s, "passageTo"), t.value(s, "throughDoor")
         if dst is None or door is None:
             raise SemanticMapError(
                 f"{source}: door passage {local_name(s)} needs passageFrom, passageTo and throughDoor"
@@ -299,21 +297,22 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
     symbolic = {}
     for prop, relation in (("inCenterOf", "in-center-of"), ("onTopOf", "on-top-of")):
         for s in t.subjects_with(prop):
-            symbolic[symbol(s)] = SymbolicPose(symbol(s), relation, symbol(t.value(s, prop)), poses.get(s))
+            symbolic[symbol(s)] = SymbolicPose(symbol(s), relation, symbol(t.values(s, prop)[0]), poses.get(s))
             objects.pop(symbol(s), None)
 
     start = None
     for s in t.subjects_with("robotStartRegion"):
-        start = symbol(t.value(s, "robotStartRegion"))
+        start = symbol(t.values(s, "robotStartRegion")[0])
 
     return SemanticMap(source, objects, regions, frozenset(adjacency), tuple(passages), doors, symbolic, start)
 
 
-def _stamp(term) -> float:
+def _stamp(term: Node | None) -> float:
+    """The time of a perception from its ``startTime`` individual's name (``timepoint_1234.5``); 0 if none."""
     if term is None:
         return 0.0
-    text = local_name(term)
     try:
-        return float(text.rsplit("_", 1)[-1])
+        value = float(local_name(term).rsplit("_", 1)[-1])
     except ValueError:
         return 0.0
+    return value if math.isfinite(value) else 0.0

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, Namespace, URIRef
 from rdflib.collection import Collection
+from rdflib.term import Node
 
 from .kinematic_chains import RobotStructure
 from .urdf_model import UrdfModel
@@ -86,21 +87,20 @@ def urdf_to_srdl(model: UrdfModel, structure: RobotStructure, names: SrdlNames |
     )
 
     link_names = set(model.links)
+    link_slugs = {_slug(name) for name in link_names}
 
     def link_iri(link: str) -> URIRef:
         return ns[f"{slug}-{_slug(link)}"]
 
     def joint_iri(joint: str) -> URIRef:
         local = f"{slug}-{_slug(joint)}"
-        return (
-            ns[local + "-joint"] if joint in link_names or _slug(joint) in {_slug(l) for l in link_names} else ns[local]
-        )
+        return ns[local + "-joint"] if joint in link_names or _slug(joint) in link_slugs else ns[local]
 
     # Robot class with its capabilities, as an intersection of someValuesFrom restrictions.
     robot_class = ns[names.robot_class]
     g.add((robot_class, RDF.type, OWL.Class))
     g.add((robot_class, RDFS.subClassOf, KNOWROB.Robot))
-    restrictions = []
+    restrictions: list[Node] = []
     for cap in capabilities(structure):
         r = BNode()
         g.add((r, RDF.type, OWL.Restriction))
@@ -184,9 +184,9 @@ def srdl_text(graph: Graph) -> str:
 
     nm = graph.namespace_manager
     prefixes = {p: str(n) for p, n in nm.namespaces()}
-    used = set()
+    used: set[str] = set()
 
-    def qname(iri) -> str:
+    def qname(iri: Node) -> str:
         for prefix, ns in sorted(prefixes.items(), key=lambda kv: -len(kv[1])):
             if str(iri).startswith(ns) and prefix:
                 local = str(iri)[len(ns) :]
@@ -195,7 +195,7 @@ def srdl_text(graph: Graph) -> str:
                     return f"{prefix}:{local}"
         raise ValueError(f"no XML name for {iri}")
 
-    def props(subject, indent) -> list[str]:
+    def props(subject: Node, indent: int) -> list[str]:
         lines = []
         for p, o in sorted(graph.predicate_objects(subject), key=lambda po: (str(po[0]), str(po[1]))):
             tag = qname(p)

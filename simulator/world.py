@@ -4,29 +4,31 @@ bodies. The world owns simulated time: everything that moves advances through ``
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from pybullet_utils import bullet_client
 
+from .bullet import BulletClient, BulletError, direct_client
 from .errors import SemanticMapError
-from .geometry import Pose
-from .native_output import native_stdout_to_stderr
-from .semantic_map import FLOOR_TYPES, IGNORED_TYPES, MapObject, SemanticMap
+from .geometry import FloatArray, Pose, Quaternion
+from .robot import Robot
+from .semantic_map import FLOOR_TYPES, IGNORED_TYPES, Door, MapObject, SemanticMap
 
 TIME_STEP = 1.0 / 120.0  # s: coarse but stable for boxes, a can and position-controlled arms
 DOOR_SPEED = 0.5  # m/s, a sliding door's leaf
-COLOURS = {
-    "wall": (0.85, 0.85, 0.8, 1),
-    "door": (0.55, 0.35, 0.2, 1),
-    "doorbutton": (0.9, 0.1, 0.1, 1),
-    "drink": (0.8, 0.05, 0.05, 1),
-    "bed-pieceoffurniture": (0.4, 0.55, 0.8, 1),
-    "area": (0.75, 0.75, 0.7, 1),
+Colour = tuple[float, float, float, float]
+COLOURS: dict[str, Colour] = {
+    "wall": (0.85, 0.85, 0.8, 1.0),
+    "door": (0.55, 0.35, 0.2, 1.0),
+    "doorbutton": (0.9, 0.1, 0.1, 1.0),
+    "drink": (0.8, 0.05, 0.05, 1.0),
+    "bed-pieceoffurniture": (0.4, 0.55, 0.8, 1.0),
+    "area": (0.75, 0.75, 0.7, 1.0),
 }
-FURNITURE_COLOUR = (0.7, 0.55, 0.4, 1)
+FURNITURE_COLOUR: Colour = (0.7, 0.55, 0.4, 1.0)
 
 
 @dataclass
@@ -38,14 +40,14 @@ class DoorMechanism:
     body: int
     button: str | None
     button_body: int | None
-    closed: np.ndarray
-    opened: np.ndarray
-    orientation: tuple
+    closed: FloatArray
+    opened: FloatArray
+    orientation: Quaternion
     stays_open_for: float
     opening: float = 0.0  # 0 closed .. 1 open
     pressed_at: float | None = None
     touching: bool = False
-    events: list = field(default_factory=list)
+    events: list[tuple[float, str]] = field(default_factory=list)  # (simulated time, what happened)
 
     @property
     def state(self) -> str:
@@ -55,11 +57,11 @@ class DoorMechanism:
             return "open"
         return "moving"
 
-    def press(self, t: float):
+    def press(self, t: float) -> None:
         self.pressed_at = t
         self.events.append((t, "pressed"))
 
-    def update(self, bullet, t: float, dt: float, obstacles: list[int]):
+    def update(self, bullet: BulletClient, t: float, dt: float, obstacles: list[int]) -> None:
         travel = float(np.linalg.norm(self.opened - self.closed))
         rate = DOOR_SPEED * dt / max(travel, 1e-6)
         wants_open = self.pressed_at is not None and t < self.pressed_at + self.stays_open_for
@@ -87,13 +89,12 @@ class BodyInfo:
 
 
 class World:
-    def __init__(self, semantic_map: SemanticMap, *, time_step: float = TIME_STEP):
+    def __init__(self, semantic_map: SemanticMap, *, time_step: float = TIME_STEP) -> None:
         self.map = semantic_map
         self.dt = time_step
         self.time = 0.0
         self.steps = 0
-        with native_stdout_to_stderr():
-            self.bullet = bullet_client.BulletClient(connection_mode=bullet_client.pybullet.DIRECT)
+        self.bullet: BulletClient = direct_client()
         b = self.bullet
         b.setGravity(0, 0, -9.81)
         b.setTimeStep(time_step)
@@ -101,19 +102,19 @@ class World:
         self.bodies: dict[str, int] = {}
         self.info: dict[int, BodyInfo] = {}
         self.doors: dict[str, DoorMechanism] = {}
-        self.robot = None
+        self.robot: Robot | None = None
         self.gripper_links: set[int] = set()  # links whose touch presses a button
         self.observers: list[Callable[[World], None]] = []
         self._build()
 
     # --- building -------------------------------------------------------------------------------------
 
-    def _add(self, name, body, kind, types=()):
+    def _add(self, name: str, body: int, kind: str, types: tuple[str, ...] = ()) -> int:
         self.bodies[name] = body
         self.info[body] = BodyInfo(name, kind, tuple(types))
         return body
 
-    def _build(self):
+    def _build(self) -> None:
         b = self.bullet
         plane = b.createCollisionShape(b.GEOM_PLANE)
         floor = b.createMultiBody(0, plane)
@@ -122,7 +123,7 @@ class World:
         buttons = {d.button for d in self.map.doors.values() if d.button}
         for obj in self.map.objects.values():
             if obj.pose is None or obj.size is None:
-                continue
+                continue  # nothing to build a body from
             if obj.is_a(*FLOOR_TYPES):
                 self._floor_patch(obj)
                 continue
@@ -130,22 +131,24 @@ class World:
                 continue
             if any(s <= 0 for s in obj.size):
                 continue
-            door = self.map.doors.get(obj.name)
-            if door is not None and door.button:
-                self._door(obj, door)
+            door_spec = self.map.doors.get(obj.name)
+            if door_spec is not None and door_spec.button:
+                self._door(obj, door_spec)
             elif obj.manipulable:
                 self._dynamic(obj)
             else:
                 self._static(obj, "button" if obj.name in buttons else "static")
         for door in self.doors.values():
-            if door.button and door.button not in self.bodies:
+            if door.button is None:
+                continue
+            if door.button not in self.bodies:
                 raise SemanticMapError(
                     f"{self.map.source}: door {door.name} is opened by {door.button}, "
                     "which has no pose or size in the map"
                 )
-            door.button_body = self.bodies.get(door.button)
+            door.button_body = self.bodies[door.button]
 
-    def _colour(self, obj: MapObject):
+    def _colour(self, obj: MapObject) -> Colour:
         for t in obj.types:
             if t.lower() in COLOURS:
                 return COLOURS[t.lower()]
@@ -153,29 +156,30 @@ class World:
                 return COLOURS["wall"]
         return FURNITURE_COLOUR
 
-    def _box_shapes(self, obj, colour, collide=True):
-        half = [s / 2 for s in obj.size]
+    def _box_shapes(self, obj: MapObject, colour: Colour, collide: bool = True) -> tuple[int, int]:
+        half = [s / 2 for s in obj.placed()[1]]
         col = self.bullet.createCollisionShape(self.bullet.GEOM_BOX, halfExtents=half) if collide else -1
         vis = self.bullet.createVisualShape(self.bullet.GEOM_BOX, halfExtents=half, rgbaColor=colour)
         return col, vis
 
-    def _floor_patch(self, obj):
-        w, d, _ = obj.size
+    def _floor_patch(self, obj: MapObject) -> None:
+        pose, (w, d, _) = obj.placed()
         vis = self.bullet.createVisualShape(
             self.bullet.GEOM_BOX, halfExtents=[w / 2, d / 2, 0.002], rgbaColor=self._colour(obj)
         )
-        x, y, _ = obj.pose.position
-        body = self.bullet.createMultiBody(0, -1, vis, [x, y, -0.002], obj.pose.orientation)
+        x, y, _ = pose.position
+        body = self.bullet.createMultiBody(0, -1, vis, [x, y, -0.002], pose.orientation)
         self._add(obj.name, body, "floor", obj.types)
 
-    def _static(self, obj, kind):
+    def _static(self, obj: MapObject, kind: str) -> None:
+        pose, _ = obj.placed()
         col, vis = self._box_shapes(obj, self._colour(obj))
-        body = self.bullet.createMultiBody(0, col, vis, obj.pose.position, obj.pose.orientation)
+        body = self.bullet.createMultiBody(0, col, vis, pose.position, pose.orientation)
         self._add(obj.name, body, kind, obj.types)
 
-    def _dynamic(self, obj):
+    def _dynamic(self, obj: MapObject) -> None:
         b = self.bullet
-        w, d, h = obj.size
+        pose, (w, d, h) = obj.placed()
         colour = self._colour(obj)
         if abs(w - d) < 1e-6:  # round things: cans, cups, bottles
             col = b.createCollisionShape(b.GEOM_CYLINDER, radius=w / 2, height=h)
@@ -183,19 +187,20 @@ class World:
         else:
             col, vis = self._box_shapes(obj, colour)
         mass = max(0.05, min(2.0, 1000 * w * d * h * 0.7))
-        x, y, z = obj.pose.position
-        body = b.createMultiBody(mass, col, vis, [x, y, z + 0.002], obj.pose.orientation)
+        x, y, z = pose.position
+        body = b.createMultiBody(mass, col, vis, [x, y, z + 0.002], pose.orientation)
         b.changeDynamics(body, -1, lateralFriction=0.9, rollingFriction=0.001, spinningFriction=0.001)
         self._add(obj.name, body, "dynamic", obj.types)
 
-    def _door(self, obj, door):
+    def _door(self, obj: MapObject, door: Door) -> None:
+        pose, size = obj.placed()
         col, vis = self._box_shapes(obj, self._colour(obj))
-        body = self.bullet.createMultiBody(0, col, vis, obj.pose.position, obj.pose.orientation)
+        body = self.bullet.createMultiBody(0, col, vis, pose.position, pose.orientation)
         self._add(obj.name, body, "door", obj.types)
-        rot = obj.pose.matrix()[:3, :3]
-        axis_index = int(np.argmax(obj.size[:2]))
+        rot = pose.matrix()[:3, :3]
+        axis_index = int(np.argmax(size[:2]))
         axis = rot[:, axis_index]
-        closed = np.array(obj.pose.position)
+        closed = np.array(pose.position)
         # Slide into the wall that continues the door's long axis (a pocket door); else towards -axis.
         direction = -axis
         best = math.inf
@@ -207,17 +212,17 @@ class World:
             off = float(np.linalg.norm(rel[:2] - along * axis[:2]))
             if off < 0.3 and abs(along) < best:
                 best, direction = abs(along), (axis if along > 0 else -axis)
-        opened = closed + direction * obj.size[axis_index]
+        opened = closed + direction * size[axis_index]
         self.doors[obj.name] = DoorMechanism(
-            obj.name, body, door.button, None, closed, opened, obj.pose.orientation, door.stays_open_for
+            obj.name, body, door.button, None, closed, opened, pose.orientation, door.stays_open_for
         )
         if door.initially_open:
             self.doors[obj.name].opening = 1.0
-            self.bullet.resetBasePositionAndOrientation(body, opened.tolist(), obj.pose.orientation)
+            self.bullet.resetBasePositionAndOrientation(body, opened.tolist(), pose.orientation)
 
     # --- running -------------------------------------------------------------------------------------
 
-    def attach_robot(self, robot, start: Pose | None):
+    def attach_robot(self, robot: Robot, start: Pose | None) -> None:
         """Make ``robot`` part of the world, its base at ``start`` (a region's pose)."""
         self.robot = robot
         self._add(robot.platform.name, robot.body, "robot")
@@ -228,7 +233,7 @@ class World:
         for arm in robot.platform.arms:
             self.gripper_links |= robot.links_of(arm.gripper_links)
 
-    def step(self, n: int = 1):
+    def step(self, n: int = 1) -> None:
         b = self.bullet
         movers = [i for i, info in self.info.items() if info.kind in ("robot", "dynamic")]
         for _ in range(n):
@@ -241,25 +246,20 @@ class World:
                 for door in self.doors.values():
                     if door.button_body is None:
                         continue
-                    touched = self._touched(door.button_body)
+                    touched = self._touched(self.robot, door.button_body)
                     if touched and not door.touching:  # a touch begins: one press, however long it lasts
                         door.press(self.time)
                     door.touching = touched
             for observer in self.observers:
                 observer(self)
 
-    def _touched(self, button: int) -> bool:
-        for c in self.bullet.getClosestPoints(self.robot.body, button, 0.004):
-            if c[3] in self.gripper_links:
-                return True
-        return False
+    def _touched(self, robot: Robot, button: int) -> bool:
+        return any(c[3] in self.gripper_links for c in self.bullet.getClosestPoints(robot.body, button, 0.004))
 
     def object_pose(self, name: str) -> Pose:
-        pos, orn = self.bullet.getBasePositionAndOrientation(self.bodies[name])
-        return Pose(tuple(pos), tuple(orn))
+        (x, y, z), (qx, qy, qz, qw) = self.bullet.getBasePositionAndOrientation(self.bodies[name])
+        return Pose((x, y, z), (qx, qy, qz, qw))
 
-    def close(self):
-        try:
+    def close(self) -> None:
+        with contextlib.suppress(BulletError):  # already disconnected
             self.bullet.disconnect()
-        except Exception:  # already gone
-            pass

@@ -1,4 +1,5 @@
-"""The project's own robot descriptions (URDF) and the script that writes them."""
+"""The project's own robot descriptions: ``amigo.urdf`` and ``cob3-4.urdf`` (written by
+``tests/simulator/robot_models.py``) and their MoveIt-style groups files (``*.srdf``)."""
 
 from pathlib import Path
 

@@ -9,8 +9,11 @@ from collections.abc import Callable
 from ..platforms import Platform
 from . import arm_motion, button, gripper, navigation, tray
 
+ProcessModule = Callable[..., None]
+"""Runs one operator: ``(ctx, *arguments)``, raising ``StepFailure`` with the reason when it cannot."""
+
 # Operator -> (capability, function). Argument order is the contract's.
-CONTRACT: dict[str, tuple[str, Callable]] = {
+CONTRACT: dict[str, tuple[str, ProcessModule]] = {
     "!move-to": ("navigation", navigation.move_to),
     "!move-arm-to": ("arm motion", arm_motion.move_arm_to),
     "!park-arm": ("arm motion", arm_motion.park_arm),
@@ -23,7 +26,7 @@ CONTRACT: dict[str, tuple[str, Callable]] = {
     "!take-from-tray": ("tray", tray.take_from_tray),
 }
 # What each argument names, so that a plan with a symbol the world or robot lacks is refused up front.
-SIGNATURES = {
+SIGNATURES: dict[str, tuple[str, ...]] = {
     "!move-to": ("robot", "region", "region"),
     "!move-arm-to": ("arm", "pose"),
     "!park-arm": ("arm",),
@@ -38,7 +41,7 @@ SIGNATURES = {
 ARITY = {name: len(kinds) for name, kinds in SIGNATURES.items()}
 
 
-def operators_for(platform: Platform) -> dict[str, tuple[str, Callable]]:
+def operators_for(platform: Platform) -> dict[str, tuple[str, ProcessModule]]:
     ops = dict(CONTRACT)
     if platform.tray is None:
         for name, (capability, _) in CONTRACT.items():

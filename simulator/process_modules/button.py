@@ -11,7 +11,7 @@ from .arm_motion import go, joints_of, plan_reach
 from .context import ExecutionContext, StepFailure
 
 
-def press_button(ctx: ExecutionContext, arm_symbol: str, button: str):
+def press_button(ctx: ExecutionContext, arm_symbol: str, button: str) -> None:
     arm = ctx.arm(arm_symbol)
     held = ctx.holding.get(arm.symbol)
     if held is not None:
@@ -23,7 +23,7 @@ def press_button(ctx: ExecutionContext, arm_symbol: str, button: str):
     ctx.set_fingers(arm, arm.finger_closed, wait=0.2)
     centre, _ = ctx.bullet.getBasePositionAndOrientation(body)
     centre = np.array(centre)
-    size = ctx.world.map.object(button).size
+    size = ctx.placed(button)[1]
     # The face the robot sees: from the button's centre towards the robot's base, half its depth out.
     x, y, _ = ctx.robot.base_pose()
     toward = np.array([x, y, centre[2]]) - centre

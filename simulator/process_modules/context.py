@@ -8,9 +8,14 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
+from ..bullet import BulletClient
+from ..errors import SemanticMapError
+from ..geometry import FloatArray, Pose
 from ..platforms import ArmSpec, Platform
 from ..robot import Robot
+from ..semantic_map import Size
 from ..world import World
 
 
@@ -22,12 +27,13 @@ class StepFailure(Exception):
 class Holding:
     object: str
     constraint: int
-    tool_to_object: tuple  # (position, orientation) of the object in the grasp point's frame
+    tool_to_object: tuple[tuple[float, ...], tuple[float, ...]]  # the object's pose in the grasp point's frame
     drop: float = 0.0  # how far the object's centre hangs below the grasp point (world z), at grasp time
 
-    def tool_for(self, centre) -> np.ndarray:
+    def tool_for(self, centre: npt.ArrayLike) -> FloatArray:
         """Where the grasp point goes so that the held object's centre ends up at ``centre``."""
-        return np.asarray(centre, dtype=float) + np.array([0.0, 0.0, self.drop])
+        tool: FloatArray = np.asarray(centre, dtype=float) + np.array([0.0, 0.0, self.drop])
+        return tool
 
 
 @dataclass
@@ -44,7 +50,7 @@ class ExecutionContext:
         return self.robot.platform
 
     @property
-    def bullet(self):
+    def bullet(self) -> BulletClient:
         return self.world.bullet
 
     # --- symbols ------------------------------------------------------------------------------------
@@ -62,6 +68,13 @@ class ExecutionContext:
             raise StepFailure(f"there is no object {name!r} in the world built from {self.world.map.source}")
         return body
 
+    def placed(self, name: str) -> tuple[Pose, Size]:
+        """Pose and size the map gives an object of the world."""
+        try:
+            return self.world.map.object(name).placed()
+        except SemanticMapError as exc:
+            raise StepFailure(str(exc)) from None
+
     def holder_of(self, obj: str) -> str | None:
         for arm, held in self.holding.items():
             if held.object == obj:
@@ -70,20 +83,20 @@ class ExecutionContext:
 
     # --- time -----------------------------------------------------------------------------------------
 
-    def wait(self, seconds: float):
+    def wait(self, seconds: float) -> None:
         self.world.step(max(1, int(round(seconds / self.world.dt))))
 
-    def check_wall_deadline(self):
+    def check_wall_deadline(self) -> None:
         if self.deadline_wall is not None and time.monotonic() > self.deadline_wall:
             raise StepFailure("the run exceeded its wall-clock time limit")
 
     # --- joint motion -------------------------------------------------------------------------------
 
     def move_joints(
-        self, targets: dict[str, float], *, speed: float = 1.0, tolerance: float = 0.02, timeout: float = 15.0
+        self, targets: dict[str, float], *, speed: float = 1.0, tolerance: float = 0.02, settle: float = 1.0
     ) -> bool:
-        """Interpolate the joint targets at ``speed`` rad/s (m/s for prismatic) and wait until they are
-        reached; returns False if the joints did not get there (blocked) within the timeout."""
+        """Interpolate the joint targets at ``speed`` rad/s (m/s for prismatic), then give the joints up
+        to ``settle`` simulated seconds to arrive; returns False if they did not get there (blocked)."""
         names = list(targets)
         start = np.array(self.robot.positions(names))
         goal = np.array([targets[n] for n in names])
@@ -96,20 +109,20 @@ class ExecutionContext:
             self.robot.set_joints(dict(zip(names, start + (goal - start) * s)))
             self.world.step()
         self.check_wall_deadline()
-        waited = 0.0
-        while waited < timeout:
-            now = np.array(self.robot.positions(names))
-            if np.max(np.abs(now - goal)) <= tolerance:
+        check_every = 6  # physics steps between looks at the joints
+        for _ in range(int(round(settle / (check_every * self.world.dt)))):
+            if self._reached(names, goal, tolerance):
                 return True
-            self.world.step(6)
-            waited += 6 * self.world.dt
-            if waited > 1.0:
-                break
-        return bool(np.max(np.abs(np.array(self.robot.positions(names)) - goal)) <= tolerance)
+            self.world.step(check_every)
+        return self._reached(names, goal, tolerance)
 
-    def set_fingers(self, arm: ArmSpec, opening: float, *, wait: float = 0.4):
+    def _reached(self, names: list[str], goal: FloatArray, tolerance: float) -> bool:
+        return bool(np.max(np.abs(np.array(self.robot.positions(names)) - goal)) <= tolerance) if names else True
+
+    def set_fingers(self, arm: ArmSpec, opening: float, *, wait: float = 0.4) -> None:
         self.robot.set_joints({f: opening for f in arm.finger_joints}, max_velocity=0.2)
         self.wait(wait)
 
-    def tool_frame(self, arm: ArmSpec):
+    def tool_frame(self, arm: ArmSpec) -> tuple[FloatArray, FloatArray]:
+        """Position and rotation matrix of the arm's grasp point."""
         return self.robot.link_pose(arm.tool_link)

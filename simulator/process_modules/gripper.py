@@ -5,14 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import rotation_from_quaternion
+from ..geometry import FloatArray, rotation_from_quaternion
+from ..platforms import ArmSpec
 from .arm_motion import retreat
 from .context import ExecutionContext, Holding, StepFailure
 
 STATES = {"object-state-open", "object-state-closed"}
 
 
-def change_gripper_state(ctx: ExecutionContext, arm_symbol: str, state: str):
+def change_gripper_state(ctx: ExecutionContext, arm_symbol: str, state: str) -> None:
     arm = ctx.arm(arm_symbol)
     if state not in STATES:
         raise StepFailure(f"unknown gripper state {state!r}: use object-state-open or object-state-closed")
@@ -24,18 +25,18 @@ def change_gripper_state(ctx: ExecutionContext, arm_symbol: str, state: str):
     ctx.set_fingers(arm, arm.finger_open if state == "object-state-open" else arm.finger_closed)
 
 
-def object_in_hand(ctx: ExecutionContext, arm, obj: str):
+def object_in_hand(ctx: ExecutionContext, arm: ArmSpec, obj: str) -> tuple[FloatArray, bool]:
     """The object's centre in the grasp point's frame, and whether the fingers are around it."""
     body = ctx.body_of(obj)
     pos, _ = ctx.bullet.getBasePositionAndOrientation(body)
     tool_p, tool_r = ctx.tool_frame(arm)
     local = tool_r.T @ (np.array(pos) - tool_p)
-    w, d, h = ctx.world.map.object(obj).size
-    between = abs(local[0]) <= 0.03 and abs(local[1]) <= arm.finger_open and abs(local[2]) <= h / 2
+    _, (_, _, h) = ctx.placed(obj)
+    between = bool(abs(local[0]) <= 0.03 and abs(local[1]) <= arm.finger_open and abs(local[2]) <= h / 2)
     return local, between
 
 
-def grasp(ctx: ExecutionContext, arm_symbol: str, obj: str):
+def grasp(ctx: ExecutionContext, arm_symbol: str, obj: str) -> None:
     arm = ctx.arm(arm_symbol)
     if arm.symbol in ctx.holding:
         raise StepFailure(f"{arm.symbol} already holds {ctx.holding[arm.symbol].object}")
@@ -52,10 +53,11 @@ def grasp(ctx: ExecutionContext, arm_symbol: str, obj: str):
     attach(ctx, arm, obj)
 
 
-def attach(ctx: ExecutionContext, arm, obj: str):
+def attach(ctx: ExecutionContext, arm: ArmSpec, obj: str) -> None:
+    """Close the fingers on ``obj`` and hold it rigidly in the hand (a fixed constraint)."""
     b = ctx.bullet
     body = ctx.body_of(obj)
-    w = ctx.world.map.object(obj).size[0]
+    w = ctx.placed(obj)[1][0]
     ctx.set_fingers(arm, max(arm.finger_closed, w / 2 - 0.004), wait=0.4)
     tool = ctx.robot.link_index[arm.tool_link]
     state = b.getLinkState(ctx.robot.body, tool, computeForwardKinematics=True)
@@ -74,7 +76,7 @@ def attach(ctx: ExecutionContext, arm, obj: str):
     ctx.wait(0.2)
 
 
-def detach(ctx: ExecutionContext, arm) -> str:
+def detach(ctx: ExecutionContext, arm: ArmSpec) -> str:
     """Let go: the object collides again with everything but the hand at once (so a tray or table
     catches it), and with the hand once the hand has backed away."""
     b = ctx.bullet
@@ -96,21 +98,20 @@ def detach(ctx: ExecutionContext, arm) -> str:
 
 def resting_on(ctx: ExecutionContext, obj: str, support: str) -> tuple[bool, str]:
     """Whether ``obj`` stands upright on top of the map object ``support``; with a description."""
-    m = ctx.world.map
     pos, orn = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(obj))
     up = rotation_from_quaternion(orn)[:, 2]
-    s = m.object(support)
-    rot = s.pose.matrix()[:3, :3]
-    local = rot.T @ (np.array(pos) - np.array(s.pose.position))
-    h = m.object(obj).size[2]
-    inside = abs(local[0]) <= s.size[0] / 2 and abs(local[1]) <= s.size[1] / 2
-    height_ok = abs(local[2] - (s.size[2] / 2 + h / 2)) < 0.03
+    support_pose, support_size = ctx.placed(support)
+    rot = support_pose.matrix()[:3, :3]
+    local = rot.T @ (np.array(pos) - np.array(support_pose.position))
+    h = ctx.placed(obj)[1][2]
+    inside = abs(local[0]) <= support_size[0] / 2 and abs(local[1]) <= support_size[1] / 2
+    height_ok = abs(local[2] - (support_size[2] / 2 + h / 2)) < 0.03
     upright = up[2] > 0.9
     where = f"({pos[0]:.2f}, {pos[1]:.2f}, {pos[2]:.2f})"
-    return inside and height_ok and upright, where
+    return bool(inside and height_ok and upright), where
 
 
-def release(ctx: ExecutionContext, arm_symbol: str, obj: str, location: str):
+def release(ctx: ExecutionContext, arm_symbol: str, obj: str, location: str) -> None:
     arm = ctx.arm(arm_symbol)
     held = ctx.holding.get(arm.symbol)
     if held is None or held.object != obj:

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..geometry import wrap_angle
+from ..geometry import FloatArray, wrap_angle
 from .context import ExecutionContext, StepFailure
 
 SAFETY_DISTANCE = 0.05  # m
@@ -29,24 +29,26 @@ def current_region(ctx: ExecutionContext) -> str | None:
     return name if best <= ARRIVAL_TOLERANCE else None
 
 
-def waypoints(ctx: ExecutionContext, source: str, target: str) -> tuple[list, str | None]:
+def waypoints(ctx: ExecutionContext, source: str, target: str) -> list[FloatArray]:
+    """The points the base drives through to ``target``: one on each side of a door on the way, then the
+    target region's pose."""
     m = ctx.world.map
     goal = m.regions[target].pose
     passage = m.passage_between(source, target)
-    points = []
+    points: list[FloatArray] = []
     if passage is not None:
-        door = m.object(passage.door)
-        centre = np.array(door.pose.position[:2])
-        rot = door.pose.matrix()[:2, :2]
-        normal = rot[:, int(np.argmin(door.size[:2]))]
+        door_pose, door_size = ctx.placed(passage.door)
+        centre = np.array(door_pose.position[:2])
+        rot = door_pose.matrix()[:2, :2]
+        normal = rot[:, int(np.argmin(door_size[:2]))]
         start = np.array(m.regions[source].pose.position[:2])
         side = 1.0 if (start - centre) @ normal > 0 else -1.0
         points += [centre + side * normal * DOOR_APPROACH, centre - side * normal * DOOR_APPROACH]
     points.append(np.array(goal.position[:2]))
-    return points, passage.door if passage else None
+    return points
 
 
-def move_to(ctx: ExecutionContext, robot: str, source: str, target: str):
+def move_to(ctx: ExecutionContext, robot: str, source: str, target: str) -> None:
     m = ctx.world.map
     if robot != ctx.platform.robot_symbol:
         raise StepFailure(f"this run simulates {ctx.platform.robot_symbol}, not {robot!r}")
@@ -60,9 +62,9 @@ def move_to(ctx: ExecutionContext, robot: str, source: str, target: str):
         raise StepFailure(
             f"{target} is not adjacent to {source} in the topological map, nor reached through a door passage"
         )
-    points, door = waypoints(ctx, source, target)
+    points = waypoints(ctx, source, target)
     yaw_goal = m.regions[target].pose.yaw
-    drive(ctx, points, yaw_goal, door=door, target=target)
+    drive(ctx, points, yaw_goal, target=target)
     ctx.region = target
 
 
@@ -70,16 +72,9 @@ def obstacles(ctx: ExecutionContext) -> list[int]:
     return [b for b, info in ctx.world.info.items() if info.kind in ("static", "door", "button")]
 
 
-def nearest_obstacle(ctx: ExecutionContext, bodies) -> tuple[float, int | None]:
-    best, which = math.inf, None
-    for body in bodies:
-        for c in ctx.bullet.getClosestPoints(ctx.robot.body, body, SAFETY_DISTANCE * 3):
-            if c[8] < best:
-                best, which = c[8], body
-    return best, which
-
-
-def drive(ctx: ExecutionContext, points, yaw_goal: float, *, door: str | None, target: str):
+def drive(ctx: ExecutionContext, points: list[FloatArray], yaw_goal: float, *, target: str) -> None:
+    """Drive the base along ``points`` on one trapezoidal speed profile, turning to ``yaw_goal`` on the
+    way, with the safety field on."""
     p = ctx.platform
     robot = ctx.robot
     x0, y0, yaw0 = robot.base_pose()
@@ -93,7 +88,7 @@ def drive(ctx: ExecutionContext, points, yaw_goal: float, *, door: str | None, t
     t_yaw = _trapezoid_time(abs(dyaw), p.max_yaw_rate, p.max_yaw_rate)
     duration = max(t_lin, t_yaw, ctx.world.dt)
     bodies = obstacles(ctx)
-    last = {}
+    last: dict[int, float] = {}
     t = 0.0
     dt = ctx.world.dt
     check_every = 3
@@ -109,7 +104,7 @@ def drive(ctx: ExecutionContext, points, yaw_goal: float, *, door: str | None, t
         ctx.world.step()
         k += 1
         if k % check_every == 0:
-            _safety(ctx, bodies, last, door, target, s, length)
+            _safety(ctx, bodies, last, target, s, length)
             ctx.check_wall_deadline()
     ctx.wait(0.3)
     x, y, _ = robot.base_pose()
@@ -118,7 +113,11 @@ def drive(ctx: ExecutionContext, points, yaw_goal: float, *, door: str | None, t
         raise StepFailure(f"{p.robot_symbol} stopped {math.dist((x, y), goal):.2f} m short of {target}")
 
 
-def _safety(ctx, bodies, last, door, target, s, length):
+def _safety(
+    ctx: ExecutionContext, bodies: list[int], last: dict[int, float], target: str, s: float, length: float
+) -> None:
+    """Stop with a failure when the robot closes in on a static body (``last``: the distances of the
+    previous look, per body within the safety distance)."""
     for body in bodies:
         pts = ctx.bullet.getClosestPoints(ctx.robot.body, body, SAFETY_DISTANCE)
         if not pts:
@@ -164,9 +163,11 @@ def _profile(t: float, duration: float, distance: float, a: float) -> float:
     return 0.5 * a * ramp * ramp + v * (t - ramp)
 
 
-def _along(path, seg, s):
-    for a, b, l in zip(path, path[1:], seg):
-        if s <= l or b is path[-1]:
-            return a + (b - a) * (min(s, l) / l if l > 0 else 0.0)
-        s -= l
+def _along(path: list[FloatArray], seg: list[float], s: float) -> FloatArray:
+    """The point ``s`` metres along the polyline ``path`` (``seg``: its segments' lengths)."""
+    for a, b, length in zip(path, path[1:], seg):
+        if s <= length or b is path[-1]:
+            point: FloatArray = a + (b - a) * (min(s, length) / length if length > 0 else 0.0)
+            return point
+        s -= length
     return path[-1]

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import FloatArray
+from ..platforms import TraySpec
 from .arm_motion import GRIP_ABOVE_CENTRE, go, reach
 from .context import ExecutionContext, StepFailure
 from .gripper import attach, detach
 
 
-def _tray(ctx: ExecutionContext, symbol: str):
+def _tray(ctx: ExecutionContext, symbol: str) -> TraySpec:
     tray = ctx.platform.tray
     if tray is None:
         raise StepFailure(f"{ctx.platform.name} has no tray")
@@ -19,14 +21,14 @@ def _tray(ctx: ExecutionContext, symbol: str):
     return tray
 
 
-def tray_configuration(ctx: ExecutionContext) -> str:
-    tray = ctx.platform.tray
+def tray_configuration(ctx: ExecutionContext, tray: TraySpec) -> str:
+    """The named configuration the tray is in (within 0.05 rad), or "between"."""
     (q,) = ctx.robot.positions([tray.joint])
     best = min(tray.configurations.items(), key=lambda kv: abs(kv[1] - q))
     return best[0] if abs(best[1] - q) < 0.05 else "between"
 
 
-def move_tray(ctx: ExecutionContext, tray_symbol: str, config: str):
+def move_tray(ctx: ExecutionContext, tray_symbol: str, config: str) -> None:
     tray = _tray(ctx, tray_symbol)
     if config not in tray.configurations:
         raise StepFailure(f"unknown tray configuration {config!r}: use {' or '.join(tray.configurations)}")
@@ -38,22 +40,23 @@ def move_tray(ctx: ExecutionContext, tray_symbol: str, config: str):
         raise StepFailure(f"{tray.symbol} was blocked on its way to {config}")
 
 
-def slot_position(ctx: ExecutionContext, obj: str) -> np.ndarray:
-    tray = ctx.platform.tray
+def slot_position(ctx: ExecutionContext, tray: TraySpec, obj: str) -> FloatArray:
+    """Where ``obj``'s centre goes when it stands on the tray."""
     p, r = ctx.robot.link_pose(tray.link)
-    h = ctx.world.map.object(obj).size[2]
-    return p + r @ np.array(tray.slot) + np.array([0, 0, h / 2 + 0.012])
+    h = ctx.placed(obj)[1][2]
+    slot: FloatArray = p + r @ np.array(tray.slot) + np.array([0, 0, h / 2 + 0.012])
+    return slot
 
 
-def put_on_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol: str):
+def put_on_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol: str) -> None:
     tray = _tray(ctx, tray_symbol)
     arm = ctx.arm(arm_symbol)
     held = ctx.holding.get(arm.symbol)
     if held is None or held.object != obj:
         raise StepFailure(f"{arm.symbol} does not hold {obj}")
-    if tray_configuration(ctx) != "tray-up":
+    if tray_configuration(ctx, tray) != "tray-up":
         raise StepFailure(f"{tray.symbol} is not raised: move it to tray-up before putting {obj} on it")
-    reach(ctx, arm, held.tool_for(slot_position(ctx, obj)), what=f"the top of {tray.symbol}")
+    reach(ctx, arm, held.tool_for(slot_position(ctx, tray, obj)), what=f"the top of {tray.symbol}")
     detach(ctx, arm)
     p, r = ctx.robot.link_pose(tray.link)
     pos, _ = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(obj))
@@ -63,7 +66,7 @@ def put_on_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol: s
     ctx.on_tray.add(obj)
 
 
-def take_from_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol: str):
+def take_from_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol: str) -> None:
     tray = _tray(ctx, tray_symbol)
     arm = ctx.arm(arm_symbol)
     if obj not in ctx.on_tray:
@@ -72,7 +75,7 @@ def take_from_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol
         raise StepFailure(f"{arm.symbol} already holds {ctx.holding[arm.symbol].object}")
     ctx.set_fingers(arm, arm.finger_open, wait=0.3)
     pos, _ = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(obj))
-    grip = np.array(pos) + np.array([0, 0, ctx.world.map.object(obj).size[2] * GRIP_ABOVE_CENTRE])
+    grip = np.array(pos) + np.array([0, 0, ctx.placed(obj)[1][2] * GRIP_ABOVE_CENTRE])
     reach(ctx, arm, grip, what=f"{obj} on {tray.symbol}", ignore=(obj,))
     attach(ctx, arm, obj)
     p, r = ctx.tool_frame(arm)

@@ -44,11 +44,12 @@ def test_run_json_is_the_only_stdout_and_failure_exits_1(repo, paper_world, tmp_
     assert replay.read_text().startswith("<!DOCTYPE html>")
 
 
-def test_run_reports_a_bad_plan_file_as_an_error(repo, paper_world, tmp_path):
+def test_run_reports_a_bad_plan_file_as_bad_input_exit_3(repo, paper_world, tmp_path):
     plan = tmp_path / "plan.json"
     plan.write_text('{"plans": [{"steps": [["!move-to", "amigo-robot1"]]')
     done = run_cli("run", "--environment", str(paper_world), "--robot", "amigo", "--plan", str(plan), cwd=repo)
-    assert done.returncode == 2 and "plan.json, line 1: invalid JSON" in done.stderr
+    assert done.returncode == 3 and "plan.json, line 1: invalid JSON" in done.stderr
+    assert "Traceback" not in done.stderr
 
 
 def test_urdf2srdl_writes_an_srdl_file(repo, corpus, tmp_path):

@@ -32,6 +32,9 @@ def test_iris_in_steps_become_the_planners_symbols():
         "http://roboearth-deliberation.org/kb/paper-world.owl#coke1",
     ]
     assert steps_from_data([step]) == [("!grasp", "cobarm", "coke1")]
+    # a slash namespace names the individual as the semantic map does (planner.owl.names.symbol)
+    slash = ["!grasp", "http://example.org/robots/CobArm", "http://example.org/world/Coke1"]
+    assert steps_from_data([slash]) == [("!grasp", "cobarm", "coke1")]
 
 
 def test_bare_list_and_errors_name_the_step():

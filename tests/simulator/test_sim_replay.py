@@ -66,8 +66,8 @@ def test_replay_renders_the_scene_in_headless_chromium(recording, tmp_path, chro
     shots = {}
     for name, path in (("scene", scene), ("empty", empty)):
         page = chromium.new_page(viewport={"width": 640, "height": 480})
-        errors = []
-        page.on("pageerror", lambda e: errors.append(str(e)))
+        errors: list[str] = []
+        page.on("pageerror", lambda e, errors=errors: errors.append(str(e)))
         page.goto(path.as_uri())
         page.wait_for_function("window.replayReady === true", timeout=30000)
         page.wait_for_timeout(800)

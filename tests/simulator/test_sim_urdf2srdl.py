@@ -11,11 +11,11 @@ import rdflib
 from pybullet_utils import bullet_client
 from rdflib import RDF, RDFS
 
+from planner.owl.names import local_name
 from simulator.errors import RobotModelError
 from simulator.kinematic_chains import robot_structure
 from simulator.native_output import native_stdout_to_stderr
 from simulator.robot import MeshWarning, load_urdf
-from simulator.semantic_map import local_name
 from simulator.srdl import COMP, CORE, SrdlNames, capabilities, srdl_text, urdf_to_srdl
 from simulator.urdf_model import read_urdf
 
@@ -61,7 +61,8 @@ def test_a_missing_mesh_warns_and_the_robot_still_loads(tmp_path):
     urdf.write_text("""<robot name="bot">
   <link name="base"><visual><geometry><mesh filename="package://bot_description/meshes/gone.dae"/></geometry></visual>
     <inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
-  <link name="top"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <link name="top">
+    <inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
   <joint name="j" type="revolute"><parent link="base"/><child link="top"/><axis xyz="0 0 1"/>
     <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>""")

@@ -105,7 +105,7 @@ def test_missing_map_and_unparsable_map_are_reported(tmp_path):
         read_semantic_map(tmp_path / "nope.owl")
     bad = tmp_path / "bad.owl"
     bad.write_text("<rdf:RDF xmlns:rdf='http://www.w3.org/1999/02/22-rdf-syntax-ns#'><unclosed></rdf:RDF>")
-    with pytest.raises(SemanticMapError, match="bad.owl: cannot parse"):
+    with pytest.raises(SemanticMapError, match=r"bad.owl:1:\d+: cannot read the semantic map .*: malformed XML"):
         read_semantic_map(bad)
 
 
