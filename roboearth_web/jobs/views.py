@@ -1,14 +1,23 @@
-"""The job dashboard: every job with its status and progress; a JSON view the page polls."""
+"""The job dashboard and job pages: the jobs the visitor may see (the read rules of the plan runs they
+belong to), with status and progress; a JSON view the page polls. Every read first reaps the jobs whose
+worker is gone, so none shows "running" for ever."""
+
+from __future__ import annotations
 
 from django.contrib.auth.decorators import login_required
 from django.core.exceptions import PermissionDenied
-from django.http import JsonResponse
-from django.shortcuts import get_object_or_404, redirect, render
+from django.http import HttpRequest, HttpResponse, JsonResponse
+from django.shortcuts import redirect, render
 from django.views.decorators.http import require_POST
+
+from roboearth_web.knowledge.permissions import can_cancel_job, can_see_job_worker, check_can_view_job
+from roboearth_web.pages.document_access import Subject, access
 
 from . import selectors, services
 from .models import Job
-from .services import INTERNAL_ERROR
+from .services import INTERNAL_ERROR, JobServiceUnavailable
+
+JOB = Subject(what="job", kwarg="pk", load=selectors.job_get, checks={"view": check_can_view_job})
 
 
 def shown_error(job: Job, user) -> str:
@@ -18,8 +27,8 @@ def shown_error(job: Job, user) -> str:
     return job.error
 
 
-def _as_dict(job: Job, user=None) -> dict:
-    return {
+def _as_dict(job: Job, user) -> dict:
+    data = {
         "id": job.pk,
         "kind": job.kind,
         "status": job.status,
@@ -31,22 +40,38 @@ def _as_dict(job: Job, user=None) -> dict:
         "created_at": job.created_at.isoformat(),
         "started_at": job.started_at.isoformat() if job.started_at else None,
         "finished_at": job.finished_at.isoformat() if job.finished_at else None,
-        "worker": job.worker,
+        "attempts": job.attempts,
+        "time_limit": job.time_limit,
     }
+    if can_see_job_worker(user):
+        data["worker"] = job.worker
+        data["heartbeat_at"] = job.heartbeat_at.isoformat() if job.heartbeat_at else None
+    return data
 
 
-def dashboard(request):
-    jobs = selectors.job_list(kind=request.GET.get("kind") or None, status=request.GET.get("status") or None)
-    return render(request, "jobs/dashboard.html", {"jobs": jobs, "statuses": Job.Status.choices})
+def _listed(request: HttpRequest) -> list[Job]:
+    services.jobs_reap()
+    return selectors.job_list(
+        user=request.user, kind=request.GET.get("kind") or None, status=request.GET.get("status") or None
+    )
 
 
-def dashboard_json(request):
-    jobs = selectors.job_list(kind=request.GET.get("kind") or None, status=request.GET.get("status") or None)
-    return JsonResponse({"jobs": [_as_dict(j, request.user) for j in jobs]})
+def dashboard(request: HttpRequest) -> HttpResponse:
+    return render(
+        request,
+        "jobs/dashboard.html",
+        {"jobs": _listed(request), "statuses": Job.Status.choices, "show_worker": can_see_job_worker(request.user)},
+    )
 
 
-def job_detail(request, pk: int):
-    job = get_object_or_404(Job, pk=pk)
+def dashboard_json(request: HttpRequest) -> JsonResponse:
+    return JsonResponse({"jobs": [_as_dict(j, request.user) for j in _listed(request)]})
+
+
+@access(JOB)
+def job_detail(request: HttpRequest, job: Job) -> HttpResponse:
+    if not job.is_finished and services.jobs_reap():
+        job.refresh_from_db()
     if request.headers.get("Accept", "").startswith("application/json") or request.GET.get("format") == "json":
         return JsonResponse(_as_dict(job, request.user))
     return render(
@@ -55,25 +80,26 @@ def job_detail(request, pk: int):
         {
             "job": job,
             "error": shown_error(job, request.user),
-            "may_cancel": may_cancel(request.user, job),
+            "may_cancel": can_cancel_job(request.user, job),
+            "show_worker": can_see_job_worker(request.user),
         },
     )
 
 
 @require_POST
 @login_required
-def job_cancel(request, pk: int):
-    job = get_object_or_404(Job, pk=pk)
-    if not may_cancel(request.user, job):
-        raise PermissionDenied(
-            f"job {job.pk} was started by {job.created_by or 'nobody'}; only they (or staff) may cancel it"
-        )
+@access(JOB)
+def job_cancel(request: HttpRequest, job: Job) -> HttpResponse:
+    if not can_cancel_job(request.user, job):
+        raise PermissionDenied("only who started this job, or staff, may cancel it")
     services.job_cancel(job=job)
     return redirect("jobs:detail", pk=job.pk)
 
 
-def may_cancel(user, job: Job) -> bool:
-    """Who started a job may cancel it; so may staff (an operator stopping a runaway job)."""
-    return user.is_authenticated and (
-        user.is_staff or user.is_superuser or (job.created_by_id is not None and job.created_by_id == user.pk)
-    )
+def unavailable(request: HttpRequest, error: JobServiceUnavailable) -> HttpResponse:
+    """The answer to a submit while the broker is unreachable: 503, and what to do."""
+    if request.headers.get("Accept", "").startswith("application/json"):
+        return JsonResponse({"error": str(error)}, status=503, headers={"Retry-After": "30"})
+    response = render(request, "jobs/unavailable.html", {"error": str(error)}, status=503)
+    response["Retry-After"] = "30"
+    return response

@@ -1,16 +1,24 @@
-"""Loading the document a page is about and applying the knowledge base's permission checks.
+"""Loading what a page is about and applying the read rules of ``roboearth_web.knowledge.permissions``:
+one decorator, ``access(subject, needs=...)``, for the document pages, the planning pages (plan runs,
+simulations) and the job pages.
 
-``document_page(needs=...)`` wraps a view: it resolves ``<slug>`` to a Document (404 when unknown),
-asks ``check_can_view/edit/admin`` (the knowledge base's rules, not ours), and turns a refusal into a
-login redirect for anonymous visitors or a 403 page for signed-in users without the role. The view
-then receives the document instead of the slug.
+The decorator resolves the URL's identifier (``<slug>`` or ``<pk>``) with the subject's loader, asks
+the subject's check for ``needs`` and calls the view with the object instead of the identifier.
+
+- A document the visitor may not read (they named it by its slug): anonymous visitors go to the login
+  page, signed-in users get a 403 page that says which role they miss.
+- What is made from documents (a plan run, a simulation, a job): an unknown id and one the visitor may
+  not see are the same 404, whose text names nothing private; whether it exists is not told.
+
+``document_page(needs=...)`` is ``access(DOCUMENT, needs=...)``.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
-from typing import Literal
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
 
 from django.contrib.auth.views import redirect_to_login
 from django.core.exceptions import ObjectDoesNotExist
@@ -21,13 +29,24 @@ from roboearth_web.knowledge import selectors, services
 from roboearth_web.knowledge.exceptions import RevisionNotFoundError
 
 Need = Literal["view", "edit", "admin"]
-
-_CHECKS: dict[str, Callable] = {
-    "view": services.check_can_view,
-    "edit": services.check_can_edit,
-    "admin": services.check_can_admin,
-}
+Check = Callable[[Any, Any], None]  # (user, object) -> None, or PermissionDenied
 _REFUSALS = (DjangoPermissionDenied,)  # what the knowledge base's checks raise
+
+
+@dataclass(frozen=True)
+class Subject:
+    """What a page is about: how its URL names it, how to load it, the check per need, and whether a
+    refusal may say that it exists (a document named by its slug) or must look like "not found"."""
+
+    what: str  # "document", "plan run", ...: for the 404 text
+    kwarg: str  # the URL keyword that names it
+    load: Callable[[Any], Any]  # raises ObjectDoesNotExist when there is none
+    checks: Mapping[str, Check]
+    hide_refusals: bool = True
+
+    def not_found(self, key, request) -> Http404:
+        hint = "" if request.user.is_authenticated else " (log in if you have access to the knowledge it was made from)"
+        return Http404(f"There is no {self.what} {key} that you may see{hint}.")
 
 
 def document_or_404(slug: str):
@@ -37,24 +56,52 @@ def document_or_404(slug: str):
         raise Http404(f"There is no document with the identifier {slug!r}.") from error
 
 
-def document_page(*, needs: Need = "view"):
-    check = _CHECKS[needs]
+def _document(slug: str):
+    return selectors.document_get(slug=slug)
+
+
+DOCUMENT = Subject(
+    what="document",
+    kwarg="slug",
+    load=_document,
+    checks={"view": services.check_can_view, "edit": services.check_can_edit, "admin": services.check_can_admin},
+    hide_refusals=False,
+)
+
+
+def access(subject: Subject, *, needs: Need = "view"):
+    check = subject.checks[needs]
 
     def decorate(view):
         @functools.wraps(view)
-        def wrapper(request, slug: str, *args, **kwargs):
-            document = document_or_404(slug)
+        def wrapper(request, *args: Any, **kwargs: Any):
+            if subject.kwarg in kwargs:
+                key = kwargs.pop(subject.kwarg)
+            else:
+                key, *args = args
             try:
-                check(request.user, document)
+                obj = subject.load(key)
+            except ObjectDoesNotExist as error:
+                if subject.hide_refusals:
+                    raise subject.not_found(key, request) from None
+                raise Http404(f"There is no {subject.what} with the identifier {key!r}.") from error
+            try:
+                check(request.user, obj)
             except _REFUSALS as refusal:
+                if subject.hide_refusals:
+                    raise subject.not_found(key, request) from None
                 if not request.user.is_authenticated:
                     return redirect_to_login(request.get_full_path())
-                raise DjangoPermissionDenied(str(refusal) or _refusal_text(needs, document)) from refusal
-            return view(request, document, *args, **kwargs)
+                raise DjangoPermissionDenied(str(refusal) or _refusal_text(needs, obj)) from refusal
+            return view(request, obj, *args, **kwargs)
 
         return wrapper
 
     return decorate
+
+
+def document_page(*, needs: Need = "view"):
+    return access(DOCUMENT, needs=needs)
 
 
 def _refusal_text(needs: Need, document) -> str:
@@ -65,7 +112,7 @@ def _refusal_text(needs: Need, document) -> str:
 def user_may(needs: Need, user, document) -> bool:
     """For showing or hiding buttons; the views themselves still go through ``document_page``."""
     try:
-        _CHECKS[needs](user, document)
+        DOCUMENT.checks[needs](user, document)
     except _REFUSALS:
         return False
     return True

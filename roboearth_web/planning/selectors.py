@@ -1,8 +1,7 @@
-"""Which document revisions a plan request reads, and which robots can execute a recipe.
+"""Planning reads: the documents that define an IRI, import closures, the revisions a plan run read,
+which robots can execute a recipe, the plan runs a user may see.
 
-The planner gets exactly the knowledge a request names -- the documents that define the task, the
-robot and the environment, every HTN annotation document, and everything those import (resolved
-inside the knowledge base) -- always at their current revisions, and the run records which."""
+Which documents a plan request reads is decided (and checked) by ``services.plan_request_resolve``."""
 
 from __future__ import annotations
 
@@ -14,69 +13,90 @@ from planner.deliberation.capabilities import CapabilityReport, match, recipes_i
 from planner.deliberation.namespaces import KNOWROB
 from planner.deliberation.pipeline import DEFAULT as DELIBERATION
 from planner.deliberation.sources import Source
+from roboearth_web.knowledge import derived
+from roboearth_web.knowledge import selectors as knowledge_selectors
 from roboearth_web.knowledge.models import DefinedEntity, Document, Revision
-from roboearth_web.knowledge.permissions import can_view
-from roboearth_web.knowledge.selectors import document_imports
+from roboearth_web.knowledge.permissions import can_view, visible_plan_runs
 
 
-class UnknownKnowledgeError(LookupError):
-    """An identifier of a plan request is defined by no document of the knowledge base."""
-
-
-def document_defining(*, iri: str) -> Document:
-    """The document whose current revision defines ``iri`` (as an entity or as its ontology IRI)."""
-    entity = (
-        DefinedEntity.objects.filter(iri=iri, document__current_revision=F("revision"))
-        .select_related("document")
-        .order_by("document__kind", "document__slug")
-        .first()
-    )
-    if entity is not None:
-        return entity.document
-    doc = Document.objects.filter(ontology_iri=iri).order_by("slug").first()
-    if doc is None:
-        raise UnknownKnowledgeError(
-            f"no document in the knowledge base defines {iri}; upload the recipe, robot or map that "
-            f"defines it, or check the IRI (search the site for its local name)"
+def documents_defining(*, iri: str) -> list[Document]:
+    """Every document whose current revision defines ``iri`` (as a class, individual or property, or as
+    its ontology IRI), by slug. More than one is an ambiguity the plan request must settle."""
+    defined = set(
+        DefinedEntity.objects.filter(iri=iri, document__current_revision=F("revision")).values_list(
+            "document_id", flat=True
         )
-    return doc
+    )
+    return list(
+        Document.objects.filter(Q(pk__in=defined) | Q(ontology_iri=iri), current_revision__isnull=False)
+        .select_related("current_revision", "owner")
+        .order_by("slug")
+    )
 
 
-def import_closure(documents: list[Document]) -> list[Revision]:
-    """Current revisions of ``documents`` and of everything they import, transitively, in a stable
-    order (the given documents first, then imports breadth first)."""
-    seen: dict[int, Revision] = {}
-    queue = [d for d in documents if d.current_revision_id]
-    while queue:
-        doc = queue.pop(0)
-        if doc.pk in seen:
-            continue
-        revision = doc.current_revision
-        seen[doc.pk] = revision
-        for _iri, target in document_imports(revision=revision):
-            if target is not None and target.pk not in seen and target.current_revision_id:
-                queue.append(target)
-    return list(seen.values())
+def documents_by_slug(slugs) -> dict[str, Document]:
+    return {
+        d.slug: d
+        for d in Document.objects.filter(slug__in=list(slugs), current_revision__isnull=False).select_related(
+            "current_revision", "owner"
+        )
+    }
 
 
-def planning_revisions(*, task_iri: str, robot_iri: str, environment_iri: str, user=None) -> list[Revision]:
-    """What a plan request reads. With ``user``, the HTN annotation documents are those the user may
-    read (someone's private annotations never shape another person's plans); the named documents and
-    their imports are returned regardless, for ``check_can_plan`` to judge."""
-    named = [document_defining(iri=iri) for iri in (task_iri, robot_iri, environment_iri)]
-    annotations = [
-        d
-        for d in Document.objects.filter(kind="annotation", current_revision__isnull=False).order_by("slug")
-        if user is None or can_view(user, d)
-    ]
-    ordered = list(dict.fromkeys(named + annotations))
-    return import_closure(ordered)
+def annotation_documents() -> list[Document]:
+    """Every HTN annotation document with a revision, by slug."""
+    return list(
+        Document.objects.filter(kind="annotation", current_revision__isnull=False)
+        .select_related("current_revision", "owner")
+        .order_by("slug")
+    )
 
 
-def plan_run_documents(*, run) -> list[Document]:
-    """The documents a plan run read (its downloads are made of their knowledge)."""
-    slugs = {r["slug"] for r in run.revisions if isinstance(r, dict) and r.get("slug")}
-    return list(Document.objects.filter(slug__in=slugs))
+def shared_definitions(documents: list[Document]) -> dict[str, list[str]]:
+    """IRIs defined by more than one of ``documents`` (their current revisions), each with the slugs of
+    the documents that define it."""
+    rows = DefinedEntity.objects.filter(
+        revision_id__in=[d.current_revision_id for d in documents if d.current_revision_id]
+    ).values_list("iri", "document__slug")
+    by_iri: dict[str, set[str]] = {}
+    for iri, slug in rows:
+        by_iri.setdefault(iri, set()).add(slug)
+    return {iri: sorted(slugs) for iri, slugs in sorted(by_iri.items()) if len(slugs) > 1}
+
+
+def imported_documents(documents: list[Document]) -> set[int]:
+    """Ids of the documents ``documents`` import, transitively (not counting themselves)."""
+    start = {d.pk for d in documents}
+    return {r.document_id for r in import_closure(documents)} - start
+
+
+# Current revisions of documents and of everything they import, transitively (the knowledge base's
+# stored import resolution, one query per level of imports).
+import_closure = knowledge_selectors.import_closure
+
+
+def revisions_by_pk(pks: list[int]) -> list[Revision]:
+    """The revisions ``pks``, in that order (missing ones left out)."""
+    found = Revision.objects.select_related("document").in_bulk(pks)
+    return [found[pk] for pk in pks if pk in found]
+
+
+def plan_run_revision(*, run, role: str, iri: str) -> Revision | None:
+    """The revision a plan run read in ``role`` ("environment", ...). Runs made before roles were
+    recorded: the revision among those it read that defines ``iri``."""
+    entries = [r for r in run.revisions if isinstance(r, dict) and r.get("slug")]
+    for entry in entries:
+        if entry.get("role") == role:
+            return (
+                Revision.objects.select_related("document")
+                .filter(document__slug=entry["slug"], number=entry["number"])
+                .first()
+            )
+    numbers = {(e["slug"], e["number"]) for e in entries}
+    for entity in DefinedEntity.objects.filter(iri=iri).select_related("revision__document"):
+        if (entity.revision.document.slug, entity.revision.number) in numbers:
+            return entity.revision
+    return None
 
 
 def revision_sources(revisions: list[Revision]) -> tuple[Source, ...]:
@@ -100,28 +120,41 @@ def recipe_feasibility(*, document: Document, user=None) -> dict[str, list[Robot
         for d in Document.objects.filter(kind="robot", current_revision__isnull=False).order_by("slug")
         if user is None or can_view(user, d)
     ]
-    revisions = [r for r in import_closure([document, *robots]) if user is None or can_view(user, r.document)]
+    closure = import_closure([document, *robots], with_source=False)  # sources are read only to derive
+    revisions = [r for r in closure if user is None or can_view(user, r.document)]
+    # the verdicts depend on these revisions alone: derived once per set of revisions (derived.py)
+    verdicts = derived.cached(
+        "recipe-feasibility",
+        f"{document.pk}|{derived.revisions_key(revisions)}",
+        lambda: _feasibility_verdicts(document, revisions),
+    )
+    robot_iris = {robot for reports in verdicts.values() for robot, _ in reports}
+    robot_docs = {
+        e.iri: e.document
+        for e in DefinedEntity.objects.filter(
+            Q(document__kind="robot"), iri__in=robot_iris, document__current_revision=F("revision")
+        ).select_related("document")
+    }
+    return {
+        recipe: [RobotFeasibility(robot, robot_docs.get(robot), report) for robot, report in reports]
+        for recipe, reports in verdicts.items()
+    }
+
+
+def _feasibility_verdicts(
+    document: Document, revisions: list[Revision]
+) -> dict[str, list[tuple[str, CapabilityReport]]]:
     kb = DELIBERATION.knowledge(revision_sources(revisions))
     defined = set(
         DefinedEntity.objects.filter(revision=document.current_revision, entity_kind="class").values_list(
             "iri", flat=True
         )
     )
-    robot_docs = {
-        e.iri: e.document
-        for e in DefinedEntity.objects.filter(
-            Q(document__kind="robot"), document__current_revision=F("revision")
-        ).select_related("document")
+    return {
+        str(recipe): [(str(robot), match(kb, recipe, robot)) for robot in robots_in(kb)]
+        for recipe in recipes_in(kb)
+        if str(recipe) in defined
     }
-    out: dict[str, list[RobotFeasibility]] = {}
-    for recipe in recipes_in(kb):
-        if str(recipe) not in defined:
-            continue
-        out[str(recipe)] = [
-            RobotFeasibility(str(robot), robot_docs.get(str(robot)), match(kb, recipe, robot))
-            for robot in robots_in(kb)
-        ]
-    return out
 
 
 def plan_form_choices(*, user) -> dict[str, list[str]]:
@@ -132,23 +165,33 @@ def plan_form_choices(*, user) -> dict[str, list[str]]:
         for d in Document.objects.filter(kind__in=("robot", "environment"), current_revision__isnull=False)
         if can_view(user, d)
     ]
-    revisions = [r for r in import_closure(docs) if can_view(user, r.document)]
-    kb = DELIBERATION.knowledge(revision_sources(revisions))
-    return {
-        "robot_choices": [str(r) for r in robots_in(kb)],
-        "environment_choices": [str(e) for e in kb.instances(KNOWROB.SemanticEnvironmentMap)],
-    }
+    revisions = [r for r in import_closure(docs, with_source=False) if can_view(user, r.document)]
+
+    def choices() -> dict[str, list[str]]:
+        kb = DELIBERATION.knowledge(revision_sources(revisions))
+        return {
+            "robot_choices": [str(r) for r in robots_in(kb)],
+            "environment_choices": [str(e) for e in kb.instances(KNOWROB.SemanticEnvironmentMap)],
+        }
+
+    return derived.cached("plan-form-choices", derived.revisions_key(revisions), choices)
 
 
 def plan_run_list(*, user, limit: int = 200) -> list:
     """Recent plan runs whose documents ``user`` may all read."""
     from .models import PlanRun
 
-    runs = list(PlanRun.objects.select_related("created_by")[:limit])
-    slugs = {r["slug"] for run in runs for r in run.revisions if isinstance(r, dict) and r.get("slug")}
-    readable = {d.slug: can_view(user, d) for d in Document.objects.filter(slug__in=slugs)}
-    return [
-        run
-        for run in runs
-        if all(readable.get(r["slug"], True) for r in run.revisions if isinstance(r, dict) and r.get("slug"))
-    ]
+    return visible_plan_runs(user, list(PlanRun.objects.select_related("created_by")[:limit]))
+
+
+def plan_run_get(pk: int):
+    """The plan run ``pk`` (``PlanRun.DoesNotExist`` when there is none); visibility is the caller's check."""
+    from .models import PlanRun
+
+    return PlanRun.objects.select_related("created_by").get(pk=pk)
+
+
+def simulation_run_get(pk: int):
+    from .models import SimulationRun
+
+    return SimulationRun.objects.select_related("plan_run", "created_by").get(pk=pk)

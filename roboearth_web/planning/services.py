@@ -1,110 +1,423 @@
-"""Plan runs: resolve the knowledge a request names, run the deliberation pipeline, store the answer."""
+"""Plan runs and simulation runs, at once or as background jobs.
+
+A plan request is resolved and checked once, by ``plan_request_resolve``: which document plays each
+role (task, robot, environment), which HTN annotation documents and imports are read, and that the user
+may read them all. Each IRI is read from the one document that defines it; when several do, the
+request names the one it means (``use``), or the recipe's imports decide, or it is refused with the
+candidates listed (a copy of a robot under another slug never silently replaces the original). The
+answer is a ``PlanRequest`` naming exact revisions: run at once (``plan_run_create``) or handed to a
+worker (``plan_job_create``), which reads those revisions and nothing else, and the plan run records
+them with their roles.
+
+Background jobs are the planning app's own Celery tasks (``tasks.py``) calling ``jobs``' lifecycle
+(``job_create``, ``job_execute``) with this module's work functions.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
 
-from django.core.exceptions import PermissionDenied
+from django.urls import reverse
 
 from planner.deliberation.errors import DeliberationError
 from planner.deliberation.pipeline import DEFAULT as DELIBERATION
-from roboearth_web.knowledge.permissions import can_view
+from roboearth_web.jobs.models import Job
+from roboearth_web.jobs.services import JobError, Progress, job_create
+from roboearth_web.knowledge.models import Document, Revision
+from roboearth_web.knowledge.permissions import can_view, run_document_slugs
+from roboearth_web.knowledge.services import revision_graph
 
 from . import selectors
-from .models import PlanRun
+from .models import PlanRun, SimulationRun
 
-Progress = Callable[[str, dict], None]
+StageProgress = Callable[[str, dict], None]
+ROLES = ("task", "robot", "environment")
+_ROLE_NAMES = {"task": "recipe (task)", "robot": "robot", "environment": "environment (map)"}
+_STAGES = {"parse": 0.1, "match": 0.3, "compile": 0.4, "plan": 0.5, "cpl": 0.95}
 
 
 class PlanRequestError(ValueError):
-    """A plan request a person must fix (unknown identifier, unreadable knowledge, bad parameter)."""
+    """A plan request a person must fix (unknown identifier, ambiguous or unreadable knowledge, bad
+    parameter). The message never names a document the requester may not read."""
 
 
-def private_documents(user, documents) -> list[str]:
-    """Slugs of the documents among ``documents`` that ``user`` may not read."""
-    return sorted({d.slug for d in documents if not can_view(user, d)})
+@dataclass(frozen=True)
+class PlanRequest:
+    """What a plan request reads, decided once: exact revisions, each with its role ("task", "robot",
+    "environment", "annotation" or "import")."""
+
+    task_iri: str
+    robot_iri: str
+    environment_iri: str
+    params: dict[str, str]
+    revisions: tuple[tuple[Revision, str], ...]
+    user: Any = None
+
+    @property
+    def document_slugs(self) -> list[str]:
+        return [revision.document.slug for revision, _ in self.revisions]
 
 
-def check_can_plan(user, revisions) -> None:
-    """A plan request may read only documents the user may read (named, imported or annotations)."""
-    private = private_documents(user, [r.document for r in revisions])
-    if private:
+# --------------------------------------------------------------------------------------------
+# resolving a request
+
+
+def _candidates_text(readable: Sequence[Document], hidden: int) -> str:
+    names = ", ".join(d.slug for d in readable)
+    others = f" (and {hidden} document(s) you may not read)" if hidden else ""
+    return f"{names}{others}" if names else f"{hidden} document(s) you may not read"
+
+
+def _choose(user, role: str, iri: str, chosen: str, preferred: set[int]) -> Document:
+    """The one document that plays ``role`` for ``iri``."""
+    candidates = selectors.documents_defining(iri=iri)
+    readable = [d for d in candidates if user is None or can_view(user, d)]
+    hidden = len(candidates) - len(readable)
+    what = _ROLE_NAMES[role]
+    if chosen:
+        for document in readable:
+            if document.slug == chosen:
+                return document
+        found = f"; documents that define it: {_candidates_text(readable, hidden)}" if candidates else ""
+        raise PlanRequestError(f"the {what} document {chosen!r} you chose does not define {iri}{found}")
+    if len(readable) == 1:
+        return readable[0]
+    if not readable:
+        if hidden:
+            raise PlanRequestError(
+                f"{iri} is defined only in {hidden} document(s) you may not read; ask their owners for a viewer role"
+            )
         raise PlanRequestError(
-            f"the planner would read {len(private)} private document(s) you may not read "
-            f"({', '.join(private)}); ask their owners for a viewer role"
+            f"no document in the knowledge base defines {iri}; upload the recipe, robot or map that "
+            f"defines it, or check the IRI (search the site for its local name)"
         )
+    narrowed = [d for d in readable if d.pk in preferred]
+    if len(narrowed) == 1:
+        return narrowed[0]
+    raise PlanRequestError(
+        f"{len(readable)} documents define the {what} {iri}: {_candidates_text(readable, hidden)}; "
+        f"say which one to read (the {role} document, e.g. {role}={readable[0].slug})"
+    )
 
 
-def check_can_view_run(user, run: PlanRun) -> None:
-    """A plan run shows (and its downloads contain) the knowledge of every document it read."""
-    private = private_documents(user, selectors.plan_run_documents(run=run))
-    if private:
-        raise PermissionDenied(
-            f"this shows the private document(s) {', '.join(private)}, which you may not "
-            "read; ask their owners for a viewer role"
+def _annotations(user, chosen: Sequence[str] | None) -> list[Document]:
+    """The HTN annotation documents a request reads: those it names, or every one the user may read.
+    Two of them defining the same IRI is an ambiguity, not a silent merge."""
+    if chosen is not None:
+        wanted = list(dict.fromkeys(s for s in chosen if s))
+        found = selectors.documents_by_slug(wanted)
+        missing = [s for s in wanted if s not in found or (user is not None and not can_view(user, found[s]))]
+        if missing:
+            raise PlanRequestError(
+                f"no annotation document {', '.join(map(repr, missing))} that you may read; "
+                "name annotation documents by their slugs"
+            )
+        documents = [found[s] for s in wanted]
+    else:
+        documents = [d for d in selectors.annotation_documents() if user is None or can_view(user, d)]
+    shared = selectors.shared_definitions(documents)
+    if shared:
+        slugs = sorted({s for owners in shared.values() for s in owners})
+        example = next(iter(shared))
+        raise PlanRequestError(
+            f"the HTN annotation documents {', '.join(slugs)} define {len(shared)} IRI(s) more than once "
+            f"(e.g. {example} in {', '.join(shared[example])}); say which annotation documents to read"
         )
+    return documents
 
 
-def plan_request_check(*, user, task_iri: str, robot_iri: str, environment_iri: str) -> None:
-    """Refuse, before anything is queued, a request the user may not make or that names unknown
-    knowledge (``PlanRequestError``)."""
-    try:
-        revisions = selectors.planning_revisions(
-            task_iri=task_iri, robot_iri=robot_iri, environment_iri=environment_iri, user=user
-        )
-    except selectors.UnknownKnowledgeError as exc:
-        raise PlanRequestError(str(exc)) from exc
-    check_can_plan(user, revisions)
+def parse_use(items: Iterable[str]) -> dict[str, Any]:
+    """``["robot=amigo", "annotation=htn-common htn-cob3-4"]`` -> the ``use`` of ``plan_request_resolve``
+    (one parser for the plan form and the ``plan`` command). Blank items are skipped; annotation lines add up."""
+    use: dict[str, Any] = {}
+    for position, item in enumerate(items, start=1):
+        if not item.strip():
+            continue
+        role, sep, value = (part.strip() for part in item.partition("="))
+        if not sep or not value or role not in (*ROLES, "annotation"):
+            raise PlanRequestError(
+                f"document choice {position} {item.strip()!r}: expected ROLE=SLUG with ROLE one of "
+                "task, robot, environment, annotation (e.g. robot=amigo)"
+            )
+        if role == "annotation":
+            use.setdefault("annotation", []).extend(value.replace(",", " ").split())
+        else:
+            use[role] = value
+    return use
 
 
-def plan_run_create(
+def plan_request_resolve(
     *,
     task_iri: str,
     robot_iri: str,
     environment_iri: str,
-    params: dict[str, str] | None = None,
+    params: Mapping[str, str] | None = None,
     user=None,
-    progress: Progress | None = None,
-    time_limit: float | None = 60.0,
+    use: Mapping[str, Any] | None = None,
+) -> PlanRequest:
+    """Decide and check what a plan request reads (``PlanRequestError`` when it cannot be planned).
+
+    ``use``: explicit choices, ``{"task": slug, "robot": slug, "environment": slug, "annotation":
+    [slugs]}``, each optional. With ``user`` (the site, jobs) only knowledge the user may read takes part:
+    others' private documents are never candidates, and a request whose documents import one the user
+    may not read is refused. Without it (the ``plan`` command, run by an operator) everything is read."""
+    use = dict(use or {})
+    unknown = sorted(set(use) - {*ROLES, "annotation"})
+    if unknown:
+        raise PlanRequestError(f"unknown role(s) {', '.join(unknown)}; use task, robot, environment or annotation")
+    iris = {"task": task_iri, "robot": robot_iri, "environment": environment_iri}
+    task_doc = _choose(user, "task", task_iri, str(use.get("task") or ""), set())
+    # a recipe that imports one of the robots or maps defining an IRI decides which one it means
+    preferred = selectors.imported_documents([task_doc])
+    chosen = {"task": task_doc}
+    for role in ("robot", "environment"):
+        chosen[role] = _choose(user, role, iris[role], str(use.get(role) or ""), preferred)
+    annotation_choice = use.get("annotation")
+    if isinstance(annotation_choice, str):
+        annotation_choice = [s.strip() for s in annotation_choice.replace(",", " ").split()]
+    annotations = _annotations(user, annotation_choice)
+
+    roles: dict[int, str] = {}
+    for role in ROLES:
+        roles.setdefault(chosen[role].pk, role)
+    for document in annotations:
+        roles.setdefault(document.pk, "annotation")
+    named = list(dict.fromkeys([chosen[r] for r in ROLES] + annotations))
+    revisions = selectors.import_closure(named)
+    if user is not None:
+        private = [r for r in revisions if not can_view(user, r.document)]
+        if private:
+            raise PlanRequestError(
+                f"the documents you named import {len(private)} private document(s) you may not read; "
+                "ask their owners for a viewer role"
+            )
+    return PlanRequest(
+        task_iri=task_iri,
+        robot_iri=robot_iri,
+        environment_iri=environment_iri,
+        params=dict(params or {}),
+        revisions=tuple((r, roles.get(r.document_id, "import")) for r in revisions),
+        user=user,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# plan runs
+
+
+def plan_request_run(
+    request: PlanRequest, *, progress: StageProgress | None = None, time_limit: float | None = 60.0
 ) -> PlanRun:
-    """Plan ``task`` for ``robot`` in ``environment`` on the knowledge base's current revisions and
-    store the run. "The robot cannot" and "no plan" are stored results; input errors raise
-    ``PlanRequestError`` and store nothing. With ``user`` (the site, jobs), only knowledge the user may
-    read is used: private HTN annotations of others are left out, and a request that names (or imports)
-    a document the user may not read is refused. Without it (the ``plan`` command, run by an
-    operator) everything is read."""
-    params = dict(params or {})
+    """Run the deliberation pipeline on exactly the request's revisions and store the run. "The robot
+    cannot" and "no plan" are stored results; input errors raise ``PlanRequestError`` and store nothing."""
+    revisions = [r for r, _ in request.revisions]
     try:
-        revisions = selectors.planning_revisions(
-            task_iri=task_iri, robot_iri=robot_iri, environment_iri=environment_iri, user=user
-        )
-        if user is not None:
-            check_can_plan(user, revisions)
         result = DELIBERATION.instantiate(
-            task_iri,
-            robot_iri,
-            environment_iri,
+            request.task_iri,
+            request.robot_iri,
+            request.environment_iri,
             selectors.revision_sources(revisions),
-            params=params,
+            params=request.params,
             progress=progress,
             time_limit=time_limit,
         )
-    except selectors.UnknownKnowledgeError as exc:
-        raise PlanRequestError(str(exc)) from exc
     except DeliberationError as exc:
         raise PlanRequestError(str(exc)) from exc
-    data = result.to_dict()
+    user = request.user
     return PlanRun.objects.create(
         task_iri=result.task,
         robot_iri=result.robot,
         environment_iri=result.environment,
-        params=params,
-        revisions=[{"slug": r.document.slug, "number": r.number, "sha256": r.sha256} for r in revisions],
+        params=request.params,
+        revisions=[
+            {"slug": r.document.slug, "number": r.number, "sha256": r.sha256, "role": role}
+            for r, role in request.revisions
+        ],
         executable=result.executable,
         missing=list(result.report.missing),
-        result=data | {"tree": result.tree},
+        result=result.to_dict() | {"tree": result.tree},
         domain_text=result.domain_text,
         problem_text=result.problem_text,
         cpl=result.cpl,
         created_by=user if getattr(user, "pk", None) else None,
     )
+
+
+def plan_run_create(
+    *, progress: StageProgress | None = None, time_limit: float | None = 60.0, **request: Any
+) -> PlanRun:
+    """Plan now. ``request``: the keyword arguments of ``plan_request_resolve`` (task_iri, robot_iri,
+    environment_iri, params, user, use), which decides and checks what is read."""
+    return plan_request_run(plan_request_resolve(**request), progress=progress, time_limit=time_limit)
+
+
+def plan_job_create(*, time_limit: int | None = None, **request: Any) -> Job:
+    """Resolve and check the request now (``PlanRequestError``; ``request`` as for ``plan_run_create``),
+    then plan it in the background on the revisions resolved here. Raises ``JobServiceUnavailable``
+    when no worker can be reached."""
+    from .tasks import plan_task
+
+    resolved = plan_request_resolve(**request)
+    return job_create(
+        kind="plan",
+        task=plan_task,
+        user=resolved.user,
+        documents=resolved.document_slugs,
+        time_limit=time_limit,
+        params={
+            "task": resolved.task_iri,
+            "robot": resolved.robot_iri,
+            "environment": resolved.environment_iri,
+            "params": resolved.params,
+            "read": [[r.pk, role] for r, role in resolved.revisions],
+        },
+    )
+
+
+def _stage_reporter(progress: Progress) -> StageProgress:
+    def report(stage: str, info: dict) -> None:
+        nodes = info.get("nodes_expanded")
+        progress(_STAGES.get(stage, 0.5), f"{stage}: {nodes} nodes expanded" if nodes is not None else stage)
+
+    return report
+
+
+def plan_job_work(job: Job, progress: Progress) -> dict[str, Any]:
+    """The "plan" job, in a worker: the revisions resolved at submit, not checked again."""
+    params = job.params
+    read = [(int(pk), str(role)) for pk, role in params.get("read") or []]
+    revisions = {r.pk: r for r in selectors.revisions_by_pk([pk for pk, _ in read])}
+    if len(revisions) != len(read):
+        raise JobError("a document revision this plan request was to read is gone; submit the request again")
+    request = PlanRequest(
+        task_iri=params["task"],
+        robot_iri=params["robot"],
+        environment_iri=params["environment"],
+        params=dict(params.get("params") or {}),
+        revisions=tuple((revisions[pk], role) for pk, role in read),
+        user=job.created_by,
+    )
+    try:
+        run = plan_request_run(request, progress=_stage_reporter(progress))
+    except PlanRequestError as exc:
+        raise JobError(str(exc)) from exc
+    return {
+        "plan_run": run.pk,
+        "executable": run.executable,
+        "plans": len(run.plans),
+        "chosen": run.chosen,
+        "missing": run.missing,
+        "links": [["Open the plan run", reverse("planning:run-detail", args=[run.pk])]],
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# simulation runs
+
+
+def _environment_revision(plan_run: PlanRun) -> Revision:
+    revision = selectors.plan_run_revision(run=plan_run, role="environment", iri=plan_run.environment_iri)
+    if revision is None:
+        raise PlanRequestError(f"plan run {plan_run.pk} read no document that defines {plan_run.environment_iri}")
+    return revision
+
+
+def _simulation_index(plan_run: PlanRun, plan_index: int | None) -> int:
+    if not plan_run.plans:
+        raise PlanRequestError(f"plan run {plan_run.pk} has no plan to simulate")
+    index = plan_run.chosen if plan_index is None else int(plan_index)
+    if not 0 <= index < len(plan_run.plans):
+        raise PlanRequestError(f"plan run {plan_run.pk} has plans 1..{len(plan_run.plans)}, not {index + 1}")
+    return index
+
+
+def simulation_run_create(
+    *,
+    plan_run: PlanRun,
+    plan_index: int | None = None,
+    user=None,
+    progress: Callable[[int, int, tuple], None] | None = None,
+) -> SimulationRun:
+    """Execute plan ``plan_index`` (default: the chosen one) of ``plan_run`` in PyBullet on the exact
+    environment revision it was planned on, and store the outcome. A plan that fails in simulation is a
+    stored result; a plan that cannot be simulated at all (no plan, a robot without a simulator model)
+    raises ``PlanRequestError``."""
+    from planner.owl.names import local_name
+    from simulator.errors import SimulatorError
+    from simulator.execution import run_plan
+    from simulator.replay import write_replay_html
+    from simulator.semantic_map import semantic_map_from_graph
+
+    index = _simulation_index(plan_run, plan_index)
+    revision = _environment_revision(plan_run)
+    name = f"{revision.document.slug}@{revision.number}"
+    try:
+        report = run_plan(
+            semantic_map_from_graph(revision_graph(revision, slug=revision.document.slug), name),
+            local_name(plan_run.robot_iri),
+            [tuple(s) for s in plan_run.plans[index]["steps"]],
+            progress=progress,
+        )
+    except SimulatorError as exc:
+        raise PlanRequestError(f"cannot simulate plan run {plan_run.pk}: {exc}") from exc
+    return SimulationRun.objects.create(
+        plan_run=plan_run,
+        plan_index=index,
+        success=report.success,
+        report=report.to_dict(),
+        replay_html=write_replay_html(report.recording, title=f"Plan run {plan_run.pk}, plan {index + 1}")
+        if report.recording is not None
+        else "",
+        created_by=user if getattr(user, "pk", None) else None,
+    )
+
+
+def simulation_job_create(
+    *, plan_run: PlanRun, plan_index: int | None = None, user=None, time_limit: int | None = None
+) -> Job:
+    """Simulate a plan run's plan in the background; who may see the job is who may see the run (the
+    caller checked that ``user`` may). Refuses at once what cannot be simulated (``PlanRequestError``)."""
+    from .tasks import simulate_task
+
+    index = _simulation_index(plan_run, plan_index)
+    _environment_revision(plan_run)
+    return job_create(
+        kind="simulate",
+        task=simulate_task,
+        user=user,
+        documents=run_document_slugs(plan_run),
+        time_limit=time_limit,
+        params={"plan_run": plan_run.pk, "plan_index": index},
+    )
+
+
+def simulation_job_work(job: Job, progress: Progress) -> dict[str, Any]:
+    """The "simulate" job, in a worker."""
+    try:
+        plan_run = selectors.plan_run_get(int(job.params.get("plan_run", 0)))
+    except (PlanRun.DoesNotExist, ValueError, TypeError):
+        raise JobError(f"no plan run {job.params.get('plan_run')!r} to simulate") from None
+
+    def report(k: int, n: int, step) -> None:
+        progress((k - 1) / max(n, 1), f"step {k} of {n}: ({' '.join(map(str, step))})")
+
+    try:
+        sim = simulation_run_create(
+            plan_run=plan_run, plan_index=job.params.get("plan_index"), progress=report, user=job.created_by
+        )
+    except PlanRequestError as exc:
+        raise JobError(str(exc)) from exc
+    failed = next((s for s in sim.report["steps"] if s["outcome"] == "failed"), None)
+    return {
+        "simulation_run": sim.pk,
+        "plan_run": plan_run.pk,
+        "success": sim.success,
+        "sim_time": sim.report["sim_time"],
+        "failed_step": failed,
+        "links": [
+            ["Open the simulation and its replay", reverse("planning:simulation-detail", args=[sim.pk])],
+            ["Open the plan run", reverse("planning:run-detail", args=[plan_run.pk])],
+        ],
+    }

@@ -1,41 +1,47 @@
-"""Planning pages: which robots can execute a recipe, plan requests, plan runs. Each view reads its
-input, calls one selector or service, renders.
+"""Planning pages: which robots can execute a recipe, plan requests, plan runs and their simulations.
+Each view reads its input, calls one selector or service, renders; who may see what is decided by
+``roboearth_web.knowledge.permissions`` through the one ``access`` decorator.
 
 Private documents stay private here too: the recipe page and the plan form name only robots and maps
 the visitor may read, a plan request that would read a document the user may not read is refused, and
 a plan run (with its SHOP2 domain, problem and CRAM plan, all made from the documents it read) and its
-simulations are shown only to those who may read every document the run names."""
+simulations are shown only to those who may read every document the run names; to others they do not
+exist (404)."""
 
+from __future__ import annotations
+
+from csp.decorators import csp_replace
+from django.conf import settings
 from django.contrib.auth.decorators import login_required
-from django.contrib.auth.views import redirect_to_login
-from django.core.exceptions import PermissionDenied
-from django.http import Http404, HttpResponse
-from django.shortcuts import get_object_or_404, redirect, render
+from django.http import Http404, HttpRequest, HttpResponse
+from django.shortcuts import redirect, render
 from django.views.decorators.clickjacking import xframe_options_sameorigin
 from django.views.decorators.http import require_POST
 
-from roboearth_web.jobs.services import job_create
+from roboearth_web.jobs.services import JobServiceUnavailable
+from roboearth_web.jobs.views import unavailable
 from roboearth_web.knowledge.models import Document
-from roboearth_web.knowledge.permissions import can_view
-from roboearth_web.knowledge.selectors import document_get
+from roboearth_web.knowledge.permissions import check_can_view_plan_run
+from roboearth_web.pages.document_access import Subject, access, document_page
 
-from . import selectors
+from . import selectors, services
 from .forms import PlanRequestForm
 from .models import PlanRun, SimulationRun
-from .services import PlanRequestError, check_can_view_run, plan_request_check, plan_run_create
+from .services import PlanRequestError
+
+PLAN_RUN = Subject(what="plan run", kwarg="pk", load=selectors.plan_run_get, checks={"view": check_can_view_plan_run})
+SIMULATION = Subject(
+    what="simulation",
+    kwarg="pk",
+    load=selectors.simulation_run_get,
+    checks={"view": lambda user, sim: check_can_view_plan_run(user, sim.plan_run)},
+)
 
 
-def recipe_page(request, slug: str):
-    try:
-        document = document_get(slug=slug)
-    except Document.DoesNotExist:
-        raise Http404(f"no document {slug!r}")
-    refusal = _refuse_unless_readable(request, [document])
-    if refusal is not None:
-        return refusal
+@document_page(needs="view")
+def recipe_page(request: HttpRequest, document: Document) -> HttpResponse:
     feasibility = selectors.recipe_feasibility(document=document, user=request.user)
-    first_recipe = next(iter(feasibility), "")
-    form = PlanRequestForm(initial={"task": first_recipe})
+    form = PlanRequestForm(initial={"task": next(iter(feasibility), "")})
     return render(
         request,
         "planning/recipe.html",
@@ -50,44 +56,20 @@ def recipe_page(request, slug: str):
 
 @require_POST
 @login_required
-def run_create(request):
+def run_create(request: HttpRequest) -> HttpResponse:
     form = PlanRequestForm(request.POST)
     error = ""
     if form.is_valid():
         try:
-            plan_request_check(
-                user=request.user,
-                task_iri=form.cleaned_data["task"],
-                robot_iri=form.cleaned_data["robot"],
-                environment_iri=form.cleaned_data["environment"],
-            )
-        except PlanRequestError as exc:
-            error = str(exc)
-    if form.is_valid() and not error and "background" in request.POST:
-        job = job_create(
-            kind="plan",
-            user=request.user,
-            params={
-                "task": form.cleaned_data["task"],
-                "robot": form.cleaned_data["robot"],
-                "environment": form.cleaned_data["environment"],
-                "params": form.cleaned_data["params"],
-            },
-        )
-        return redirect("jobs:detail", pk=job.pk)
-    if form.is_valid() and not error:
-        try:
-            run = plan_run_create(
-                task_iri=form.cleaned_data["task"],
-                robot_iri=form.cleaned_data["robot"],
-                environment_iri=form.cleaned_data["environment"],
-                params=form.cleaned_data["params"],
-                user=request.user,
-            )
-        except PlanRequestError as exc:
-            error = str(exc)
-        else:
+            if "background" in request.POST:
+                job = services.plan_job_create(user=request.user, **form.request_kwargs())
+                return redirect("jobs:detail", pk=job.pk)
+            run = services.plan_run_create(user=request.user, **form.request_kwargs())
             return redirect("planning:run-detail", pk=run.pk)
+        except PlanRequestError as exc:
+            error = str(exc)
+        except JobServiceUnavailable as exc:
+            return unavailable(request, exc)
     return render(
         request,
         "planning/run_form.html",
@@ -96,20 +78,17 @@ def run_create(request):
     )
 
 
-def run_new(request):
+def run_new(request: HttpRequest) -> HttpResponse:
     form = PlanRequestForm(initial={k: request.GET.get(k, "") for k in ("task", "robot", "environment")})
     return render(request, "planning/run_form.html", {"form": form, **selectors.plan_form_choices(user=request.user)})
 
 
-def run_list(request):
+def run_list(request: HttpRequest) -> HttpResponse:
     return render(request, "planning/run_list.html", {"runs": selectors.plan_run_list(user=request.user)})
 
 
-def run_detail(request, pk: int):
-    run = get_object_or_404(PlanRun, pk=pk)
-    refusal = _refuse_unless_run_readable(request, run)
-    if refusal is not None:
-        return refusal
+@access(PLAN_RUN)
+def run_detail(request: HttpRequest, run: PlanRun) -> HttpResponse:
     return render(request, "planning/run_detail.html", {"run": run, "tree": run.result.get("tree")})
 
 
@@ -120,71 +99,41 @@ _DOWNLOADS = {
 }
 
 
-def run_download(request, pk: int, name: str):
-    run = get_object_or_404(PlanRun, pk=pk)
-    refusal = _refuse_unless_run_readable(request, run)
-    if refusal is not None:
-        return refusal
+@access(PLAN_RUN)
+def run_download(request: HttpRequest, run: PlanRun, name: str) -> HttpResponse:
     if name not in _DOWNLOADS:
         raise Http404(f"no download {name!r}; try one of {', '.join(_DOWNLOADS)}")
     field, content_type = _DOWNLOADS[name]
     text = getattr(run, field)
     if not text:
-        raise Http404(f"plan run {pk} has no {name} (the robot could not execute the task or no plan was found)")
+        raise Http404(f"plan run {run.pk} has no {name} (the robot could not execute the task or no plan was found)")
     response = HttpResponse(text, content_type=content_type)
-    response["Content-Disposition"] = f'attachment; filename="run{pk}-{name}"'
+    response["Content-Disposition"] = f'attachment; filename="run{run.pk}-{name}"'
     return response
 
 
 @require_POST
 @login_required
-def run_simulate(request, pk: int):
-    run = get_object_or_404(PlanRun, pk=pk)
-    refusal = _refuse_unless_run_readable(request, run)
-    if refusal is not None:
-        return refusal
-    job = job_create(kind="simulate", user=request.user, params={"plan_run": run.pk})
+@access(PLAN_RUN)
+def run_simulate(request: HttpRequest, run: PlanRun) -> HttpResponse:
+    try:
+        job = services.simulation_job_create(plan_run=run, user=request.user)
+    except PlanRequestError as exc:
+        return render(request, "planning/run_detail.html", {"run": run, "error": str(exc)}, status=400)
+    except JobServiceUnavailable as exc:
+        return unavailable(request, exc)
     return redirect("jobs:detail", pk=job.pk)
 
 
-def simulation_detail(request, pk: int):
-    sim = get_object_or_404(SimulationRun.objects.select_related("plan_run"), pk=pk)
-    refusal = _refuse_unless_run_readable(request, sim.plan_run)
-    if refusal is not None:
-        return refusal
+@access(SIMULATION)
+def simulation_detail(request: HttpRequest, sim: SimulationRun) -> HttpResponse:
     return render(request, "planning/simulation_detail.html", {"sim": sim})
 
 
 @xframe_options_sameorigin  # the simulation page shows it in an iframe; the site default is DENY
-def simulation_replay(request, pk: int):
-    sim = get_object_or_404(SimulationRun.objects.select_related("plan_run"), pk=pk)
-    refusal = _refuse_unless_run_readable(request, sim.plan_run)
-    if refusal is not None:
-        return refusal
+@csp_replace(settings.REPLAY_CONTENT_SECURITY_POLICY)  # inline viewer, sandboxed (settings/base.py)
+@access(SIMULATION)
+def simulation_replay(request: HttpRequest, sim: SimulationRun) -> HttpResponse:
     if not sim.replay_html:
-        raise Http404(f"simulation {pk} has no recording")
+        raise Http404(f"simulation {sim.pk} has no recording")
     return HttpResponse(sim.replay_html, content_type="text/html; charset=utf-8")
-
-
-def _refuse_unless_readable(request, documents):
-    """None when the user may read every document; else a login redirect (anonymous) or a 403."""
-    private = sorted({d.slug for d in documents if not can_view(request.user, d)})
-    if not private:
-        return None
-    if not request.user.is_authenticated:
-        return redirect_to_login(request.get_full_path())
-    raise PermissionDenied(
-        f"this shows the private document(s) {', '.join(private)}, which you may not read; "
-        "ask their owners for a viewer role"
-    )
-
-
-def _refuse_unless_run_readable(request, run: PlanRun):
-    """None when the user may see the run; else a login redirect (anonymous) or a 403."""
-    try:
-        check_can_view_run(request.user, run)
-    except PermissionDenied:
-        if not request.user.is_authenticated:
-            return redirect_to_login(request.get_full_path())
-        raise
-    return None

@@ -9,10 +9,9 @@ from django.core.management import call_command
 from django.urls import reverse
 
 from roboearth_web.jobs.models import Job
-from roboearth_web.jobs.services import job_create
 from roboearth_web.knowledge.services import document_import, revision_create
 from roboearth_web.planning.models import PlanRun
-from roboearth_web.planning.services import PlanRequestError, plan_run_create
+from roboearth_web.planning.services import PlanRequestError, plan_job_create, plan_run_create
 
 REPO = Path(__file__).resolve().parents[2]
 KB = "http://roboearth-deliberation.org/kb/"
@@ -132,9 +131,7 @@ def test_bad_plan_request_keeps_the_input_and_says_why(paper_kb, owner, client):
 
 def test_plan_as_background_job(paper_kb, owner, django_capture_on_commit_callbacks):
     with django_capture_on_commit_callbacks(execute=True):
-        job = job_create(
-            kind="plan", user=owner, params={"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF}
-        )
+        job = plan_job_create(user=owner, task_iri=TASK, robot_iri=COB, environment_iri=WORLD, params=DROP_OFF)
     job.refresh_from_db()
     assert job.status == Job.Status.SUCCEEDED, job.error
     run = PlanRun.objects.get(pk=job.result["plan_run"])

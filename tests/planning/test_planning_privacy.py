@@ -1,7 +1,8 @@
 """Private documents stay private on the planning and job pages: a robot or map described in a private
 document is named only to those who may read it, nobody plans with knowledge they may not read, a plan
 run (its domain, problem and CRAM plan are made from the documents it read) is shown only to those who
-may read all of them, and only who started a job (or staff) may cancel it."""
+may read all of them (to others it does not exist: 404), jobs follow the same rules as the runs they
+belong to, and only who started a job (or staff) may cancel it."""
 
 import pytest
 from django.contrib.auth import get_user_model
@@ -37,6 +38,16 @@ def paper_kb(paper_documents):
     return docs
 
 
+def _plan(robot: str, user) -> PlanRun:
+    return plan_run_create(
+        task_iri=TASK,
+        robot_iri=robot,
+        environment_iri=WORLD,
+        params={"toLocation": KB + "paper-world.owl#bed1-top"},
+        user=user,
+    )
+
+
 def test_recipe_page_names_private_robots_only_to_their_readers(client, paper_kb, owner, stranger):
     url = reverse("planning:recipe", args=["transport-drink"])
     for who in (None, stranger):
@@ -68,7 +79,10 @@ def test_nobody_plans_with_a_private_robot_they_may_not_read(client, paper_kb, s
             {"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF, **extra},
         )
         assert response.status_code == 400
-        assert b"private document" in response.content and b"cob3-4" in response.content
+        # the refusal says why without naming the private document (its slug is not in the text)
+        assert response.context["error"] == (
+            f"{COB} is defined only in 1 document(s) you may not read; ask their owners for a viewer role"
+        )
         assert COB.encode() in response.content  # the input is kept
     assert PlanRun.objects.count() == 0 and Job.objects.count() == 0
 
@@ -84,20 +98,8 @@ def test_a_viewer_of_the_private_robot_may_plan_with_it(client, paper_kb, owner,
 
 
 def test_a_run_made_from_a_private_document_is_shown_only_to_its_readers(client, paper_kb, owner, stranger):
-    private_run = plan_run_create(
-        task_iri=TASK,
-        robot_iri=COB,
-        environment_iri=WORLD,
-        params={"toLocation": KB + "paper-world.owl#bed1-top"},
-        user=owner,
-    )
-    public_run = plan_run_create(
-        task_iri=TASK,
-        robot_iri=AMIGO,
-        environment_iri=WORLD,
-        params={"toLocation": KB + "paper-world.owl#bed1-top"},
-        user=owner,
-    )
+    private_run = _plan(COB, owner)
+    public_run = _plan(AMIGO, owner)
     sim = SimulationRun.objects.create(
         plan_run=private_run, success=True, report={"steps": []}, replay_html="<!DOCTYPE html><title>replay</title>"
     )
@@ -109,16 +111,22 @@ def test_a_run_made_from_a_private_document_is_shown_only_to_its_readers(client,
         reverse("planning:simulation-replay", args=[sim.pk]),
     ]
 
-    for url in pages:  # anonymous: to the login page, as for the private document itself
-        response = client.get(url)
-        assert response.status_code == 302 and response["Location"].startswith(reverse("login")), url
+    missing = PlanRun.objects.order_by("-pk").first().pk + 100
+    for url in pages:  # anonymous: as if there were no such run (whether a private one exists is not told)
+        assert client.get(url).status_code == 404, url
     listing = client.get(reverse("planning:run-list"))
     assert [run.pk for run in listing.context["runs"]] == [public_run.pk]
 
     client.force_login(stranger)
     for url in pages:
-        assert client.get(url).status_code == 403, url
-    assert client.post(reverse("planning:run-simulate", args=[private_run.pk])).status_code == 403
+        response = client.get(url)
+        assert response.status_code == 404, url
+        assert b"cob3-4" not in response.content, url
+    hidden = client.get(reverse("planning:run-detail", args=[private_run.pk]))
+    absent = client.get(reverse("planning:run-detail", args=[missing]))
+    assert hidden.context["exception"] == f"There is no plan run {private_run.pk} that you may see."
+    assert absent.context["exception"] == f"There is no plan run {missing} that you may see."  # the same answer
+    assert client.post(reverse("planning:run-simulate", args=[private_run.pk])).status_code == 404
     assert Job.objects.count() == 0
     assert client.get(reverse("planning:run-detail", args=[public_run.pk])).status_code == 200
     assert [run.pk for run in client.get(reverse("planning:run-list")).context["runs"]] == [public_run.pk]
@@ -143,11 +151,14 @@ def test_anonymous_visitor_of_a_private_recipe_is_sent_to_login(client, paper_kb
     assert client.get(url).status_code == 403
 
 
-def test_only_who_started_a_job_or_staff_may_cancel_it(client, owner, stranger):
-    job = Job.objects.create(kind="plan", params={"task": TASK, "robot": AMIGO, "environment": WORLD}, created_by=owner)
+PUBLIC_KNOWLEDGE = ["amigo", "htn-cob3-4", "htn-common", "paper-world", "transport-drink"]
+
+
+def test_only_who_started_a_job_or_staff_may_cancel_it(client, paper_kb, owner, stranger):
+    job = Job.objects.create(kind="plan", params={"task": TASK}, documents=PUBLIC_KNOWLEDGE, created_by=owner)
     client.force_login(stranger)
     page = client.get(reverse("jobs:detail", args=[job.pk]))
-    assert page.status_code == 200 and b"Cancel</button>" not in page.content
+    assert page.status_code == 200 and b"Cancel</button>" not in page.content  # a job on public knowledge
     assert client.post(reverse("jobs:cancel", args=[job.pk])).status_code == 403
     job.refresh_from_db()
     assert job.status == Job.Status.QUEUED and not job.cancel_requested
@@ -158,13 +169,60 @@ def test_only_who_started_a_job_or_staff_may_cancel_it(client, owner, stranger):
     job.refresh_from_db()
     assert job.status == Job.Status.CANCELLED
 
-    other = Job.objects.create(kind="plan", params={}, created_by=owner)
+    other = Job.objects.create(kind="plan", params={}, documents=PUBLIC_KNOWLEDGE, created_by=owner)
     stranger.is_staff = True
     stranger.save(update_fields=["is_staff"])
     client.force_login(stranger)
     assert client.post(reverse("jobs:cancel", args=[other.pk])).status_code == 302
     other.refresh_from_db()
     assert other.status == Job.Status.CANCELLED
+
+
+def test_jobs_follow_the_read_rules_of_the_runs_they_belong_to(client, paper_kb, owner, stranger):
+    """A simulation of a run made from the private Care-O-bot: nobody who may not read the run learns
+    that the job exists, who ran it, its progress or its result; host and pid are for staff."""
+    private_run = _plan(COB, owner)
+    private = Job.objects.create(
+        kind="simulate",
+        params={"plan_run": private_run.pk},
+        documents=sorted(r["slug"] for r in private_run.revisions),
+        created_by=owner,
+        status=Job.Status.RUNNING,
+        worker="worker-7:4242",
+        progress_message="step 3 of 14",
+    )
+    public = Job.objects.create(kind="plan", documents=PUBLIC_KNOWLEDGE, created_by=owner, worker="worker-7:4243")
+    own_text = Job.objects.create(kind="owl.validate", params={"source": "..."}, created_by=owner)
+    assert "cob3-4" in private.documents
+
+    def seen(who) -> tuple[set[int], int]:
+        if who is None:
+            client.logout()
+        else:
+            client.force_login(who)
+        listed = {j["id"] for j in client.get(reverse("jobs:dashboard-json")).json()["jobs"]}
+        return listed, client.get(reverse("jobs:detail", args=[private.pk])).status_code
+
+    assert seen(None) == ({public.pk}, 404)
+    assert seen(stranger) == ({public.pk}, 404)
+    assert seen(owner) == ({private.pk, public.pk, own_text.pk}, 200)
+    client.logout()
+    page = client.get(reverse("jobs:dashboard"))
+    assert b"step 3 of 14" not in page.content and b"worker-7" not in page.content
+    refusal = client.get(reverse("jobs:detail", args=[private.pk]))
+    assert b"cob3-4" not in refusal.content and b"simulate" not in refusal.content
+    assert client.get(reverse("jobs:detail", args=[own_text.pk])).status_code == 404  # someone's own OWL text
+
+    client.force_login(owner)  # not staff: no host and pid
+    detail = client.get(reverse("jobs:detail", args=[private.pk]), HTTP_ACCEPT="application/json").json()
+    assert detail["progress_message"] == "step 3 of 14" and "worker" not in detail
+    assert b"worker-7" not in client.get(reverse("jobs:dashboard")).content
+    ops = get_user_model().objects.create_user("ops", password="pw-ops-1", is_staff=True)
+    DocumentRole.objects.create(document=paper_kb["cob3-4"], user=ops, role="viewer", granted_by=owner)
+    client.force_login(ops)
+    detail = client.get(reverse("jobs:detail", args=[private.pk]), HTTP_ACCEPT="application/json").json()
+    assert detail["worker"] == "worker-7:4242"
+    assert b"worker-7:4243" in client.get(reverse("jobs:dashboard")).content
 
 
 PRIVATE_ANNOTATION = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
@@ -207,23 +265,32 @@ def test_background_plan_runs_belong_to_who_asked(client, paper_kb, owner, djang
             reverse("planning:run-create"),
             {"task": TASK, "robot": COB, "environment": WORLD, "params": DROP_OFF, "background": "1"},
         )
-    assert response.status_code == 302
     job = Job.objects.get(kind="plan")
+    assert response["Location"] == reverse("jobs:detail", args=[job.pk])
     assert job.status == Job.Status.SUCCEEDED, job.error
-    assert PlanRun.objects.get(pk=job.result["plan_run"]).created_by == owner
+    run = PlanRun.objects.get(pk=job.result["plan_run"])
+    assert run.created_by == owner
+    assert sorted(job.documents) == sorted(r["slug"] for r in run.revisions)  # the job reads what the run names
+    assert [[r["slug"], r["role"]] for r in run.revisions[:3]] == [
+        ["transport-drink", "task"],
+        ["cob3-4", "robot"],
+        ["paper-world", "environment"],
+    ]
 
 
-def test_a_bugs_traceback_is_shown_to_staff_only(client, owner, stranger):
+def test_a_bugs_traceback_is_shown_to_staff_only(client, paper_kb, owner, stranger):
     job = Job.objects.create(
         kind="plan",
         status=Job.Status.FAILED,
         created_by=owner,
+        documents=PUBLIC_KNOWLEDGE,
         error='internal error:\nTraceback (most recent call last):\n  File "/srv/app/x.py"',
     )
     client.force_login(stranger)
     page = client.get(reverse("jobs:detail", args=[job.pk]))
     assert b"Traceback" not in page.content and b"internal error" in page.content
     listing = client.get(reverse("jobs:dashboard-json")).json()
+    assert [j["id"] for j in listing["jobs"]] == [job.pk]
     assert all("Traceback" not in j["error"] for j in listing["jobs"])
     staff = get_user_model().objects.create_user("ops", password="pw-ops-1", is_staff=True)
     client.force_login(staff)

@@ -1,5 +1,5 @@
 """python manage.py plan --task IRI --robot IRI --environment IRI [--param property=IRI ...]
-[--json] [--cpl-out FILE] [--shop-out DIR]: the deliberation pipeline on the knowledge base's
+[--use ROLE=SLUG ...] [--json] [--cpl-out FILE] [--shop-out DIR]: the deliberation pipeline on the knowledge base's
 documents (their current revisions, which the stored plan run records)."""
 
 import json
@@ -8,7 +8,7 @@ from pathlib import Path
 from django.core.management.base import BaseCommand, CommandError
 
 from planner.deliberation.parameters import ParameterSyntaxError, parse_assignments
-from roboearth_web.planning.services import PlanRequestError, plan_run_create
+from roboearth_web.planning.services import PlanRequestError, parse_use, plan_run_create
 
 
 class Command(BaseCommand):
@@ -25,6 +25,14 @@ class Command(BaseCommand):
             metavar="PROPERTY=IRI",
             help="bind a recipe parameter, e.g. knowrob:objectActedOn=world:coke1",
         )
+        parser.add_argument(
+            "--use",
+            action="append",
+            default=[],
+            metavar="ROLE=SLUG",
+            help="the document to read for a role when several define its IRI (task, robot, environment), "
+            "or annotation=SLUG (repeatable) to read only those HTN annotation documents",
+        )
         parser.add_argument("--json", action="store_true", help="print the result as JSON")
         parser.add_argument("--cpl-out", type=Path, help="write the CRAM plan to this file")
         parser.add_argument("--shop-out", type=Path, help="write domain.lisp and problem.lisp to this folder")
@@ -36,7 +44,11 @@ class Command(BaseCommand):
             raise CommandError(f"--param: {exc}") from exc
         try:
             run = plan_run_create(
-                task_iri=opts["task"], robot_iri=opts["robot"], environment_iri=opts["environment"], params=params
+                task_iri=opts["task"],
+                robot_iri=opts["robot"],
+                environment_iri=opts["environment"],
+                params=params,
+                use=parse_use(opts["use"]),
             )
         except PlanRequestError as exc:
             raise CommandError(str(exc)) from exc
