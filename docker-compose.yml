@@ -14,7 +14,7 @@ x-app: &app
     DJANGO_CSRF_TRUSTED_ORIGINS: "http://127.0.0.1:8000,http://localhost:8000"
     # Plain HTTP on localhost: cookies without the Secure flag, no HTTPS redirect. Behind TLS set both to 1.
     DJANGO_SECURE_COOKIES: "0"
-    DJANGO_SECURE_SSL_REDIRECT: "0"
+    DJANGO_SSL_REDIRECT: "0"
   volumes:
     - secrets:/run/roboearth
 

@@ -3,16 +3,20 @@
 from django.contrib import admin
 from django.contrib.auth import views as auth_views
 from django.urls import include, path
-from drf_spectacular.views import SpectacularAPIView, SpectacularSwaggerView
+from drf_spectacular.views import SpectacularAPIView, SpectacularSwaggerSplitView
 
 urlpatterns = [
     path("admin/", admin.site.urls),
     path("accounts/login/", auth_views.LoginView.as_view(), name="login"),
     path("accounts/logout/", auth_views.LogoutView.as_view(), name="logout"),
     path("api/schema/", SpectacularAPIView.as_view(), name="api-schema"),
-    path("api/docs/", SpectacularSwaggerView.as_view(url_name="api-schema"), name="api-docs"),
+    # the split view serves Swagger UI's start-up script as a file: no inline script under the CSP
+    path("api/docs/", SpectacularSwaggerSplitView.as_view(url_name="api-schema"), name="api-docs"),
     path("api/", include("roboearth_web.api.urls")),
     path("jobs/", include("roboearth_web.jobs.urls")),
     path("plan/", include("roboearth_web.planning.urls")),
     path("", include("roboearth_web.pages.urls")),
 ]
+
+# JSON for unknown API paths (a slug that is not a slug, a revision that is not a number), pages elsewhere
+handler404 = "roboearth_web.api.views.not_found"

@@ -35,6 +35,77 @@ class DocumentSerializer(serializers.Serializer):
     updated_at = serializers.DateTimeField()
 
 
+# The document list is what robots poll: it is built from one values() query instead of model instances
+# and nested serializers (same output as DocumentSerializer; a test compares them).
+DOCUMENT_LIST_VALUES = (
+    "slug",
+    "kind",
+    "title",
+    "description",
+    "owner__username",
+    "ontology_iri",
+    "is_public",
+    "created_at",
+    "updated_at",
+    "current_revision_id",
+    "current_revision__number",
+    "current_revision__author__username",
+    "current_revision__message",
+    "current_revision__created_at",
+    "current_revision__format",
+    "current_revision__sha256",
+    "current_revision__triple_count",
+    "current_revision__added_count",
+    "current_revision__removed_count",
+    "current_revision__parent__number",
+)
+_DATETIME = serializers.DateTimeField()
+
+
+def document_list_items(rows) -> list[dict]:
+    """``DocumentSerializer(many=True).data`` for rows of ``queryset.values(*DOCUMENT_LIST_VALUES)``."""
+    items = []
+    for row in rows:
+        revision = None
+        if row["current_revision_id"] is not None:
+            revision = {
+                "number": row["current_revision__number"],
+                "author": row["current_revision__author__username"],
+                "message": row["current_revision__message"],
+                "created_at": _DATETIME.to_representation(row["current_revision__created_at"]),
+                "format": row["current_revision__format"],
+                "sha256": row["current_revision__sha256"],
+                "triple_count": row["current_revision__triple_count"],
+                "added_count": row["current_revision__added_count"],
+                "removed_count": row["current_revision__removed_count"],
+                "parent": row["current_revision__parent__number"],
+            }
+        items.append(
+            {
+                "slug": row["slug"],
+                "kind": row["kind"],
+                "title": row["title"],
+                "description": row["description"],
+                "owner": row["owner__username"],
+                "ontology_iri": row["ontology_iri"],
+                "is_public": row["is_public"],
+                "current_revision": revision,
+                "created_at": _DATETIME.to_representation(row["created_at"]),
+                "updated_at": _DATETIME.to_representation(row["updated_at"]),
+            }
+        )
+    return items
+
+
+class DocumentPageSerializer(serializers.Serializer):
+    """One page of the document list (limit/offset pagination)."""
+
+    count = serializers.IntegerField(help_text="documents matching, on all pages")
+    next = serializers.URLField(allow_null=True, help_text="the next page, or null")
+    previous = serializers.URLField(allow_null=True, help_text="the previous page, or null")
+    results = DocumentSerializer(many=True)
+
+
 class ImportLinkSerializer(serializers.Serializer):
     iri = serializers.CharField()
     document = serializers.CharField(
@@ -79,13 +150,14 @@ class RevisionCreateInputSerializer(SourceInputMixin):
     base_revision = serializers.IntegerField(
         allow_null=True,
         help_text=(
-            "the revision number this edit is based on; 409 if it is no longer current. null: replace whatever is current"
+            "the revision number this edit is based on; 409 if it is no longer current. "
+            "null: replace whatever is current"
         ),
     )
 
 
 class RevisionRevertInputSerializer(serializers.Serializer):
-    to_revision = serializers.IntegerField(min_value=1)
+    to_revision = serializers.IntegerField(min_value=1, max_value=2**31 - 1)
     message = serializers.CharField(required=False, allow_null=True, max_length=500)
 
 
@@ -112,3 +184,16 @@ class StaleErrorSerializer(serializers.Serializer):
     detail = serializers.CharField()
     base_revision = serializers.IntegerField(allow_null=True)
     current_revision = serializers.IntegerField(allow_null=True)
+
+
+class TokenSerializer(serializers.Serializer):
+    token = serializers.CharField(help_text='send it as "Authorization: Token <token>"')
+
+
+class DetailSerializer(serializers.Serializer):
+    detail = serializers.CharField()
+
+
+class ThrottledSerializer(serializers.Serializer):
+    detail = serializers.CharField()
+    retry_after = serializers.IntegerField(required=False, help_text="seconds (also in the Retry-After header)")

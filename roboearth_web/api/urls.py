@@ -1,7 +1,6 @@
 """REST API routes (included at /api/). Documents are addressed by slug, revisions by number."""
 
 from django.urls import path
-from rest_framework.authtoken.views import ObtainAuthToken
 
 from . import views
 
@@ -9,7 +8,7 @@ app_name = "api"
 
 urlpatterns = [
     # robots trade a username and password for the token they send as "Authorization: Token <key>"
-    path("auth/token/", ObtainAuthToken.as_view(), name="auth-token"),
+    path("auth/token/", views.TokenApi.as_view(), name="auth-token"),
     path("documents/", views.DocumentListApi.as_view(), name="document-list"),
     path("documents/create/", views.DocumentCreateApi.as_view(), name="document-create"),
     path("documents/<slug:slug>/", views.DocumentDetailApi.as_view(), name="document-detail"),

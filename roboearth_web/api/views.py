@@ -6,10 +6,12 @@ from __future__ import annotations
 from django.conf import settings
 from django.core.exceptions import PermissionDenied as DjangoPermissionDenied
 from django.core.exceptions import RequestDataTooBig
-from django.http import HttpResponse
+from django.http import HttpResponse, JsonResponse
+from django.views.defaults import page_not_found
 from drf_spectacular.types import OpenApiTypes
 from drf_spectacular.utils import OpenApiParameter, OpenApiResponse, extend_schema
 from rest_framework import status
+from rest_framework.authtoken.views import ObtainAuthToken
 from rest_framework.negotiation import BaseContentNegotiation
 from rest_framework.pagination import LimitOffsetPagination
 from rest_framework.parsers import FormParser, JSONParser, MultiPartParser
@@ -29,25 +31,92 @@ from roboearth_web.knowledge.exceptions import (
 from roboearth_web.knowledge.models import KINDS, Document
 
 from .serializers import (
+    DOCUMENT_LIST_VALUES,
+    DetailSerializer,
     DiffSerializer,
     DocumentCreateInputSerializer,
     DocumentDetailSerializer,
+    DocumentPageSerializer,
     DocumentSerializer,
     ErrorSerializer,
     RevisionCreateInputSerializer,
     RevisionRevertInputSerializer,
     RevisionSummarySerializer,
     StaleErrorSerializer,
+    ThrottledSerializer,
+    TokenSerializer,
+    document_list_items,
 )
+from .throttling import AuthTokenThrottle, WriteThrottle
 
-BAD_OWL = OpenApiResponse(ErrorSerializer, description="the source does not parse (line and column given)")
+# Error answers, documented as they are: the knowledge base's typed errors are {"detail", ...} (a parse
+# error adds line and column, a bad value the field); input that fails validation is DRF's map from
+# each field (or "non_field_errors") to its messages.
+_FIELD_MESSAGES = {
+    "type": "object",
+    "description": "validation errors: each field (or non_field_errors) with its messages",
+    "additionalProperties": {"type": "array", "items": {"type": "string"}},
+}
+_KNOWLEDGE_ERROR = {
+    "type": "object",
+    "required": ["detail"],
+    "properties": {
+        "detail": {"type": "string"},
+        "line": {"type": ["integer", "null"]},
+        "column": {"type": ["integer", "null"]},
+        "field": {"type": "string"},
+    },
+}
+BAD_REQUEST = OpenApiResponse(
+    {"oneOf": [_KNOWLEDGE_ERROR, _FIELD_MESSAGES]},
+    description="the source does not parse (line and column given), a value is not acceptable (field given), "
+    "or the input does not validate (messages by field)",
+)
+BAD_VALUE = OpenApiResponse(ErrorSerializer, description="a query parameter is not acceptable (field given)")
 NOT_FOUND = OpenApiResponse(ErrorSerializer, description="no such document or revision")
+FORBIDDEN = OpenApiResponse(
+    DetailSerializer, description="the document is private, or the user may not change it (what to ask for)"
+)
+UNAUTHENTICATED = OpenApiResponse(DetailSerializer, description="no or an invalid token (send Authorization: Token)")
+TOO_LARGE = OpenApiResponse(DetailSerializer, description="the request body is larger than the server accepts")
+THROTTLED = OpenApiResponse(
+    ThrottledSerializer, description="too many requests (or failed logins); the Retry-After header says when to retry"
+)
+READ_ERRORS = {401: UNAUTHENTICATED, 403: FORBIDDEN, 404: NOT_FOUND}
+WRITE_ERRORS = {400: BAD_REQUEST, 401: UNAUTHENTICATED, 403: FORBIDDEN, 404: NOT_FOUND, 413: TOO_LARGE, 429: THROTTLED}
+
+
+def not_found(request, exception=None):
+    """The site's 404 (``handler404``): JSON under /api/ (what a robot parses), the page elsewhere."""
+    if request.path.startswith("/api/"):
+        return JsonResponse({"detail": f"nothing at {request.path}; see /api/schema/ for the endpoints"}, status=404)
+    return page_not_found(request, exception)
+
+
+class TokenApi(ObtainAuthToken):
+    """A robot trades its username and password for the token it sends as ``Authorization: Token <key>``.
+
+    Rate limited per client address; wrong passwords count towards the login lockout (django-axes),
+    which needs Django's own request (DRF's wrapper would hide the lockout from its middleware)."""
+
+    throttle_classes = [AuthTokenThrottle]
+
+    def get_serializer_context(self):
+        return {**super().get_serializer_context(), "request": self.request._request}
+
+    @extend_schema(
+        operation_id="auth_token_create",
+        responses={200: TokenSerializer, 400: OpenApiResponse(_FIELD_MESSAGES), 429: THROTTLED},
+    )
+    def post(self, request, *args, **kwargs):
+        return super().post(request, *args, **kwargs)
 
 
 class KnowledgeApi(APIView):
     """Maps the knowledge base's typed errors to HTTP answers a client can act on."""
 
     permission_classes = [IsAuthenticatedOrReadOnly]
+    throttle_classes = [WriteThrottle]
 
     def handle_exception(self, exc):
         if isinstance(exc, DocumentParseError):
@@ -120,7 +189,7 @@ class DocumentListApi(KnowledgeApi):
             OpenApiParameter("limit", int),
             OpenApiParameter("offset", int),
         ],
-        responses=DocumentSerializer(many=True),
+        responses={200: DocumentPageSerializer, 400: BAD_VALUE, 401: UNAUTHENTICATED},
     )
     def get(self, request):
         kind = request.query_params.get("kind") or None
@@ -128,8 +197,8 @@ class DocumentListApi(KnowledgeApi):
             raise InvalidInputError(f"unknown kind {kind!r}; use one of: {', '.join(KINDS)}", field="kind")
         documents = selectors.document_list(user=request.user, kind=kind, q=request.query_params.get("q"))
         paginator = DocumentPagination()
-        page = paginator.paginate_queryset(documents, request, view=self)
-        return paginator.get_paginated_response(DocumentSerializer(page, many=True).data)
+        page = paginator.paginate_queryset(documents.values(*DOCUMENT_LIST_VALUES), request, view=self)
+        return paginator.get_paginated_response(document_list_items(page))
 
 
 class DocumentCreateApi(KnowledgeApi):
@@ -139,7 +208,7 @@ class DocumentCreateApi(KnowledgeApi):
     @extend_schema(
         operation_id="documents_create",
         request=DocumentCreateInputSerializer,
-        responses={201: DocumentSerializer, 400: BAD_OWL},
+        responses={201: DocumentSerializer} | WRITE_ERRORS,
     )
     def post(self, request):
         serializer = DocumentCreateInputSerializer(data=request.data)
@@ -162,7 +231,7 @@ class DocumentCreateApi(KnowledgeApi):
 
 
 class DocumentDetailApi(KnowledgeApi):
-    @extend_schema(operation_id="documents_retrieve", responses={200: DocumentDetailSerializer, 404: NOT_FOUND})
+    @extend_schema(operation_id="documents_retrieve", responses={200: DocumentDetailSerializer} | READ_ERRORS)
     def get(self, request, slug: str):
         document = self.visible_document(request, slug)
         imports = []
@@ -178,7 +247,7 @@ class DocumentDetailApi(KnowledgeApi):
 
 
 class RevisionListApi(KnowledgeApi):
-    @extend_schema(operation_id="revisions_list", responses={200: RevisionSummarySerializer(many=True), 404: NOT_FOUND})
+    @extend_schema(operation_id="revisions_list", responses={200: RevisionSummarySerializer(many=True)} | READ_ERRORS)
     def get(self, request, slug: str):
         document = self.visible_document(request, slug)
         return Response(RevisionSummarySerializer(selectors.revision_list(document=document), many=True).data)
@@ -191,11 +260,9 @@ class RevisionCreateApi(KnowledgeApi):
     @extend_schema(
         operation_id="revisions_create",
         request=RevisionCreateInputSerializer,
-        responses={
-            201: RevisionSummarySerializer,
-            400: BAD_OWL,
-            409: OpenApiResponse(StaleErrorSerializer, description="the base revision is stale"),
-        },
+        responses={201: RevisionSummarySerializer}
+        | WRITE_ERRORS
+        | {409: OpenApiResponse(StaleErrorSerializer, description="the base revision is stale")},
     )
     def post(self, request, slug: str):
         document = self.visible_document(request, slug)
@@ -219,7 +286,7 @@ class RevisionRevertApi(KnowledgeApi):
     @extend_schema(
         operation_id="revisions_revert",
         request=RevisionRevertInputSerializer,
-        responses={201: RevisionSummarySerializer, 404: NOT_FOUND},
+        responses={201: RevisionSummarySerializer} | WRITE_ERRORS,
     )
     def post(self, request, slug: str):
         document = self.visible_document(request, slug)
@@ -235,7 +302,7 @@ class RevisionRevertApi(KnowledgeApi):
 
 
 class RevisionDetailApi(KnowledgeApi):
-    @extend_schema(operation_id="revisions_retrieve", responses={200: RevisionSummarySerializer, 404: NOT_FOUND})
+    @extend_schema(operation_id="revisions_retrieve", responses={200: RevisionSummarySerializer} | READ_ERRORS)
     def get(self, request, slug: str, number: int):
         document = self.visible_document(request, slug)
         return Response(RevisionSummarySerializer(selectors.revision_get(document=document, number=number)).data)
@@ -284,7 +351,7 @@ class RevisionSourceApi(KnowledgeApi):
                 description="overrides Accept; default: the format it was uploaded in",
             )
         ],
-        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND},
+        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {400: BAD_VALUE} | READ_ERRORS,
     )
     def get(self, request, slug: str, number: int | None = None):
         document = self.visible_document(request, slug)
@@ -312,7 +379,7 @@ class DocumentDiffApi(KnowledgeApi):
     @extend_schema(
         operation_id="documents_diff",
         parameters=[OpenApiParameter("from", int, required=True), OpenApiParameter("to", int, required=True)],
-        responses={200: DiffSerializer, 404: NOT_FOUND},
+        responses={200: DiffSerializer, 400: BAD_VALUE} | READ_ERRORS,
     )
     def get(self, request, slug: str):
         document = self.visible_document(request, slug)
@@ -352,7 +419,7 @@ class DocumentSourceApi(RevisionSourceApi):
                 description="overrides Accept; default: the format it was uploaded in",
             )
         ],
-        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {404: NOT_FOUND},
+        responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {400: BAD_VALUE} | READ_ERRORS,
     )
     def get(self, request, slug: str):
         return super().get(request, slug)

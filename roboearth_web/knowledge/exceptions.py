@@ -33,6 +33,19 @@ class SlugTakenError(InvalidInputError):
         )
 
 
+class UnchangedSourceError(InvalidInputError):
+    """A new revision would be identical to the current one (same bytes, same format): nothing stored."""
+
+    def __init__(self, document, current) -> None:
+        self.document = document
+        self.current = current
+        super().__init__(
+            f"the source is identical to revision {current.number} of {document.slug!r}, the current one; "
+            "there is nothing to save",
+            field="source",
+        )
+
+
 class DocumentParseError(KnowledgeBaseError):
     """The source did not parse; nothing was stored. Wraps the OwlParseError with line/column."""
 

@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-import functools
-
 from django.db.models import Exists, OuterRef, Q, QuerySet
 
 from planner.owl.diff import GraphDiff, graph_diff
 from planner.owl.formats import RdfFormat, SerializationError, format_named, serialize_graph
-from planner.owl.imports import resolve_import
 from planner.owl.summary import OntologySummary, summarize
 
+from . import derived
 from .exceptions import InvalidInputError, RevisionNotFoundError
-from .models import DefinedEntity, DiscussionThread, Document, DocumentRole, Revision
-from .services import import_targets, revision_graph, source_parse
+from .models import DefinedEntity, DiscussionThread, Document, DocumentRole, OntologyImport, Revision
+from .services import revision_graph, source_parse
+
+# What a list shows of a revision: never its source or its stored diff (they can be megabytes each).
+_REVISION_TEXT = ("source", "added_triples", "removed_triples")
 
 
 def document_list(*, user, kind: str | None = None, q: str | None = None) -> QuerySet[Document]:
@@ -21,9 +22,16 @@ def document_list(*, user, kind: str | None = None, q: str | None = None) -> Que
 
     ``q`` matches (case-insensitively, as a substring) the title, slug, description, ontology IRI,
     and the IRIs and rdfs:labels of the classes, individuals and properties the current revision
-    defines.
+    defines. A fixed number of queries whatever the page size; no source is loaded.
     """
-    documents = Document.objects.select_related("owner", "current_revision")
+    if q and "\x00" in q:
+        raise InvalidInputError("the search text contains a NUL character (%00); remove it", field="q")
+    documents = Document.objects.select_related(
+        "owner", "current_revision", "current_revision__author", "current_revision__parent"
+    ).defer(
+        *(f"current_revision__{field}" for field in _REVISION_TEXT),
+        *(f"current_revision__parent__{field}" for field in _REVISION_TEXT),
+    )
     if not (user is not None and user.is_authenticated and user.is_superuser):
         visible = Q(is_public=True)
         if user is not None and user.is_authenticated:
@@ -48,7 +56,10 @@ def document_list(*, user, kind: str | None = None, q: str | None = None) -> Que
 
 def document_get(*, slug: str) -> Document:
     """The document called ``slug`` (raises Document.DoesNotExist)."""
-    return Document.objects.select_related("owner", "current_revision").get(slug=slug)
+    document = Document.objects.select_related("owner", "current_revision").get(slug=slug)
+    if document.current_revision is not None:
+        document.current_revision.document = document  # its slug without another query
+    return document
 
 
 def revision_list(*, document: Document) -> QuerySet[Revision]:
@@ -61,21 +72,63 @@ def revision_list(*, document: Document) -> QuerySet[Revision]:
 
 
 def revision_get(*, document: Document, number: int) -> Revision:
+    if not 0 < number < 2**31:  # no such revision; and a database integer could not even hold it
+        raise RevisionNotFoundError(document, number)
     revision = Revision.objects.filter(document=document, number=number).select_related("author", "parent").first()
     if revision is None:
         raise RevisionNotFoundError(document, number)
+    revision.document = document
     return revision
 
 
 def document_imports(*, revision: Revision) -> list[tuple[str, Document | None]]:
-    """The revision's owl:imports, each with the document it resolves to now (None: not in the KB)."""
-    targets = [t for t in import_targets() if t.key != revision.document_id]
-    resolved = []
-    for item in revision.imports.all():
-        target, _ = resolve_import(item.iri, targets)
-        resolved.append((item.iri, target.key if target else None))
-    documents = Document.objects.in_bulk([pk for _, pk in resolved if pk is not None])
-    return [(iri, documents.get(pk) if pk is not None else None) for iri, pk in resolved]
+    """The revision's owl:imports, each with the document it resolves to (None: not in the KB).
+
+    The resolution is the one stored on write (and kept true by the services when an imported
+    document arrives, changes or goes); reading never resolves again. One query.
+    """
+    items = revision.imports.select_related("resolved_document").order_by("iri", "pk")
+    return [(item.iri, item.resolved_document) for item in items]
+
+
+def import_closure(documents: list[Document], *, with_source: bool = True) -> list[Revision]:
+    """Current revisions of ``documents`` and of everything they import, transitively, in a stable
+    order: the given documents first, then their imports breadth first (each import list in
+    ``document_imports`` order). One query for the given documents' revisions and one per level of
+    imports, whatever the number of documents; every revision has its ``document`` set.
+    ``with_source=False`` leaves the sources unread (loaded on first use, one query each): for callers
+    that look at revisions' numbers and digests and derive from the sources only on a cache miss."""
+    text = () if with_source else _REVISION_TEXT
+    revisions: dict[int, Revision] = {}  # by document id, in closure order
+    level: list[Revision] = []
+    wanted = [d for d in dict.fromkeys(documents) if d.current_revision_id]
+    loaded = Revision.objects.defer(*text).in_bulk([d.current_revision_id for d in wanted])
+    for document in wanted:
+        revision = loaded.get(document.current_revision_id)
+        if revision is not None and document.pk not in revisions:
+            revision.document = document
+            revisions[document.pk] = revision
+            level.append(revision)
+    while level:
+        by_revision: dict[int, list[Document]] = {}
+        imports = (
+            OntologyImport.objects.filter(revision_id__in=[r.pk for r in level], resolved_document__isnull=False)
+            .select_related("resolved_document__current_revision")
+            .defer(*(f"resolved_document__current_revision__{field}" for field in text))
+            .order_by("revision_id", "iri", "pk")
+        )
+        for item in imports:
+            by_revision.setdefault(item.revision_id, []).append(item.resolved_document)
+        next_level = []
+        for revision in level:
+            for target in by_revision.get(revision.pk, []):
+                if target.pk in revisions or target.current_revision is None:
+                    continue
+                target.current_revision.document = target
+                revisions[target.pk] = target.current_revision
+                next_level.append(target.current_revision)
+        level = next_level
+    return list(revisions.values())
 
 
 def document_imported_by(*, document: Document) -> QuerySet[Document]:
@@ -84,13 +137,12 @@ def document_imported_by(*, document: Document) -> QuerySet[Document]:
 
 
 def revision_summary(*, revision: Revision) -> OntologySummary:
-    """Ontology IRI, imports, classes, individuals, properties and labels of a revision."""
-    return _summary(revision.pk, revision.sha256)
-
-
-@functools.lru_cache(maxsize=64)
-def _summary(revision_pk: int, sha256: str) -> OntologySummary:  # sha256: part of the cache key
-    return summarize(revision_graph(Revision.objects.select_related("document").get(pk=revision_pk)))
+    """Ontology IRI, imports, classes, individuals, properties and labels of a revision (computed once
+    per revision content, see ``derived``)."""
+    slug = revision.document.slug
+    return derived.cached(
+        "summary", derived.revision_key(revision, slug=slug), lambda: summarize(revision_graph(revision, slug=slug))
+    )
 
 
 def revision_diff(*, document: Document, from_number: int, to_number: int) -> GraphDiff:
@@ -98,8 +150,8 @@ def revision_diff(*, document: Document, from_number: int, to_number: int) -> Gr
     old = revision_get(document=document, number=from_number)
     new = revision_get(document=document, number=to_number)
     return graph_diff(
-        revision_graph(old),
-        revision_graph(new),
+        revision_graph(old, slug=document.slug),
+        revision_graph(new, slug=document.slug),
         old_text=old.source,
         new_text=new.source,
         old_name=f"{document.slug}@{from_number}",
@@ -129,12 +181,15 @@ def revision_serialize(*, revision: Revision, format: str | RdfFormat) -> tuple[
     except ValueError as exc:
         raise InvalidInputError(str(exc), field="format") from None
     if fmt.name == revision.format:
-        data = revision.source_bytes
-    else:
-        try:
-            data = serialize_graph(revision_graph(revision), fmt)
-        except SerializationError as exc:
-            raise InvalidInputError(str(exc), field="format") from None
+        return revision.source_bytes, fmt.content_type
+    try:
+        data = derived.cached(
+            f"serialized:{fmt.name}",
+            derived.revision_key(revision),
+            lambda: serialize_graph(revision_graph(revision), fmt),
+        )
+    except SerializationError as exc:
+        raise InvalidInputError(str(exc), field="format") from None
     return data, fmt.content_type
 
 

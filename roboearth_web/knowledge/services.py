@@ -6,7 +6,6 @@ so a parse error leaves the database untouched.
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import re
 from dataclasses import dataclass
@@ -19,15 +18,23 @@ from django.db import IntegrityError, transaction
 from django.db.models import Q
 from django.utils.text import slugify
 
+from planner.owl.cache import parse_cached
 from planner.owl.diff import graph_diff
 from planner.owl.formats import format_named, guess_format
 from planner.owl.imports import ImportTarget, normalize_iri, resolve_import
 from planner.owl.imports import file_name as iri_file_name
 from planner.owl.kinds import guess_kind
-from planner.owl.parsing import OwlParseError, parse_rdf
+from planner.owl.parsing import OwlParseError
 from planner.owl.summary import OntologySummary, summarize
 
-from .exceptions import DocumentParseError, InvalidInputError, RevisionNotFoundError, SlugTakenError, StaleRevisionError
+from .exceptions import (
+    DocumentParseError,
+    InvalidInputError,
+    RevisionNotFoundError,
+    SlugTakenError,
+    StaleRevisionError,
+    UnchangedSourceError,
+)
 from .models import (
     KINDS,
     ROLES,
@@ -39,6 +46,7 @@ from .models import (
     OntologyImport,
     Revision,
 )
+
 # re-exported: callers ask the knowledge base's services, the rules live in permissions.py
 from .permissions import (  # noqa: F401
     can_admin,
@@ -108,16 +116,29 @@ def source_parse(
             raise InvalidInputError(str(exc), field="format") from None
     else:
         fmt = guess_format(raw, name)
-    try:
-        graph = parse_rdf(
-            raw,
-            format=fmt,
-            source=name,
-            base_iri=document_base_iri(slug),
-            max_bytes=getattr(settings, "KB_MAX_UPLOAD_BYTES", None),
+    max_bytes = getattr(settings, "KB_MAX_UPLOAD_BYTES", None)
+    if max_bytes is not None and len(raw) > max_bytes:
+        raise DocumentParseError(
+            OwlParseError(
+                f"the document is {len(raw):,} bytes; the upload limit is {max_bytes:,} bytes "
+                "(KB_MAX_UPLOAD_BYTES). Split it into several documents linked by owl:imports.",
+                source=name,
+            )
         )
+    try:
+        # the one cached parse: reading this revision later (pages, API, planning) reuses this graph
+        graph = parse_cached(raw, format=fmt, base_iri=document_base_iri(slug), source_name=name)
     except OwlParseError as exc:
         raise DocumentParseError(exc) from None
+    max_triples = getattr(settings, "KB_MAX_TRIPLES", None)
+    if max_triples is not None and len(graph) > max_triples:
+        raise DocumentParseError(
+            OwlParseError(
+                f"the document has {len(graph):,} triples; the limit is {max_triples:,} triples "
+                "(KB_MAX_TRIPLES). Split it into several documents linked by owl:imports.",
+                source=name,
+            )
+        )
     return ParsedSource(
         text=text,
         encoding=encoding,
@@ -128,19 +149,15 @@ def source_parse(
     )
 
 
-def revision_graph(revision: Revision) -> rdflib.Graph:
-    """A stored revision's graph (its source was validated when stored).
-
-    Revisions are immutable, so graphs are cached by content; callers must not modify them.
-    """
-    return _cached_graph(revision.sha256, revision.format, revision.document.slug, revision.pk)
-
-
-@functools.lru_cache(maxsize=16)
-def _cached_graph(sha256: str, format: str, slug: str, revision_pk: int) -> rdflib.Graph:
-    revision = Revision.objects.get(pk=revision_pk)
-    return parse_rdf(
-        revision.source_bytes, format=format, source=f"{slug}@{revision.number}", base_iri=document_base_iri(slug)
+def revision_graph(revision: Revision, *, slug: str | None = None) -> rdflib.Graph:
+    """A stored revision's graph, through the one cached parse (its source was validated when stored,
+    and that parse is the one reused here). The graph is shared: callers must not modify it."""
+    slug = slug or revision.document.slug
+    return parse_cached(
+        revision.source_bytes,
+        format=revision.format,
+        base_iri=document_base_iri(slug),
+        source_name=f"{slug}@{revision.number}",
     )
 
 
@@ -255,13 +272,15 @@ def _revision_create(
         current = locked.current_revision
         if base_revision_number is not None and (current is None or current.number != base_revision_number):
             raise StaleRevisionError(locked, base_revision_number, current)
+        if current is not None and current.sha256 == parsed.sha256 and current.format == parsed.format:
+            raise UnchangedSourceError(locked, current)
         revision = _revision_store(
             document=locked,
             author=author,
             parsed=parsed,
             message=message,
             parent=current,
-            parent_graph=revision_graph(current) if current else None,
+            parent_graph=revision_graph(current, slug=locked.slug) if current else None,
         )
     document.refresh_from_db()
     return revision
@@ -307,7 +326,10 @@ def document_update(
     if is_public is not None:
         check_can_admin(user, document)
         document.is_public = is_public
+    kind_changed = kind is not None and Document.objects.filter(pk=document.pk).exclude(kind=kind).exists()
     document.save()
+    if kind_changed:  # supporting ontologies are preferred when an import could mean several documents
+        _reresolve_imports_for(document)
     return document
 
 
@@ -372,23 +394,29 @@ def _resolved_import(revision: Revision, iri: str, targets: list[ImportTarget], 
     )
 
 
-def _reresolve_imports_for(document: Document, targets: list[ImportTarget]) -> None:
-    """Imports stored before ``document`` existed (or changed its IRI) may now mean it."""
-    if not document.ontology_iri:
-        return
-    stem = normalize_iri(document.ontology_iri)
-    candidates = (
-        OntologyImport.objects.filter(
-            Q(iri__startswith=stem) | (Q(iri__iendswith=document.file_name) if document.file_name else Q(pk__in=[])),
-        )
-        .exclude(revision__document=document)
-        .select_related("revision")
-    )
+def _reresolve_imports_for(document: Document, targets: list[ImportTarget] | None = None) -> None:
+    """Keep the stored resolution of other documents' imports true after ``document`` arrived, changed
+    its ontology IRI or its kind (the preference order), or went away: the imports that may mean it
+    now, and those that meant it before, are resolved again. Reads never resolve; they trust this."""
+    if targets is None:
+        targets = import_targets()
+    meant_it = Q(resolved_document_id=document.pk) if document.pk else Q(pk__in=[])
+    may_mean_it = Q(pk__in=[])
+    if document.ontology_iri:
+        may_mean_it = Q(iri__startswith=normalize_iri(document.ontology_iri))
+        if document.file_name:
+            may_mean_it |= Q(iri__iendswith=document.file_name)
+    candidates = OntologyImport.objects.filter(meant_it | may_mean_it).select_related("revision")
     for item in candidates:
         target, how = resolve_import(item.iri, [t for t in targets if t.key != item.revision.document_id])
         new_id = target.key if target else None
         if new_id != item.resolved_document_id or how != item.resolved_by:
             OntologyImport.objects.filter(pk=item.pk).update(resolved_document_id=new_id, resolved_by=how)
+
+
+def imports_reresolve_after_delete(document: Document) -> None:
+    """After ``document`` was deleted (the admin can): imports that meant it may now mean another."""
+    _reresolve_imports_for(document)
 
 
 # --------------------------------------------------------------------------------------------
@@ -453,6 +481,7 @@ def document_import(
             check_can_edit(owner, existing)
             existing.kind = kind
             existing.save(update_fields=["kind", "updated_at"])
+            _reresolve_imports_for(existing)
         return ImportResult(existing, current, created=False, changed=False)
     check_can_edit(owner, existing)
     revision = _revision_create(
@@ -466,6 +495,7 @@ def document_import(
     if relabel:  # the kind asked for holds for a changed file as for an unchanged one
         existing.kind = kind
         existing.save(update_fields=["kind", "updated_at"])
+        _reresolve_imports_for(existing)
     return ImportResult(existing, revision, created=False, changed=True)
 
 

@@ -3,13 +3,13 @@
 Highlighting happens on the server with Pygments so the site needs no JavaScript library and works
 offline. Pygments handles the 400 KB KnowRob file in well under 0.1 s, but the resulting markup is
 several times the source's size; above ``KB_HIGHLIGHT_MAX_BYTES`` (settings, default 512 KiB) the
-source is shown as numbered plain text instead. Revisions are immutable, so the markup of the last
-few sources shown is kept per process (a small LRU: a few megabytes each at most).
+source is shown as numbered plain text instead. The markup is made once per source text and kept in
+Django's cache (``roboearth_web.knowledge.derived``), keyed by the text's sha256.
 """
 
 from __future__ import annotations
 
-import functools
+import hashlib
 from dataclasses import dataclass
 
 from django.conf import settings
@@ -19,6 +19,8 @@ from pygments import highlight
 from pygments.formatters import HtmlFormatter
 from pygments.lexer import Lexer
 from pygments.lexers import JsonLdLexer, TurtleLexer, XmlLexer
+
+from roboearth_web.knowledge import derived
 
 DEFAULT_HIGHLIGHT_MAX_BYTES = 512 * 1024
 CSS_CLASS = "source"
@@ -48,18 +50,19 @@ def highlight_max_bytes() -> int:
 
 def source_highlight(source: str, format: str | None) -> HighlightedSource:
     """Return the source as HTML: coloured by Pygments when small enough, numbered plain text otherwise."""
-    byte_count = len(source.encode("utf-8"))
+    encoded = source.encode("utf-8")
+    byte_count = len(encoded)
     line_count = source.count("\n") + (0 if source.endswith("\n") or not source else 1)
     lexer_format = (format or "").lower()
     do_highlight = lexer_format in _LEXERS and byte_count <= highlight_max_bytes()
-    html = _cached_html(source, lexer_format if do_highlight else None)
+    key = f"{hashlib.sha256(encoded).hexdigest()}:{lexer_format if do_highlight else '(plain)'}"
+    html = derived.cached("highlight", key, lambda: _html(source, lexer_format if do_highlight else None))
     return HighlightedSource(
         html=mark_safe(html), highlighted=do_highlight, line_count=line_count, byte_count=byte_count
     )
 
 
-@functools.lru_cache(maxsize=16)
-def _cached_html(source: str, lexer_format: str | None) -> str:
+def _html(source: str, lexer_format: str | None) -> str:
     return _pygments_html(source, _LEXERS[lexer_format]) if lexer_format else _plain_html(source)
 
 

@@ -1,6 +1,7 @@
 """Settings shared by every environment. Configuration comes from environment variables."""
 
 import os
+from datetime import timedelta
 from pathlib import Path
 
 import dj_database_url
@@ -30,6 +31,9 @@ INSTALLED_APPS = [
     "rest_framework",
     "rest_framework.authtoken",
     "drf_spectacular",
+    "drf_spectacular_sidecar",  # Swagger UI served from static files: /api/docs/ works offline, under the CSP
+    "axes",
+    "csp",
     "roboearth_web.knowledge",
     "roboearth_web.jobs",
     "roboearth_web.pages",
@@ -39,6 +43,7 @@ INSTALLED_APPS = [
 
 MIDDLEWARE = [
     "django.middleware.security.SecurityMiddleware",
+    "csp.middleware.CSPMiddleware",
     "django.middleware.gzip.GZipMiddleware",
     "whitenoise.middleware.WhiteNoiseMiddleware",
     "django.contrib.sessions.middleware.SessionMiddleware",
@@ -47,10 +52,30 @@ MIDDLEWARE = [
     "django.contrib.auth.middleware.AuthenticationMiddleware",
     "django.contrib.messages.middleware.MessageMiddleware",
     "django.middleware.clickjacking.XFrameOptionsMiddleware",
+    # last: turns a locked-out login into the 429 answer (with Retry-After)
+    "axes.middleware.AxesMiddleware",
 ]
+
+# django-axes watches every login (the login page, the admin, the API's token endpoint): after
+# AXES_FAILURE_LIMIT wrong passwords for one username from one address, that pair is locked out for
+# AXES_COOLOFF_MINUTES and gets 429 with Retry-After. Attempts are stored in the database, so every
+# web process sees the same count.
+AUTHENTICATION_BACKENDS = [
+    "axes.backends.AxesStandaloneBackend",
+    "django.contrib.auth.backends.ModelBackend",
+]
+AXES_FAILURE_LIMIT = int(os.environ.get("AXES_FAILURE_LIMIT", "5"))
+AXES_COOLOFF_TIME = timedelta(minutes=float(os.environ.get("AXES_COOLOFF_MINUTES", "15")))
+AXES_LOCKOUT_PARAMETERS = [["username", "ip_address"]]
+AXES_RESET_ON_SUCCESS = True
+AXES_HTTP_RESPONSE_CODE = 429
+AXES_LOCKOUT_CALLABLE = "roboearth_web.api.throttling.lockout_response"
+AXES_VERBOSE = False
 
 ROOT_URLCONF = "roboearth_web.urls"
 WSGI_APPLICATION = "roboearth_web.wsgi.application"
+# `manage.py test` runs the pytest suite (roboearth_web/test_runner.py)
+TEST_RUNNER = "roboearth_web.test_runner.PytestTestRunner"
 
 TEMPLATES = [
     {
@@ -99,6 +124,24 @@ LOGOUT_REDIRECT_URL = "/"
 
 # Knowledge base limits.
 KB_MAX_UPLOAD_BYTES = int(os.environ.get("KB_MAX_UPLOAD_BYTES", str(5 * 1024 * 1024)))
+KB_MAX_TRIPLES = int(os.environ.get("KB_MAX_TRIPLES", "500000"))
+
+# Django's cache keeps what the site derives from immutable revisions (summaries, other formats, the
+# rendered parts of document pages, recipe feasibility) and the API's throttle counters: local memory
+# per process by default; DJANGO_CACHE_URL=redis://... shares one between processes.
+_CACHE_URL = os.environ.get("DJANGO_CACHE_URL", "")
+CACHES = {
+    "default": (
+        {"BACKEND": "django.core.cache.backends.redis.RedisCache", "LOCATION": _CACHE_URL}
+        if _CACHE_URL
+        else {
+            "BACKEND": "django.core.cache.backends.locmem.LocMemCache",
+            "LOCATION": "roboearth",
+            "OPTIONS": {"MAX_ENTRIES": 2000},
+        }
+    )
+}
+KB_DERIVED_CACHE_SECONDS = int(os.environ.get("KB_DERIVED_CACHE_SECONDS", str(24 * 3600)))
 DATA_UPLOAD_MAX_MEMORY_SIZE = KB_MAX_UPLOAD_BYTES + 1024 * 1024
 FILE_UPLOAD_MAX_MEMORY_SIZE = KB_MAX_UPLOAD_BYTES + 1024 * 1024
 
@@ -120,9 +163,44 @@ CELERY_TASK_TRACK_STARTED = True
 CELERY_TASK_SERIALIZER = "json"
 CELERY_RESULT_SERIALIZER = "json"
 CELERY_ACCEPT_CONTENT = ["json"]
-CELERY_TASK_TIME_LIMIT = int(os.environ.get("CELERY_TASK_TIME_LIMIT", "900"))
 CELERY_WORKER_HIJACK_ROOT_LOGGER = False
-CELERY_BROKER_CONNECTION_RETRY_ON_STARTUP = True
+# A job is acknowledged when it ends, not when it starts: a worker process killed mid-job gives the job
+# back to the queue (it runs once more, then fails: roboearth_web.jobs.services). One job per process.
+CELERY_TASK_ACKS_LATE = True
+CELERY_TASK_REJECT_ON_WORKER_LOST = True
+CELERY_WORKER_PREFETCH_MULTIPLIER = 1
+# Time limits, enforced by the worker: at the soft limit a job stops with "exceeded the time limit of N s",
+# at the hard limit the worker kills the process running it. JOBS_TIME_LIMITS ("simulate=600,plan=120")
+# lowers the soft limit per kind of job; a job may ask for less still (Job.time_limit).
+CELERY_TASK_TIME_LIMIT = int(os.environ.get("CELERY_TASK_TIME_LIMIT", "900"))
+CELERY_TASK_SOFT_TIME_LIMIT = int(
+    os.environ.get("CELERY_TASK_SOFT_TIME_LIMIT", str(CELERY_TASK_TIME_LIMIT - min(30, CELERY_TASK_TIME_LIMIT // 10)))
+)
+JOBS_TIME_LIMITS = {
+    kind.strip(): int(seconds)
+    for kind, seconds in (
+        item.split("=", 1) for item in os.environ.get("JOBS_TIME_LIMITS", "").split(",") if "=" in item
+    )
+}
+# A running job writes a heartbeat every JOBS_HEARTBEAT_INTERVAL s; one silent for JOBS_HEARTBEAT_TIMEOUT s
+# has lost its worker and is failed (on dashboard reads, at worker start, by `manage.py reap_jobs`).
+JOBS_HEARTBEAT_INTERVAL = float(os.environ.get("JOBS_HEARTBEAT_INTERVAL", "5"))
+JOBS_HEARTBEAT_TIMEOUT = float(os.environ.get("JOBS_HEARTBEAT_TIMEOUT", "60"))
+# An unreachable broker is an answer within 2 s ("the job service is unavailable"), not a 19 s hang:
+# short connect timeouts, one publish retry; results are never awaited (job state lives in our rows).
+CELERY_BROKER_CONNECTION_TIMEOUT = 0.75
+CELERY_BROKER_CONNECTION_RETRY_ON_STARTUP = True  # a worker started before Redis waits for it
+CELERY_TASK_PUBLISH_RETRY = True
+CELERY_TASK_PUBLISH_RETRY_POLICY = {"max_retries": 1, "interval_start": 0.2, "interval_step": 0.2, "interval_max": 0.2}
+CELERY_BROKER_TRANSPORT_OPTIONS = {
+    "socket_connect_timeout": 0.75,
+    "socket_timeout": 10.0,
+    # a delivered job comes back to the queue only after this; longer than any job may run
+    "visibility_timeout": max(3600, 2 * CELERY_TASK_TIME_LIMIT),
+}
+CELERY_REDIS_SOCKET_CONNECT_TIMEOUT = 0.75
+CELERY_REDIS_SOCKET_TIMEOUT = 10.0
+CELERY_RESULT_BACKEND_TRANSPORT_OPTIONS = {"retry_policy": {"max_retries": 1, "interval_start": 0.2}}
 
 REST_FRAMEWORK = {
     "DEFAULT_AUTHENTICATION_CLASSES": [
@@ -133,12 +211,50 @@ REST_FRAMEWORK = {
     "DEFAULT_SCHEMA_CLASS": "drf_spectacular.openapi.AutoSchema",
     "DEFAULT_PAGINATION_CLASS": "rest_framework.pagination.LimitOffsetPagination",
     "PAGE_SIZE": 50,
+    # 429 with Retry-After past these rates (roboearth_web/api/throttling.py): token requests per
+    # client address, writes per user; reads are not throttled.
+    "DEFAULT_THROTTLE_RATES": {
+        "auth-token": os.environ.get("API_THROTTLE_AUTH_TOKEN", "10/minute"),
+        "writes": os.environ.get("API_THROTTLE_WRITES", "120/minute"),
+    },
 }
 SPECTACULAR_SETTINGS = {
     "TITLE": "RoboEarth deliberation API",
     "DESCRIPTION": "Robot knowledge in OWL (recipes, maps, SRDL robots, HTN annotations) and planning jobs.",
     "VERSION": "0.1.0",
     "SERVE_INCLUDE_SCHEMA": False,
+    "SWAGGER_UI_DIST": "SIDECAR",
+    "SWAGGER_UI_FAVICON_HREF": "SIDECAR",
+}
+
+# Content-Security-Policy (django-csp) for every page: scripts, styles and everything else from the
+# site itself only; no inline script or style anywhere (static/js/kb.js does what pages script).
+CONTENT_SECURITY_POLICY = {
+    "DIRECTIVES": {
+        "default-src": ["'self'"],
+        "script-src": ["'self'"],
+        "style-src": ["'self'"],
+        "img-src": ["'self'", "data:"],
+        "font-src": ["'self'"],
+        "connect-src": ["'self'"],
+        "frame-src": ["'self'"],
+        "frame-ancestors": ["'self'"],
+        "object-src": ["'none'"],
+        "base-uri": ["'self'"],
+        "form-action": ["'self'"],
+    }
+}
+# A recorded simulation replay is a self-contained page with meshcat's viewer inline (it is also a file
+# people save). It runs sandboxed -- an opaque origin without cookies or access to the site -- so inline
+# script is allowed for that response alone (planning/views.py, simulation_replay).
+REPLAY_CONTENT_SECURITY_POLICY = {
+    "default-src": ["'none'"],
+    "script-src": ["'unsafe-inline'", "'unsafe-eval'"],
+    "style-src": ["'unsafe-inline'"],
+    "img-src": ["data:", "blob:"],
+    "connect-src": ["data:", "blob:"],
+    "worker-src": ["blob:"],
+    "sandbox": ["allow-scripts"],
 }
 
 LOGGING = {

@@ -45,7 +45,47 @@
     });
   });
 
+  // Job dashboard: refresh status and progress of the listed jobs every two seconds while any is
+  // unfinished (<table data-poll="URL"> with rows <tr data-job="ID">).
+  function pollJobs(table) {
+    fetch(table.getAttribute("data-poll"), {headers: {"Accept": "application/json"}})
+      .then(function (response) { return response.ok ? response.json() : null; })
+      .then(function (data) {
+        if (!data) return;
+        var busy = false;
+        data.jobs.forEach(function (job) {
+          var row = table.querySelector('tr[data-job="' + job.id + '"]');
+          if (!row) return;
+          var status = row.querySelector(".status");
+          status.textContent = job.status;
+          status.className = "status status-" + job.status;
+          var bar = row.querySelector("progress");
+          if (bar) bar.value = job.progress;
+          var message = row.querySelector(".progress span");
+          if (message) message.textContent = job.progress_message;
+          busy = busy || job.status === "queued" || job.status === "running";
+        });
+        if (busy) window.setTimeout(function () { pollJobs(table); }, 2000);
+      })
+      .catch(function () { /* the page still shows the last known state */ });
+  }
+
   document.addEventListener("DOMContentLoaded", function () {
+    document.querySelectorAll("table[data-poll]").forEach(function (table) {
+      window.setTimeout(function () { pollJobs(table); }, 2000);
+    });
+    // A page about something unfinished reloads itself (<... data-reload-after="MILLISECONDS">).
+    var reloading = document.querySelector("[data-reload-after]");
+    if (reloading) {
+      window.setTimeout(function () { window.location.reload(); },
+                        parseInt(reloading.getAttribute("data-reload-after"), 10) || 2000);
+    }
+    // Suggestions for a text input (<datalist data-for="INPUT_ID">).
+    document.querySelectorAll("datalist[data-for]").forEach(function (list) {
+      var input = document.getElementById(list.getAttribute("data-for"));
+      if (input) input.setAttribute("list", list.id);
+    });
+
     var error = document.getElementById("parse-error");
     var textarea = editor();
     if (error && textarea && error.getAttribute("data-line")) {

@@ -273,3 +273,67 @@ def test_unclosed_string_in_turtle_is_a_400_with_line_and_column(robot_client):
     )
     assert response.status_code == 400, response.content
     assert response.json()["line"] == 20 and "closing quote" in response.json()["detail"]
+
+
+def test_a_nul_in_the_search_is_a_400_not_a_server_error(robot_client):
+    """PostgreSQL refuses NUL characters in a query (a 500 there before); every database answers 400."""
+    make_document(owner=robot_client.user)
+    response = robot_client.get("/api/documents/?q=%00")
+    assert response.status_code == 400
+    assert response.json() == {"detail": "the search text contains a NUL character (%00); remove it", "field": "q"}
+    assert robot_client.get("/api/documents/?q=tia%00go").status_code == 400
+    assert [d["slug"] for d in robot_client.get("/api/documents/?q=tiago").json()["results"]] == ["tiago"]
+
+
+def test_an_identical_resubmission_is_refused_like_the_form_refuses_it(robot_client):
+    make_document(owner=robot_client.user)
+    url = "/api/documents/tiago/revisions/create/"
+    again = robot_client.post(url, {"source": ROBOT_TTL, "message": "again", "base_revision": 1}, format="json")
+    assert again.status_code == 400
+    assert again.json() == {
+        "detail": "the source is identical to revision 1 of 'tiago', the current one; there is nothing to save",
+        "field": "source",
+    }
+    blind = robot_client.post(url, {"source": ROBOT_TTL, "message": "again", "base_revision": None}, format="json")
+    assert blind.status_code == 400
+    assert [r["number"] for r in robot_client.get("/api/documents/tiago/revisions/").json()] == [1]
+    changed = robot_client.post(
+        url, {"source": ROBOT_TTL.replace("tiago 1", "tiago one"), "message": "m", "base_revision": 1}, format="json"
+    )
+    assert changed.status_code == 201
+    back = robot_client.post("/api/documents/tiago/revert/", {"to_revision": 2}, format="json")
+    assert back.status_code == 400 and "identical to revision 2" in back.json()["detail"]
+
+
+def test_an_upload_over_the_triple_limit_is_a_400_naming_the_limit(robot_client, settings):
+    settings.KB_MAX_TRIPLES = 10
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL}, format="json"
+    )
+    assert response.status_code == 400
+    body = response.json()
+    assert body["detail"] == (
+        "tiago: the document has 14 triples; the limit is 10 triples (KB_MAX_TRIPLES). "
+        "Split it into several documents linked by owl:imports."
+    )
+    assert robot_client.get("/api/documents/tiago/").status_code == 404
+    from django.core.files.uploadedfile import SimpleUploadedFile
+
+    upload = SimpleUploadedFile("tiago.ttl", ROBOT_TTL.encode(), content_type="text/turtle")
+    as_file = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload}, format="multipart"
+    )
+    assert as_file.status_code == 400 and "the limit is 10 triples" in as_file.json()["detail"]
+
+
+def test_a_source_over_the_size_limit_is_a_400_naming_the_limit(robot_client, settings):
+    settings.KB_MAX_UPLOAD_BYTES = 500  # the body itself stays under DATA_UPLOAD_MAX_MEMORY_SIZE
+    response = robot_client.post(
+        "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "source": ROBOT_TTL}, format="json"
+    )
+    assert response.status_code == 400
+    assert (
+        f"the document is {len(ROBOT_TTL.encode()):,} bytes; the upload limit is 500 bytes"
+        in (response.json()["detail"])
+    )
+    assert robot_client.get("/api/documents/tiago/").status_code == 404

@@ -64,12 +64,13 @@ def test_corpus_import_kinds_counts_rejections_and_imports(corpus_dir):
         "package://mod_srdl/owl/srdl2-comp.owl": "knowrob_knowrob__mod_srdl_owl_srdl2-comp"
     }
     # file:///home/... form, by file name (roboearth.owl is the ontology, not the recipe reusing its IRI)
+    stacks = "file:///home/flavio/Works/Roboearth_iaslab/stacks"
     assert imports_of("flavoi_roboearth__re_ontology_owl_amigo") == {
-        "file:///home/flavio/Works/Roboearth_iaslab/stacks/roboearth/re_ontology/owl/roboearth.owl": "flavoi_roboearth__re_ontology_owl_roboearth"
+        f"{stacks}/roboearth/re_ontology/owl/roboearth.owl": "flavoi_roboearth__re_ontology_owl_roboearth"
     }
     assert imports_of("flavoi_roboearth__re_ontology_owl_roboearth") == {
-        "file:///home/flavio/Works/Roboearth_iaslab/stacks/knowrob/ias_knowledge_base/owl/knowrob.owl": knowrob,
-        "file:///home/flavio/Works/Roboearth_iaslab/stacks/knowrob/mod_srdl/owl/srdl2.owl": "knowrob_knowrob__mod_srdl_owl_srdl2",
+        f"{stacks}/knowrob/ias_knowledge_base/owl/knowrob.owl": knowrob,
+        f"{stacks}/knowrob/mod_srdl/owl/srdl2.owl": "knowrob_knowrob__mod_srdl_owl_srdl2",
     }
     # an import that names a file nobody uploaded stays unresolved, and is named
     assert imports_of("knowrob_knowrob__knowrob_actions_owl_serve_drink") == {

@@ -1,4 +1,4 @@
-"""load_demo is idempotent and loads the corpus; the admin works for every model."""
+"""load_demo is idempotent and loads the corpus (the admin pages: tests/site/test_site_admin.py)."""
 
 from __future__ import annotations
 
@@ -7,19 +7,11 @@ import io
 import pytest
 from django.contrib.auth import get_user_model
 from django.core.management import CommandError, call_command
-from django.urls import reverse
 
-from roboearth_web.knowledge import services
 from roboearth_web.knowledge.models import (
-    Comment,
-    DefinedEntity,
-    DiscussionThread,
     Document,
-    DocumentRole,
-    OntologyImport,
     Revision,
 )
-from tests.factories import make_document
 
 pytestmark = pytest.mark.django_db
 
@@ -63,18 +55,3 @@ def test_load_demo_fails_when_one_of_the_projects_own_fixtures_is_broken(monkeyp
         call_command("load_demo", stdout=out)
     assert "imported 1, rejected 1" in out.getvalue()
     assert Document.objects.filter(slug="amigo", kind="robot").exists()
-
-
-def test_admin_pages_for_every_model(client):
-    admin = get_user_model().objects.create_superuser("root", "root@example.org", "root-pass-123")
-    document = make_document(owner=admin)
-    thread = services.thread_create(document=document, author=admin, title="t", body="b")
-    client.force_login(admin)
-    for model in (Document, Revision, DefinedEntity, OntologyImport, DocumentRole, DiscussionThread, Comment):
-        meta = model._meta
-        listing = client.get(reverse(f"admin:{meta.app_label}_{meta.model_name}_changelist"))
-        assert listing.status_code == 200, model
-        obj = model.objects.first()
-        change = client.get(reverse(f"admin:{meta.app_label}_{meta.model_name}_change", args=[obj.pk]))
-        assert change.status_code == 200, model
-    assert thread.pk

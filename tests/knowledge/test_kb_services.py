@@ -272,3 +272,83 @@ def test_reimport_with_a_kind_sets_it_whether_or_not_the_file_changed_and_only_f
     assert Document.objects.get(slug="tiago").kind == "recipe"
     unchanged = services.document_import(owner=stranger, source=ARM_TTL.encode(), file_name="tiago.ttl")
     assert not unchanged.changed  # re-importing unchanged files needs no rights
+
+
+KNOWROB_TTL = """
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+<http://ias.cs.tum.edu/kb/knowrob.owl> a owl:Ontology .
+<http://ias.cs.tum.edu/kb/knowrob.owl#Robot> a owl:Class ."""
+
+
+def _imports(document):
+    document.refresh_from_db()
+    return [
+        (iri, target.slug if target else None)
+        for iri, target in selectors.document_imports(revision=document.current_revision)
+    ]
+
+
+def test_import_resolution_is_stored_on_write_and_only_read_afterwards(monkeypatch):
+    tiago = make_document()
+    knowrob = make_document(slug="knowrob", kind="ontology", title="KnowRob", source=KNOWROB_TTL)
+
+    def no_resolving(*args, **kwargs):
+        raise AssertionError("a read resolved an import again")
+
+    monkeypatch.setattr(services, "resolve_import", no_resolving)
+    assert _imports(tiago) == [("package://ias_knowledge_base/owl/knowrob.owl", "knowrob")]
+    assert list(selectors.document_imported_by(document=knowrob)) == [tiago]
+
+
+def test_stored_import_resolution_follows_the_imported_documents_changes():
+    tiago = make_document()
+    knowrob = make_document(slug="knowrob", kind="ontology", title="KnowRob", source=KNOWROB_TTL)
+    mirror = make_document(slug="knowrob-mirror", kind="recipe", title="Mirror", source=KNOWROB_TTL)
+    assert _imports(tiago) == [("package://ias_knowledge_base/owl/knowrob.owl", "knowrob")]
+    # knowrob's new revision declares another ontology IRI: the import now means the other copy
+    services.revision_create(
+        document=knowrob,
+        author=knowrob.owner,
+        source=KNOWROB_TTL.replace("kb/knowrob.owl", "kb/knowrob-2.owl"),
+        message="renamed",
+        base_revision_number=1,
+    )
+    assert _imports(tiago) == [("package://ias_knowledge_base/owl/knowrob.owl", "knowrob-mirror")]
+    # back to knowrob.owl, and a supporting ontology is preferred to a recipe that reuses its IRI
+    services.revision_revert(document=knowrob, author=knowrob.owner, to_number=1)
+    assert _imports(tiago) == [("package://ias_knowledge_base/owl/knowrob.owl", "knowrob")]
+    services.document_update(document=knowrob, user=knowrob.owner, kind="recipe")
+    services.document_update(document=mirror, user=mirror.owner, kind="ontology")
+    assert _imports(tiago) == [("package://ias_knowledge_base/owl/knowrob.owl", "knowrob-mirror")]
+    # a deleted document (the admin can delete) leaves the import to the one that remains, or to none
+    Document.objects.get(slug="knowrob-mirror").delete()
+    assert _imports(tiago) == [("package://ias_knowledge_base/owl/knowrob.owl", "knowrob")]
+    Document.objects.get(slug="knowrob").delete()
+    assert _imports(tiago) == [("package://ias_knowledge_base/owl/knowrob.owl", None)]
+
+
+def _ontology(name: str, *imports: str) -> str:
+    lines = [
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .",
+        f"<http://example.org/kb/{name}.owl> a owl:Ontology"
+        + "".join(f" ; owl:imports <http://example.org/kb/{i}.owl>" for i in imports)
+        + " .",
+        f"<http://example.org/kb/{name}.owl#Thing{name}> a owl:Class .",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def test_import_closure_is_breadth_first_in_a_query_per_level(django_assert_num_queries):
+    owner = UserFactory()
+    docs = {}
+    for name, imports in (("d", ()), ("c", ("d",)), ("b", ("d", "missing")), ("a", ("c", "b", "a"))):
+        docs[name] = make_document(
+            owner=owner, slug=name, kind="ontology", title=name, source=_ontology(name, *imports)
+        )
+    for document in docs.values():
+        document.refresh_from_db()
+    with django_assert_num_queries(4):  # the given revisions, then one query per level (b and c, d, none)
+        closure = selectors.import_closure([docs["a"]], with_source=False)
+    assert [r.document.slug for r in closure] == ["a", "b", "c", "d"]  # each level in import IRI order
+    assert all("source" in r.get_deferred_fields() for r in closure)
+    assert [r.document.slug for r in selectors.import_closure([docs["c"], docs["a"]])] == ["c", "a", "d", "b"]

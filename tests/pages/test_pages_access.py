@@ -25,7 +25,10 @@ def private_bot(owner):
     )
 
 
-def edit_post(client, slug, base=1, source=TEST_BOT_TTL.replace("move_base", "move_arm")):
+ARM_TTL = TEST_BOT_TTL.replace("move_base", "move_arm")
+
+
+def edit_post(client, slug, base=1, source=ARM_TTL):
     return client.post(
         reverse("pages:revision-edit", args=[slug]), {"source": source, "message": "m", "base_revision": base}
     )

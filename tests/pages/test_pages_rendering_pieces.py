@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
+from django.core.cache import cache
 from django.test import override_settings
 
 from roboearth_web.pages.download_formats import UnknownFormatError, format_from_accept, requested_format
@@ -74,14 +73,23 @@ class TestSourceHighlighting:
         shown = source_highlight(TURTLE, "turtle")
         assert 'id="L-5"' in shown.html and 'id="L-6"' not in shown.html
 
-    def test_knowrob_highlighting_is_fast(self, knowrob_source):
-        source = knowrob_source + "<!-- not cached yet -->\n"
-        started = time.process_time()  # CPU time: what other processes do does not count
-        shown = source_highlight(source, "xml")
-        elapsed = time.process_time() - started
-        assert shown.highlighted
-        assert shown.line_count == source.count("\n")
-        assert elapsed < 2.0
+    def test_knowrob_is_highlighted_once_then_served_from_the_cache(self, knowrob_source, monkeypatch):
+        """Timing lives in bench/load.py; here the work is counted: the second request colours nothing."""
+        from roboearth_web.pages import source_highlighting
+
+        coloured = []
+        real = source_highlighting._pygments_html
+        monkeypatch.setattr(
+            source_highlighting, "_pygments_html", lambda text, lexer: coloured.append(lexer) or real(text, lexer)
+        )
+        cache.clear()
+        source = knowrob_source + "<!-- not shown before -->\n"
+        first = source_highlight(source, "xml")
+        second = source_highlight(source, "xml")
+        assert coloured == [source_highlighting.XmlLexer]
+        assert first == second and first.highlighted
+        assert first.line_count == source.count("\n")
+        assert source_highlight(source + " ", "xml").highlighted and len(coloured) == 2  # other text: coloured
 
     @override_settings(KB_HIGHLIGHT_MAX_BYTES=1000)
     def test_large_sources_fall_back_to_numbered_plain_text(self, knowrob_source):

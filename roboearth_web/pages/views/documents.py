@@ -2,21 +2,23 @@
 
 from __future__ import annotations
 
+from django.conf import settings
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
 from django.core.paginator import Paginator
 from django.http import HttpResponse, HttpResponseRedirect
 from django.shortcuts import redirect, render
 from django.urls import reverse
+from django.utils.functional import SimpleLazyObject
 from django.views.decorators.http import require_http_methods
 
-from planner.owl.formats import format_named
-from roboearth_web.knowledge import exceptions, selectors, services
+from planner.owl.formats import FORMATS as RDF_FORMATS
+from planner.owl.formats import UnknownFormatError, format_from_accept, format_named, requested_format
+from roboearth_web.knowledge import derived, exceptions, selectors, services
 
 from ..document_access import document_page, revision_or_404, user_may
-from ..download_formats import RDF_FORMATS, UnknownFormatError, format_from_accept, requested_format
 from ..forms import DocumentUploadForm, SearchForm, max_upload_bytes
-from ..source_highlighting import source_highlight
+from ..source_highlighting import highlight_max_bytes, source_highlight
 
 PAGE_SIZE = 50
 
@@ -69,10 +71,14 @@ def document_detail(request, document):
         {
             "document": document,
             "revision": revision,
-            "summary": selectors.revision_summary(revision=revision),
+            # the labels, entity lists and source are rendered once per revision content ({% cache %}
+            # keyed by content_key); these two are computed only when that rendering is not cached
+            "content_key": f"{derived.revision_key(revision, slug=document.slug)}:{highlight_max_bytes()}",
+            "cache_seconds": settings.KB_DERIVED_CACHE_SECONDS,
+            "summary": SimpleLazyObject(lambda: selectors.revision_summary(revision=revision)),
+            "source": SimpleLazyObject(lambda: source_highlight(revision.source, revision.format)),
             "imports": imports,
             "imported_by": imported_by,
-            "source": source_highlight(revision.source, revision.format),
             "formats": RDF_FORMATS,
             "can_edit": user_may("edit", request.user, document),
             "tab": "document",

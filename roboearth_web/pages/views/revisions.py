@@ -91,6 +91,11 @@ def revision_edit(request, document):
         )
     except exceptions.StaleRevisionError as error:
         return _conflict(request, document, form, error)
+    except exceptions.UnchangedSourceError as error:  # the form says so first; this is a save racing another
+        form.add_error(None, str(error))
+        return render(
+            request, "pages/revision_edit.html", {"document": document, "form": form, "tab": "edit"}, status=400
+        )
     messages.success(request, f"Saved revision {revision.number}.")
     return redirect("pages:document-detail", slug=document.slug)
 
@@ -187,5 +192,8 @@ def revision_revert(request, document, number: int):
         revision = services.revision_revert(document=document, author=request.user, to_number=number, message=message)
     except exceptions.RevisionNotFoundError as error:
         raise Http404(str(error)) from error
+    except exceptions.UnchangedSourceError:
+        messages.info(request, f"Revision {number} has the same content as the current revision; nothing to revert.")
+        return redirect("pages:document-detail", slug=document.slug)
     messages.success(request, f"Reverted to revision {number}: saved as revision {revision.number}.")
     return redirect("pages:document-detail", slug=document.slug)
