@@ -1,39 +1,49 @@
 """Knowledge documents as the pipeline receives them: (name, bytes, format) triples.
 
 The site passes document revisions it holds in its database; the command line passes files. Both
-become `Source` values, and each source is parsed at most once per content hash (parsing is the
-slowest part of a cold run), so a second plan request on unchanged knowledge reuses the graphs.
+become `Source` values, and each is parsed by the knowledge base's one safe parser through its one
+cache (:func:`planner.owl.cache.parse_cached`): at most once per process for the same content, so a
+second plan request on unchanged knowledge, or a page that already read the revision, reuses the graph.
 """
 
 from __future__ import annotations
 
 import hashlib
-import threading
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from os import PathLike
 from pathlib import Path
 
 from rdflib import Graph
 
+from planner.owl.cache import clear_cache, parse_cached
+from planner.owl.parsing import OwlParseError
+
 from .errors import KnowledgeSourceError
 
-RDF_SUFFIXES = (".owl", ".rdf", ".xml", ".ttl", ".n3", ".nt")
+RDF_SUFFIXES = (".owl", ".rdf", ".xml", ".ttl", ".n3", ".nt", ".jsonld")
 
 
 @dataclass(frozen=True)
 class Source:
     """One knowledge document: a name for messages (file path or ``document@revision``), its bytes,
-    and its RDF format (``"xml"``, ``"turtle"``, ...; ``None`` lets the reader sniff it)."""
+    its RDF format (``"xml"``, ``"turtle"``, ...; ``None``: guessed from the name's extension and the
+    content) and the base IRI its relative IRIs resolve against (the site passes the document's)."""
 
     name: str
     data: bytes = field(repr=False)
     format: str | None = None
+    base_iri: str | None = None
 
     @property
     def digest(self) -> str:
-        return hashlib.sha256(self.data).hexdigest()
+        """What the source parses to, as a hash: its bytes, and its base IRI when it has one."""
+        if self.base_iri is None:
+            return hashlib.sha256(self.data).hexdigest()
+        return hashlib.sha256(self.base_iri.encode("utf-8") + b"\0" + self.data).hexdigest()
 
 
-def sources_from_paths(paths) -> tuple[Source, ...]:
+def sources_from_paths(paths: Iterable[str | PathLike[str]]) -> tuple[Source, ...]:
     """Files and directories (searched recursively for RDF documents, in sorted order) as sources."""
     found: list[Path] = []
     for raw in paths:
@@ -47,59 +57,29 @@ def sources_from_paths(paths) -> tuple[Source, ...]:
     return tuple(Source(str(p), p.read_bytes(), None) for p in found)
 
 
-def sniff_format(source: Source) -> str:
-    """RDF/XML when the document starts with markup, Turtle otherwise (KnowRob ships both)."""
-    if source.format:
-        return source.format
-    suffix = Path(source.name).suffix.lower()
-    if suffix in (".ttl", ".n3"):
-        return "turtle"
-    if suffix == ".nt":
-        return "nt"
-    head = source.data[:512].lstrip(b"\xef\xbb\xbf \t\r\n")
-    return "xml" if head.startswith(b"<") else "turtle"
-
-
 def parse_rdf_document(source: Source) -> Graph:
-    """The one place that turns bytes into a graph. It uses the knowledge base's hardened reader
-    (`planner.owl.parsing.parse_rdf`, which guards against entity expansion attacks) when present."""
-    fmt = sniff_format(source)
+    """The graph of ``source``, from the one cached safe parse (shared: do not modify it).
+
+    Raises :class:`KnowledgeSourceError` naming the source, line and column for a document the
+    parser refuses (malformed, hostile or too large).
+    """
     try:
-        from planner.owl.parsing import OwlParseError, parse_rdf
-    except ImportError:  # the hardened reader is not there yet: plain rdflib
-        graph = Graph()
-        try:
-            graph.parse(data=source.data, format=fmt, publicID=None)
-        except Exception as exc:  # rdflib raises many unrelated types; the message has line/column
-            raise KnowledgeSourceError(f"{source.name}: cannot read as {fmt}: {exc}") from exc
-        return graph
-    try:
-        return parse_rdf(source.data, format=fmt, source=source.name)
+        return parse_cached(source.data, format=source.format, base_iri=source.base_iri, source_name=source.name)
     except OwlParseError as exc:
         raise KnowledgeSourceError(str(exc)) from exc
 
 
 class GraphCache:
-    """Parsed graphs by content hash: unchanged documents are never parsed twice in a process."""
+    """The pipeline's view of the process-wide parse cache (:func:`planner.owl.cache.parse_cached`).
 
-    def __init__(self, capacity: int = 256):
-        self._graphs: dict[str, Graph] = {}
-        self._capacity = capacity
-        self._lock = threading.Lock()
+    Kept so callers can say "the graphs of this pipeline"; the graphs themselves live in the one
+    shared, bounded cache, so the site and the planner never parse the same revision twice.
+    """
 
     def graph(self, source: Source) -> Graph:
-        key = source.digest
-        with self._lock:
-            cached = self._graphs.get(key)
-        if cached is not None:
-            return cached
-        graph = parse_rdf_document(source)
-        with self._lock:
-            if len(self._graphs) >= self._capacity:
-                self._graphs.pop(next(iter(self._graphs)))
-            self._graphs[key] = graph
-        return graph
+        return parse_rdf_document(source)
 
     def clear(self) -> None:
-        with self._lock:
-            self._graphs.clear()
+        """Empty the shared cache (a cold start, e.g. for a benchmark); it is keyed by content, so a
+        stale graph is never served without this."""
+        clear_cache()

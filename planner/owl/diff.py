@@ -10,17 +10,23 @@ The same trees are rendered for people in Manchester-like syntax::
 
     amigo:Amigo subClassOf (srdl2-cap:hasCapability some srdl2-cap:move_base)
 
-and the triples of changed statements are kept as N-Triples with content-derived blank-node labels,
-so a revision can store exactly which triples it added and removed. Blank-node cycles (not
-produced by OWL's RDF mapping) fall back to a per-node label and show as changed, never lost.
+and the triples that differ are kept as N-Triples with content-derived blank-node labels (a blank
+node's content, and where it hangs when another has the same content), so a revision can store
+exactly which triples it added and removed. A blank node reached from two
+or more triples (not produced by OWL's RDF mapping, but easy to write in Turtle) is rendered once,
+as a statement of its own, and referred to by its content-derived label, so every rendering and
+diff is linear in the size of the graph. Blank-node cycles fall back to a per-node label and show as
+changed, never lost.
 """
 
 from __future__ import annotations
 
 import difflib
 import hashlib
+from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from difflib import Match
 
 import rdflib
 from rdflib import OWL, RDF, RDFS, BNode, Literal
@@ -97,8 +103,11 @@ def graph_diff(
     after = graph_statements(new)
     added = _surplus(after, before)
     removed = _surplus(before, after)
-    added_triples = _triples_of(added, exclude=_triples_of(s for group in before.values() for s in group))
-    removed_triples = _triples_of(removed, exclude=_triples_of(s for group in after.values() for s in group))
+    # the triples themselves differ as sets of lines: exact, since each graph's lines are its triples
+    before_lines = _triples_of(s for group in before.values() for s in group)
+    after_lines = _triples_of(s for group in after.values() for s in group)
+    added_triples = after_lines - before_lines
+    removed_triples = before_lines - after_lines
     text = ""
     if old_text is not None and new_text is not None:
         text = unified_text_diff(old_text, new_text, old_name=old_name, new_name=new_name)
@@ -133,14 +142,15 @@ class TextDiffTooLarge(Exception):
     """The line diff would cost more than :data:`TEXT_DIFF_BUDGET`."""
 
 
-class _BudgetedMatcher(difflib.SequenceMatcher):
+class _BudgetedMatcher(difflib.SequenceMatcher[str]):
     def __init__(self, a: list[str], b: list[str], budget: int) -> None:
         self._budget = budget
+        self._sizes = (len(a), len(b))
         super().__init__(None, a, b)
 
-    def find_longest_match(self, alo=0, ahi=None, blo=0, bhi=None):
-        ahi = len(self.a) if ahi is None else ahi
-        bhi = len(self.b) if bhi is None else bhi
+    def find_longest_match(self, alo: int = 0, ahi: int | None = None, blo: int = 0, bhi: int | None = None) -> Match:
+        ahi = self._sizes[0] if ahi is None else ahi
+        bhi = self._sizes[1] if bhi is None else bhi
         self._budget -= (ahi - alo) + (bhi - blo) + 1
         if self._budget < 0:
             raise TextDiffTooLarge
@@ -195,29 +205,88 @@ def unified_text_diff(
     return "".join(lines)
 
 
-def _triples_of(statements: Iterable[Statement], exclude: set[str] | None = None) -> set[str]:
-    lines = {line for s in statements for line in s.triples}
-    return lines - exclude if exclude else lines
+def _triples_of(statements: Iterable[Statement]) -> set[str]:
+    return {line for s in statements for line in s.triples}
+
+
+class _Prefixes:
+    """Prefixed names for IRIs in time linear in the IRI, however many prefixes a document binds.
+
+    The longest bound namespace that is a proper prefix of the IRI wins. Namespaces ending in
+    ``#``, ``/`` or ``:`` (nearly all) are found by looking up the IRI cut after each of its last
+    :data:`_PREFIX_CUTS` such characters; up to :data:`_MAX_ODD_PREFIXES` others are tried in turn.
+    """
+
+    def __init__(self, namespaces: Iterable[tuple[str, Node]]) -> None:
+        self.by_namespace: dict[str, str] = {}
+        for prefix, namespace in namespaces:
+            self.by_namespace.setdefault(str(namespace), prefix)
+        odd = [ns for ns in self.by_namespace if ns and ns[-1] not in "#/:"]
+        self.odd = sorted(odd, key=len, reverse=True)[:_MAX_ODD_PREFIXES]
+
+    def split(self, iri: str) -> tuple[str, str] | None:
+        """(prefix, local part) for ``iri``, or None when no namespace fits."""
+        best = -1
+        position, cuts = len(iri) - 1, 0
+        while cuts < _PREFIX_CUTS:
+            position = max(iri.rfind("#", 0, position), iri.rfind("/", 0, position), iri.rfind(":", 0, position))
+            if position < 0:
+                break
+            cuts += 1
+            if iri[: position + 1] in self.by_namespace:
+                best = position + 1
+                break
+        for namespace in self.odd:
+            if len(namespace) > best and len(iri) > len(namespace) and iri.startswith(namespace):
+                best = len(namespace)
+                break
+        if best < 0:
+            return None
+        return self.by_namespace[iri[:best]], iri[best:]
+
+
+_PREFIX_CUTS = 16
+_MAX_ODD_PREFIXES = 32
 
 
 class _Renderer:
-    """Renders a graph's statements twice: canonically (full IRIs) and for people (prefixed names)."""
+    """Renders a graph's statements twice: canonically (full IRIs) and for people (prefixed names).
+
+    A blank node that is the object of two or more triples is *shared*: it becomes a statement of
+    its own (``_:label = ...``) and every triple pointing at it shows its label instead of a copy of
+    its tree. Every blank node's triples are thus carried by exactly one statement, and the output is
+    linear in the graph (inlining a node reached twice doubles the text per level: 300 MB for 24
+    levels; a list shared by 1000 subjects: a million list cells).
+    """
 
     def __init__(self, graph: rdflib.Graph) -> None:
         self.graph = graph
-        self.prefixes = sorted(((str(ns), prefix) for prefix, ns in graph.namespaces()), key=lambda item: -len(item[0]))
+        self.prefixes = _Prefixes(graph.namespaces())
         self._canonical: dict[BNode, str] = {}
         self._readable: dict[BNode, str] = {}
         self._labels: dict[BNode, str] = {}
         self._label_uses: dict[str, int] = {}
+        self._contexts: dict[BNode, BNode | str] = {}
+        self._parents: dict[BNode, tuple[BNode, Node]] = {}
+        self._key_counts: Counter[str] | None = None
         self._covered: set[BNode] = set()  # blank nodes whose triples some statement carries
+        self._in_degree: Counter[BNode] = Counter()
+        self._blank_nodes: set[BNode] = set()
+        for subject, _, value in graph:  # one pass: who points at each blank node, and all of them
+            if isinstance(subject, BNode):
+                self._blank_nodes.add(subject)
+            if isinstance(value, BNode):
+                self._in_degree[value] += 1
+                self._blank_nodes.add(value)
+
+    def _shared(self, node: Node) -> bool:
+        return isinstance(node, BNode) and self._in_degree[node] > 1
 
     # -- statements ------------------------------------------------------------------------
 
     def statements(self) -> dict[str, list[Statement]]:
         graph = self.graph
         result: dict[str, list[Statement]] = {}
-        referenced = {o for o in graph.objects() if isinstance(o, BNode)}
         for s, p, o in graph:
             if isinstance(s, BNode):
                 continue
@@ -225,9 +294,18 @@ class _Renderer:
             text = f"{self._name(s)} {self._name(p)} {self._name(o)}"
             result.setdefault(key, []).append(Statement(key, text, tuple(self._closure((s, p, o)))))
         for root in graph.subjects(unique=True):
-            if isinstance(root, BNode) and root not in referenced:
+            if not isinstance(root, BNode):
+                continue
+            degree = self._in_degree[root]
+            if degree == 0:
                 key = self._key(root)
-                result.setdefault(key, []).append(Statement(key, self._name(root), tuple(self._closure_of(root))))
+                text = self._expression(root, ())
+            elif degree > 1:
+                key = f"shared {self._key(root)}"
+                text = f"_:{self._label(root)} = {self._expression(root, ())}"
+            else:
+                continue
+            result.setdefault(key, []).append(Statement(key, text, tuple(self._closure_of(root))))
         # Blank nodes reachable from no statement (cycles of blank nodes only): keep their triples
         # visible rather than drop them; their labels are per parse, so they always show as changed.
         for node in graph.subjects(unique=True):
@@ -238,16 +316,17 @@ class _Renderer:
                 ]
         return result
 
-    def _closure(self, triple) -> list[str]:
+    def _closure(self, triple: tuple[Node, Node, Node]) -> list[str]:
         s, p, o = triple
         lines = [f"{self._nt(s)} {self._nt(p)} {self._nt(o)} ."]
-        if isinstance(o, BNode):
+        if isinstance(o, BNode) and not self._shared(o):
             lines.extend(self._closure_of(o))
         return lines
 
     def _closure_of(self, node: BNode) -> list[str]:
-        """The triples of the blank-node tree under ``node``, depth first. Iterative: an RDF list
-        or a blank-node chain is as deep as it is long, far deeper than Python's recursion limit."""
+        """The triples of the blank-node tree under ``node``, depth first, stopping at shared nodes
+        (their own statements carry their triples). Iterative: an RDF list or a blank-node chain is
+        as deep as it is long, far deeper than Python's recursion limit."""
         seen = {node}
         self._covered.add(node)
         lines: list[str] = []
@@ -256,7 +335,7 @@ class _Renderer:
             subject, pairs = pending[-1]
             for p, o in pairs:
                 lines.append(f"{self._nt(subject)} {self._nt(p)} {self._nt(o)} .")
-                if isinstance(o, BNode) and o not in seen:
+                if isinstance(o, BNode) and o not in seen and not self._shared(o):
                     seen.add(o)
                     self._covered.add(o)
                     pending.append((o, iter(self.graph.predicate_objects(o))))
@@ -270,29 +349,77 @@ class _Renderer:
     def _nt(self, term: Node) -> str:
         if isinstance(term, BNode):
             return f"_:{self._label(term)}"
-        return term.n3()
+        return str(term.n3())
 
     def _label(self, node: BNode) -> str:
+        """A blank node's N-Triples label, from its content: the digest of its canonical key, and when
+        another blank node has the same content, of where it hangs too (its parent's label and the
+        predicate), so labels do not depend on the order a parse happens to list triples in. Nodes
+        still alike after that (identical siblings, identical shared nodes) are numbered."""
         label = self._labels.get(node)
-        if label is None:
-            digest = hashlib.sha256(self._key(node).encode("utf-8")).hexdigest()[:20]
-            # structurally identical blank nodes stay distinct triples: number the repeats
-            seen = self._label_uses.get(digest, 0)
-            self._label_uses[digest] = seen + 1
-            label = self._labels[node] = f"b{digest}" + (f"x{seen}" if seen else "")
-        return label
+        if label is not None:
+            return label
+        # walk up through parents that need their own label first (iteratively: chains are deep)
+        chain = [node]
+        while True:
+            context = self._context(chain[-1])
+            if not isinstance(context, BNode):
+                break
+            if context in self._labels:
+                break
+            if context in chain:  # a cycle of alike blank nodes: no stable context exists
+                self._contexts[chain[-1]] = "cycle"
+                break
+            chain.append(context)
+        for current in reversed(chain):
+            self._labels[current] = self._new_label(current)
+        return self._labels[node]
+
+    def _context(self, node: BNode) -> BNode | str:
+        """What tells ``node`` apart from alike nodes: "" when its content is unique, else its parent
+        (a blank node, whose label is needed first) or a text."""
+        cached = self._contexts.get(node)
+        if cached is not None:
+            return cached
+        if self._key_uses()[self._key(node)] < 2:
+            context: BNode | str = ""
+        elif self._in_degree[node] != 1:
+            context = "shared" if self._in_degree[node] else "root"
+        else:
+            parent, predicate = next(iter(self.graph.subject_predicates(node)))
+            if isinstance(parent, BNode):
+                self._parents[node] = (parent, predicate)
+                context = parent
+            else:
+                context = f"{parent.n3()} {predicate.n3()}"
+        self._contexts[node] = context
+        return context
+
+    def _new_label(self, node: BNode) -> str:
+        context = self._contexts.get(node, "")
+        if isinstance(context, BNode):  # the parent, labelled first by _label
+            context = f"_:{self._labels[context]} {self._parents[node][1].n3()}"
+        digest = hashlib.sha256(f"{context}\n{self._key(node)}".encode()).hexdigest()[:20]
+        seen = self._label_uses.get(digest, 0)
+        self._label_uses[digest] = seen + 1
+        return f"b{digest}" + (f"x{seen}" if seen else "")
+
+    def _key_uses(self) -> Counter[str]:
+        if self._key_counts is None:
+            self._key_counts = Counter(self._key(n) for n in self._blank_nodes)
+        return self._key_counts
 
     def _key(self, term: Node) -> str:
         if isinstance(term, BNode):
             return self._canonical_key(term)
-        return term.n3()
+        return str(term.n3())
 
     def _canonical_key(self, root: BNode) -> str:
-        """The full-IRI identity of the blank-node tree under ``root``: ``[p o; ...]`` with the
-        pairs sorted, a nested tree standing for itself by its own key, and any key longer than
-        :data:`_MAX_KEY_CHARS` replaced by its digest. Computed bottom-up without recursion, so
-        the cost is linear in the tree's size even for a list of thousands of items (whose every
-        cell is a tree of its own) and no depth exhausts the stack."""
+        """The full-IRI identity of the blank-node graph under ``root``: ``[p o; ...]`` with the
+        pairs sorted, a nested node standing for itself by its own key, and any key longer than
+        :data:`_MAX_KEY_CHARS` replaced by its digest. Computed bottom-up without recursion and
+        once per node, so the cost is linear in the graph's size even for a list of thousands of
+        items (whose every cell is a tree of its own), for shared nodes, and at any depth."""
         cache = self._canonical
         if root in cache:
             return cache[root]
@@ -326,7 +453,9 @@ class _Renderer:
 
     def _name(self, term: Node) -> str:
         if isinstance(term, BNode):
-            return self._expression(term, self._readable, self._name, canonical=False, stack=())
+            if self._shared(term):
+                return f"_:{self._label(term)}"
+            return self._expression(term, ())
         if isinstance(term, Literal):
             text = str(term)
             shown = text if len(text) <= 80 else text[:77] + "..."
@@ -340,53 +469,53 @@ class _Renderer:
         for vocabulary in _READABLE_VOCABULARIES:
             if iri.startswith(vocabulary) and len(iri) > len(vocabulary):
                 return iri[len(vocabulary) :]
-        for namespace, prefix in self.prefixes:
-            if iri.startswith(namespace) and len(iri) > len(namespace):
-                return f"{prefix}:{iri[len(namespace) :]}" if prefix else iri[len(namespace) :]
+        split = self.prefixes.split(iri)
+        if split is not None:
+            prefix, rest = split
+            return f"{prefix}:{rest}" if prefix else rest
         return f"<{iri}>"
 
-    def _expression(
-        self,
-        node: BNode,
-        cache: dict[BNode, str],
-        term: Callable[[Node], str],
-        *,
-        canonical: bool,
-        stack: tuple[BNode, ...],
-    ) -> str:
-        cached = cache.get(node)
+    def _expression(self, node: BNode, stack: tuple[BNode, ...]) -> str:
+        """The readable text of ``node``'s tree; a shared node below it shows as its label."""
+        cached = self._readable.get(node)
         if cached is not None:
             return cached
         if node in stack:
-            return "(cycle)" if not canonical else f"(cycle {node})"
+            return "(cycle)"
         if len(stack) >= _MAX_READABLE_DEPTH:  # readable text only; identity is _canonical_key's
             return "[...]"
         stack = stack + (node,)
 
         def sub(value: Node) -> str:
-            if isinstance(value, BNode):
-                return self._expression(value, cache, term, canonical=canonical, stack=stack)
-            return term(value)
+            if isinstance(value, BNode) and not self._shared(value):
+                return self._expression(value, stack)
+            return self._name(value)
 
         graph = self.graph
         pairs = sorted(graph.predicate_objects(node), key=lambda po: (str(po[0]), str(po[1])))
         predicates = {p for p, _ in pairs}
         text = None
         if RDF.first in predicates and predicates <= {RDF.first, RDF.rest, RDF.type}:
-            items = self._list_items(node)
+            items = self._list_items(node, inline=False)
             if items is not None:
                 text = "(" + " ".join(sub(i) for i in items) + ")"
-        if text is None and not canonical:
+        if text is None:
             text = self._owl_expression(node, predicates, sub)
         if text is None:
-            text = "[" + "; ".join(f"{term(p)} {sub(o)}" for p, o in pairs) + "]"
-        cache[node] = text
+            text = "[" + "; ".join(f"{self._name(p)} {sub(o)}" for p, o in pairs) + "]"
+        self._readable[node] = text
         return text
 
-    def _list_items(self, node: BNode) -> list[Node] | None:
-        items, seen = [], set()
+    def _list_items(self, head: Node, *, inline: bool = True) -> list[Node] | None:
+        """The items of the RDF list at ``head``, or None when it is not a plain list of blank
+        cells owned by it (a shared cell is rendered by its own statement, so it ends no list here)."""
+        items: list[Node] = []
+        seen: set[Node] = set()
+        node = head
         while node != RDF.nil:
             if node in seen or not isinstance(node, BNode):
+                return None
+            if self._shared(node) and (inline or node != head):
                 return None
             seen.add(node)
             first = self.graph.value(node, RDF.first)
@@ -397,11 +526,13 @@ class _Renderer:
             node = rest
         return items
 
-    def _owl_expression(self, node: BNode, predicates: set, sub: Callable[[Node], str]) -> str | None:
+    def _owl_expression(self, node: BNode, predicates: set[Node], sub: Callable[[Node], str]) -> str | None:
         """Manchester-like text for the class expressions KnowRob and SRDL files use."""
         graph = self.graph
         if OWL.onProperty in predicates:
-            prop = sub(graph.value(node, OWL.onProperty))
+            on_property = graph.value(node, OWL.onProperty)
+            assert on_property is not None
+            prop = sub(on_property)
             for predicate, word in _RESTRICTION_VALUES.items():
                 value = graph.value(node, predicate)
                 if value is not None:

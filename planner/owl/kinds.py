@@ -36,9 +36,11 @@ def guess_kind(graph: rdflib.Graph) -> str:
     if own != PLAN_NS.rstrip("#") and any(str(o).startswith(PLAN_NS) for _, o in types):
         return "annotation"
     restricted = [str(p) for p in graph.objects(None, OWL.onProperty)]
-    if any(p.endswith(_CAPABILITY) for p in restricted) or any(str(o).startswith(SRDL_COMP_NS) for _, o in types):
-        if own != SRDL_COMP_NS.rstrip("#"):
-            return "robot"
+    describes_a_robot = any(p.endswith(_CAPABILITY) for p in restricted) or any(
+        str(o).startswith(SRDL_COMP_NS) for _, o in types
+    )
+    if describes_a_robot and own != SRDL_COMP_NS.rstrip("#"):
+        return "robot"
     if any(str(o).endswith(_MAP_TYPES) for _, o in types):
         return "environment"
     if own and any(o in PROPERTY_TYPES and str(s).startswith(own) for s, o in types):

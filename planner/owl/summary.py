@@ -12,7 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import rdflib
-from rdflib import OWL, RDF, RDFS, BNode, URIRef
+from rdflib import OWL, RDF, RDFS, BNode, Literal, URIRef
+from rdflib.term import Node
+
+from .names import local_name
 
 CLASS_TYPES = frozenset({OWL.Class, RDFS.Class})
 PROPERTY_TYPES = frozenset(
@@ -89,14 +92,6 @@ class OntologySummary:
         return tuple((e.iri, e.label) for e in self.entities if e.label)
 
 
-def local_name(iri: str) -> str:
-    """The part after the last '#' or '/': ``knowrob.owl#Cup`` -> ``Cup``."""
-    for sep in ("#", "/"):
-        if sep in iri.rstrip(sep):
-            return iri.rstrip(sep).rsplit(sep, 1)[1]
-    return iri
-
-
 def ontology_iri(graph: rdflib.Graph) -> str:
     """The IRI of the document's owl:Ontology (the one with imports first when there are several)."""
     candidates = sorted(
@@ -135,9 +130,11 @@ def summarize(graph: rdflib.Graph) -> OntologySummary:
             kinds[subject] = kind
 
     def label(node: URIRef) -> str:
-        labels = sorted(
-            graph.objects(node, RDFS.label), key=lambda l: (getattr(l, "language", None) not in (None, "en"), str(l))
-        )
+        def preference(text: Node) -> tuple[bool, str]:  # English or untagged first, then alphabetical
+            language = text.language if isinstance(text, Literal) else None
+            return language not in (None, "en"), str(text)
+
+        labels = sorted(graph.objects(node, RDFS.label), key=preference)
         return str(labels[0]) if labels else ""
 
     entities = sorted(

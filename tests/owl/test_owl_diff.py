@@ -3,12 +3,11 @@ stored triples are exactly the changed ones."""
 
 from __future__ import annotations
 
-import time
-
 import rdflib
 
 from planner.owl.diff import graph_diff
 from planner.owl.parsing import parse_rdf
+from tests.owl.hostile import counting_view, diff_output_bytes
 
 
 def _corpus(corpus_dir, name):
@@ -65,8 +64,9 @@ def test_first_revision_adds_every_triple_even_repeated_restrictions():
     text = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
 @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
 @prefix cap: <http://ias.cs.tum.edu/kb/srdl2-cap.owl#> .
-<http://e.org/r#R> rdfs:subClassOf [ a owl:Restriction ; owl:onProperty cap:hasCapability ; owl:someValuesFrom cap:move_base ] ,
-                                   [ a owl:Restriction ; owl:onProperty cap:hasCapability ; owl:someValuesFrom cap:move_base ] ."""
+<http://e.org/r#R> rdfs:subClassOf
+    [ a owl:Restriction ; owl:onProperty cap:hasCapability ; owl:someValuesFrom cap:move_base ] ,
+    [ a owl:Restriction ; owl:onProperty cap:hasCapability ; owl:someValuesFrom cap:move_base ] ."""
     graph = parse_rdf(text, format="turtle")
     diff = graph_diff(None, graph)
     assert diff.added_count == len(graph) == 8
@@ -111,25 +111,35 @@ k:Cup k:related _:c . _:c k:next _:c ."""
     assert any("cycle" in line for line in diff.added)
 
 
-def test_long_lists_and_blank_node_chains_diff_in_linear_time():
-    # A semantic map's owl:oneOf of 3000 waypoints: every list cell is a blank node whose tree is
-    # the rest of the list. This used to exhaust the recursion limit (a 500 on upload) and took
-    # time quadratic in the length (a 500-item list: 1.7 s per save, 4000 items: 110 s).
-    items = " ".join(f"k:waypoint{i}" for i in range(3000))
+def _list_and_chain(length: int) -> tuple[str, str]:
+    items = " ".join(f"k:waypoint{i}" for i in range(length))
     old_text = (
         "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
         "@prefix k: <http://ias.cs.tum.edu/kb/knowrob.owl#> .\n"
         f"k:Waypoint owl:equivalentClass [ owl:oneOf ( {items} ) ] .\n"
     )
-    new_text = old_text.replace("k:waypoint1500 ", "k:waypoint1500b ")
-    chain = "".join(f"_:n{i} k:next _:n{i + 1} .\n" for i in range(3000))
-    old_text += f"k:route k:next _:n0 .\n{chain}"
-    new_text += f"k:route k:next _:n0 .\n{chain}"
+    new_text = old_text.replace(f"k:waypoint{length // 2} ", f"k:waypoint{length // 2}b ")
+    chain = "".join(f"_:n{i} k:next _:n{i + 1} .\n" for i in range(length))
+    return old_text + f"k:route k:next _:n0 .\n{chain}", new_text + f"k:route k:next _:n0 .\n{chain}"
+
+
+def _diff_work(old_text: str, new_text: str) -> tuple[int, int, int]:
+    """(triples read, output bytes, triples) of diffing the two revisions."""
+    old = counting_view(parse_rdf(old_text, format="turtle"))
+    new = counting_view(parse_rdf(new_text, format="turtle"))
+    diff = graph_diff(old, new)
+    return old.reads + new.reads, diff_output_bytes(diff), len(old) + len(new)
+
+
+def test_long_lists_and_blank_node_chains_diff_with_work_linear_in_their_length():
+    # A semantic map's owl:oneOf of 3000 waypoints: every list cell is a blank node whose tree is
+    # the rest of the list. This used to exhaust the recursion limit (a 500 on upload) and took
+    # time quadratic in the length (a 500-item list: 1.7 s per save, 4000 items: 110 s); the CPU
+    # time is printed by bench/owl_limits.py, here the triples read are counted.
+    old_text, new_text = _list_and_chain(3000)  # waypoint1500 becomes waypoint1500b
     old, new = parse_rdf(old_text, format="turtle"), parse_rdf(new_text, format="turtle")
-    started = time.process_time()
     assert graph_diff(old, parse_rdf(old_text, format="turtle")).is_empty  # a re-parse changes nothing
     diff = graph_diff(old, new)
-    assert time.process_time() - started < 10
     assert len(diff.added) == len(diff.removed) == 1  # one statement: the equivalentClass axiom
     assert diff.added[0].startswith("k:Waypoint equivalentClass {k:waypoint0, k:waypoint1, ")
     added = rdflib.Graph().parse(data=diff.added_ntriples, format="nt")
@@ -137,20 +147,31 @@ def test_long_lists_and_blank_node_chains_diff_in_linear_time():
     assert (None, rdflib.RDF.first, rdflib.URIRef("http://ias.cs.tum.edu/kb/knowrob.owl#waypoint1500b")) in added
     assert (None, rdflib.RDF.first, rdflib.URIRef("http://ias.cs.tum.edu/kb/knowrob.owl#waypoint2999")) not in added
     assert graph_diff(None, new).added_count == len(new)
+    reads, _, triples = _diff_work(old_text, new_text)
+    assert reads < 20 * triples
+    twice, _, _ = _diff_work(*_list_and_chain(6000))
+    assert twice < 2.2 * reads
 
 
-def test_text_diff_is_bounded_for_scattered_changes_and_unchanged_otherwise(corpus_dir):
+def test_text_diff_is_bounded_for_scattered_changes_and_unchanged_otherwise(corpus_dir, monkeypatch):
     import difflib
 
-    from planner.owl.diff import unified_text_diff
+    from planner.owl.diff import TEXT_DIFF_BUDGET, _BudgetedMatcher, unified_text_diff
 
     # every other line of a 20,000-line N-Triples file changed: difflib alone takes ~25 s here,
     # and the API's diff endpoint is open to anonymous readers of public documents
     old = [f'<http://e.org/s{i}> <http://e.org/p> "{i}" .\n' for i in range(20000)]
     new = [line if i % 2 else line.replace('"', '"v', 1) for i, line in enumerate(old)]
-    started = time.process_time()
+    work = []
+    original = _BudgetedMatcher.find_longest_match
+
+    def counted(self, alo=0, ahi=None, blo=0, bhi=None):
+        work.append((len(self.a) if ahi is None else ahi) - alo + (len(self.b) if bhi is None else bhi) - blo)
+        return original(self, alo, ahi, blo, bhi)
+
+    monkeypatch.setattr(_BudgetedMatcher, "find_longest_match", counted)
     text = unified_text_diff("".join(old), "".join(new), old_name="map@1", new_name="map@2")
-    assert time.process_time() - started < 8
+    assert sum(work) <= TEXT_DIFF_BUDGET + 40_001  # gave up once the budget was spent (the CPU time: bench/)
     assert text.startswith("--- map@1\n+++ map@2\n(no text diff: 20,000 and 20,000 lines")
     # ordinary edits of a real file: exactly difflib's unified diff
     knowrob = _corpus(corpus_dir, "knowrob_knowrob__ias_knowledge_base_owl_knowrob.owl").decode()

@@ -3,7 +3,6 @@ refused quickly with a message naming the trick, and every parse error names lin
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -127,11 +126,10 @@ KNOWROB_STYLE = """<?xml version="1.0"?>
 """
 
 
-def _timed_refusal(text: str) -> tuple[OwlParseError, float]:
-    start = time.process_time()
+def _refusal(text: str) -> OwlParseError:
     with pytest.raises(OwlParseError) as info:
         parse_rdf(text, source="attack.owl")
-    return info.value, time.process_time() - start
+    return info.value
 
 
 @pytest.mark.parametrize(
@@ -155,12 +153,14 @@ def _timed_refusal(text: str) -> tuple[OwlParseError, float]:
         "internal-parameter-entity",
     ],
 )
-def test_hostile_xml_is_refused_fast_with_a_clear_message(attack, words):
-    error, cpu = _timed_refusal(attack)
-    assert cpu < 1.0
+def test_hostile_xml_is_refused_in_its_doctype_with_a_clear_message(attack, words):
+    # refused where the trick is declared, before a single entity is expanded (bench/owl_limits.py
+    # prints the CPU time: well under a millisecond each)
+    error = _refusal(attack)
     assert words in error.message
     assert error.message.startswith("unsafe XML refused")
     assert error.source == "attack.owl" and error.line is not None and error.line <= 5
+    assert error.line < attack.count("\n", 0, attack.index("<rdf:Description")) + 1
 
 
 def test_small_hostile_files_are_only_a_few_hundred_bytes():
@@ -186,9 +186,10 @@ def test_flat_entity_references_beyond_the_expansion_budget_are_refused():
         + "&e;" * 4000
         + "</rdfs:comment></rdf:Description></rdf:RDF>"
     )
-    error, cpu = _timed_refusal(text)
+    error = _refusal(text)
     assert "expand the document beyond" in error.message
-    assert cpu < 1.0
+    # stopped at the reference that crossed the budget, not at the end of the document
+    assert error.line == 2 and error.column is not None and error.column < len(text.splitlines()[1]) // 2
 
 
 def test_knowrob_style_internal_entities_are_expanded():
@@ -210,20 +211,7 @@ def test_entity_values_may_use_predefined_and_character_references():
     assert graph.value(subject, rdflib.RDFS.label) == rdflib.Literal("Ahttp://example.org/find?kind=cup&n=1#")
 
 
-def test_a_long_multiline_literal_parses_in_linear_time():
-    # rdflib alone accumulates literals chunk by chunk (one chunk per line): 80k lines cost 0.35 s,
-    # a few MB of lines minutes. Buffered character data makes this cheap.
-    body = "a line of a long rdfs:comment\n" * 100_000
-    text = (
-        RDF_HEAD
-        + '<rdf:Description rdf:about="http://example.org/x"><rdfs:comment>'
-        + body
-        + "</rdfs:comment></rdf:Description></rdf:RDF>"
-    )
-    start = time.process_time()
-    graph = parse_rdf(text)
-    assert time.process_time() - start < 2.0
-    assert len(str(graph.value(rdflib.URIRef("http://example.org/x"), rdflib.RDFS.comment))) == len(body)
+# (the long multi-line literal that rdflib alone reads quadratically: test_owl_limits.py counts its chunks)
 
 
 def test_upload_limit_is_enforced_before_parsing():

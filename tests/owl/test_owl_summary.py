@@ -6,8 +6,9 @@ import pytest
 
 from planner.owl.imports import BY_FILE_NAME, BY_IRI, ImportTarget, file_name, resolve_import
 from planner.owl.kinds import guess_kind
+from planner.owl.names import local_name
 from planner.owl.parsing import OwlParseError, parse_rdf
-from planner.owl.summary import local_name, summarize
+from planner.owl.summary import summarize
 from tests.corpus_index import corpus_kinds
 
 
@@ -41,7 +42,6 @@ def test_summary_of_knowrob_has_labels_classes_and_properties(corpus_dir):
 
 
 def test_kinds_of_every_well_formed_corpus_file_match_the_index(corpus_dir):
-    corpus = corpus_dir / "owl"
     expected = corpus_kinds(corpus_dir)
     checked = 0
     for name, kind in expected.items():
@@ -83,3 +83,28 @@ def test_resolution_prefers_the_exact_ontology_iri_then_the_file_name():
     assert resolve_import("package://ias_knowledge_base/owl/knowrob.owl", [knowrob, mirror]) == (knowrob, BY_FILE_NAME)
     assert resolve_import("package://mod_srdl/owl/srdl2.owl", [knowrob, mirror]) == (None, "")
     assert local_name("http://ias.cs.tum.edu/kb/knowrob.owl#Cup") == "Cup"
+
+
+def test_summary_entities_are_named_by_the_one_local_name_even_with_a_trailing_separator():
+    text = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
+<http://e.org/kb/> a owl:Ontology .
+<http://e.org/kb/Cup#> a owl:Class .
+<http://e.org/kb/Plates/> a owl:Class .
+<http://e.org/kb/Mug> a owl:Class ."""
+    names = {e.iri: e.local_name for e in summarize(parse_rdf(text, format="turtle")).classes}
+    # the summary's own local_name used to give "Cup#" for the first (and disagreed with the planner's)
+    assert names == {"http://e.org/kb/Cup#": "Cup", "http://e.org/kb/Plates/": "Plates", "http://e.org/kb/Mug": "Mug"}
+    assert all(name == local_name(iri) for iri, name in names.items())
+
+
+def test_readable_names_use_the_longest_bound_namespace_among_thousands():
+    from planner.owl.diff import graph_diff
+
+    bindings = "".join(f"@prefix p{i}: <http://e.org/ns/{i}/> .\n" for i in range(3000))
+    text = (
+        bindings
+        + "@prefix deep: <http://e.org/ns/7/sub/> .\n@prefix odd: <http://e.org/ns/7/sub/x_> .\n"
+        + "p7:a p7:b deep:c .\np7:a p7:b odd:d .\n<http://e.org/other/e> p2999:f <http://e.org/ns/7/sub/x_> ."
+    )
+    diff = graph_diff(None, parse_rdf(text, format="turtle"))
+    assert set(diff.added) == {"p7:a p7:b deep:c", "p7:a p7:b odd:d", "<http://e.org/other/e> p2999:f deep:x_"}
