@@ -47,6 +47,7 @@ def main() -> int:
     import rdflib
     from django.core.management import call_command
 
+    from planner.owl.cache import clear_cache
     from planner.owl.parsing import OwlParseError, parse_rdf
     from roboearth_web.knowledge import selectors, services
     from roboearth_web.knowledge.corpus import corpus_owl_dir
@@ -68,15 +69,18 @@ def main() -> int:
         try:
             triples = len(parse_rdf(raw, source=path.name))
         except OwlParseError:
-            rejected = best(lambda: _expect_rejection(parse_rdf, raw, path.name, OwlParseError), args.repeat)
+            rejected = best(
+                lambda raw=raw, name=path.name: _expect_rejection(parse_rdf, raw, name, OwlParseError), args.repeat
+            )
             print(f"{path.name:62} {len(raw):>8} {'-':>7} {'-':>8} {rejected * 1e3:>8.1f} {'rejected':>8}")
             continue
-        baseline = best(lambda: rdflib.Graph().parse(data=raw, format="xml"), args.repeat)
-        safe = best(lambda: parse_rdf(raw, source=path.name), args.repeat)
+        baseline = best(lambda raw=raw: rdflib.Graph().parse(data=raw, format="xml"), args.repeat)
+        safe = best(lambda raw=raw, name=path.name: parse_rdf(raw, source=name), args.repeat)
 
-        def full_import():
+        def full_import(raw: bytes = raw, name: str = path.name) -> None:
             Document.objects.filter(slug="bench-doc").delete()
-            services.document_import(owner=owner, source=raw, file_name=path.name, slug="bench-doc")
+            clear_cache()  # an import parses; do not let the cache of the previous run answer
+            services.document_import(owner=owner, source=raw, file_name=name, slug="bench-doc")
 
         imported = best(full_import, args.repeat)
         totals["rdflib"] += baseline
@@ -101,7 +105,7 @@ def main() -> int:
     document = services.document_create(
         owner=owner, kind=None, slug="bench-largest", title=largest.stem, source=text.encode()
     )
-    services._cached_graph.cache_clear()
+    clear_cache()
     start = time.perf_counter()
     services.revision_create(
         document=document, author=owner, source=edited.encode(), message="edit", base_revision_number=1
@@ -110,7 +114,7 @@ def main() -> int:
     diff = selectors.revision_diff(document=document, from_number=1, to_number=2)
 
     def cold_diff():
-        services._cached_graph.cache_clear()  # measure the parses too, as on a fresh worker
+        clear_cache()  # measure the parses too, as on a fresh worker
         selectors.revision_diff(document=document, from_number=1, to_number=2)
 
     cold = best(cold_diff, args.repeat)

@@ -24,7 +24,7 @@ from planner.owl.formats import format_named, guess_format
 from planner.owl.imports import ImportTarget, normalize_iri, resolve_import
 from planner.owl.imports import file_name as iri_file_name
 from planner.owl.kinds import guess_kind
-from planner.owl.parsing import OwlParseError
+from planner.owl.parsing import OwlLimitError, OwlParseError, decode_text
 from planner.owl.summary import OntologySummary, summarize
 
 from .exceptions import (
@@ -75,28 +75,17 @@ class ParsedSource:
     summary: OntologySummary
 
 
-_XML_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*encoding\s*=\s*["']([A-Za-z0-9._-]+)["']""")
-
-
-def _decode(source: bytes | str) -> tuple[str, str, bytes]:
-    """The source as text, the encoding that gives the uploaded bytes back, and those bytes."""
+def _decode(source: bytes | str, name: str) -> tuple[str, str, bytes]:
+    """The source as text, the encoding that gives the uploaded bytes back, and those bytes (a
+    byte-order mark decides, else UTF-8, else the XML declaration's encoding)."""
     if isinstance(source, str):
         return source, "utf-8", source.encode("utf-8")
     raw = bytes(source)
     try:
-        return raw.decode("utf-8"), "utf-8", raw
-    except UnicodeDecodeError:
-        pass
-    declared = _XML_ENCODING.match(raw)
-    if declared:
-        encoding = declared.group(1).decode("ascii")
-        try:
-            return raw.decode(encoding), encoding, raw
-        except (LookupError, UnicodeDecodeError):
-            pass
-    raise DocumentParseError(
-        OwlParseError("the file is not UTF-8 text (and declares no encoding that decodes it); save it as UTF-8")
-    )
+        text, encoding = decode_text(raw, source=name)
+    except OwlParseError as exc:
+        raise DocumentParseError(exc) from None
+    return text, encoding, raw
 
 
 def document_base_iri(slug: str) -> str:
@@ -108,7 +97,7 @@ def source_parse(
     *, source: bytes | str, format: str | None = None, name: str = "<upload>", slug: str = "document"
 ) -> ParsedSource:
     """Validate ``source`` (raises DocumentParseError) and derive what a revision stores."""
-    text, encoding, raw = _decode(source)
+    text, encoding, raw = _decode(source, name)
     if format:
         try:
             fmt = format_named(format).name
@@ -125,20 +114,25 @@ def source_parse(
                 source=name,
             )
         )
-    try:
-        # the one cached parse: reading this revision later (pages, API, planning) reuses this graph
-        graph = parse_cached(raw, format=fmt, base_iri=document_base_iri(slug), source_name=name)
-    except OwlParseError as exc:
-        raise DocumentParseError(exc) from None
     max_triples = getattr(settings, "KB_MAX_TRIPLES", None)
-    if max_triples is not None and len(graph) > max_triples:
+    try:
+        # the one cached parse: reading this revision later (pages, API, planning) reuses this graph;
+        # a document past KB_MAX_TRIPLES stops while it is parsed (OwlLimitError), not after
+        graph = parse_cached(
+            raw, format=fmt, base_iri=document_base_iri(slug), source_name=name, max_triples=max_triples
+        )
+    except OwlLimitError as exc:
+        if exc.limit != "max_triples":
+            raise DocumentParseError(exc) from None
         raise DocumentParseError(
             OwlParseError(
-                f"the document has {len(graph):,} triples; the limit is {max_triples:,} triples "
-                "(KB_MAX_TRIPLES). Split it into several documents linked by owl:imports.",
+                f"the document holds more than {max_triples:,} triples, the limit (KB_MAX_TRIPLES). "
+                "Split it into several documents linked by owl:imports.",
                 source=name,
             )
-        )
+        ) from None
+    except OwlParseError as exc:
+        raise DocumentParseError(exc) from None
     return ParsedSource(
         text=text,
         encoding=encoding,

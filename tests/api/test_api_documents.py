@@ -313,7 +313,7 @@ def test_an_upload_over_the_triple_limit_is_a_400_naming_the_limit(robot_client,
     assert response.status_code == 400
     body = response.json()
     assert body["detail"] == (
-        "tiago: the document has 14 triples; the limit is 10 triples (KB_MAX_TRIPLES). "
+        "tiago: the document holds more than 10 triples, the limit (KB_MAX_TRIPLES). "
         "Split it into several documents linked by owl:imports."
     )
     assert robot_client.get("/api/documents/tiago/").status_code == 404

@@ -352,3 +352,20 @@ def test_import_closure_is_breadth_first_in_a_query_per_level(django_assert_num_
     assert [r.document.slug for r in closure] == ["a", "b", "c", "d"]  # each level in import IRI order
     assert all("source" in r.get_deferred_fields() for r in closure)
     assert [r.document.slug for r in selectors.import_closure([docs["c"], docs["a"]])] == ["c", "a", "d", "b"]
+
+
+def test_a_utf16_upload_with_a_byte_order_mark_is_read_and_kept_byte_for_byte():
+    raw = ROBOT_TTL.encode("utf-16")  # with its byte-order mark
+    document = make_document(source=raw)
+    revision = document.current_revision
+    assert revision.source == ROBOT_TTL and revision.triple_count == 14
+    assert revision.source_bytes == raw
+
+
+def test_undecodable_bytes_are_refused_naming_the_file_and_the_byte():
+    raw = ROBOT_TTL.replace("TIAGo", "TIAGó").encode("latin-1")
+    with pytest.raises(DocumentParseError) as info:
+        services.document_import(owner=UserFactory(), source=raw, file_name="tiago.ttl", kind="robot")
+    message = str(info.value)
+    assert message.startswith("tiago.ttl:") and "0xf3" in message and "<string>" not in message
+    assert not Document.objects.exists()
