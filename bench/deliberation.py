@@ -21,11 +21,13 @@ from machine import describe  # bench/machine.py, beside this script
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "tests" / "deliberation"))  # generated_worlds.py: the scale series' maps
 
-from planner.deliberation import Deliberation, Source, sources_from_paths  # noqa: E402
+from generated_worlds import generated_world, write_semantic_map  # noqa: E402  (tests/deliberation/)
+
+from planner.deliberation import Deliberation, KnowledgeSourceError, Source, sources_from_paths  # noqa: E402
 from planner.deliberation.capabilities import RobotCapabilities, match, recipes_in, robots_in  # noqa: E402
 from planner.deliberation.knowledge import Knowledge  # noqa: E402
-from planner.deliberation.semantic_map import generated_world, write_semantic_map  # noqa: E402
 from planner.deliberation.sources import GraphCache  # noqa: E402
 from roboearth_web.knowledge.corpus import corpus_owl_dir  # noqa: E402
 
@@ -120,7 +122,7 @@ def corpus_matching() -> None:
     for s in sources:
         try:
             graphs.append(cache.graph(s))
-        except Exception as exc:  # the three malformed upstream files
+        except KnowledgeSourceError as exc:  # the malformed upstream files
             refused.append(f"{Path(s.name).name}: {str(exc)[:90]}")
     parsed = time.perf_counter() - t
     t = time.perf_counter()
@@ -135,7 +137,8 @@ def corpus_matching() -> None:
     matched = time.perf_counter() - t
     ok = sum(a.executable for a in answers)
     print(
-        f"{len(sources)} documents ({len(refused)} refused), {len(kb.graph)} triples: parse {ms(parsed)}, merge {ms(merged)}"
+        f"{len(sources)} documents ({len(refused)} refused), {len(kb.graph)} triples: "
+        f"parse {ms(parsed)}, merge {ms(merged)}"
     )
     print(
         f"{len(robots)} robots x {len(recipes)} recipes = {len(answers)} answers ({ok} executable): "

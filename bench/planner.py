@@ -4,17 +4,25 @@ Runs every blocks-world and logistics problem of ``fixtures/corpus/shop`` (first
 plan with the independent validator (every step applicable, protections respected, the goal atoms of
 the task true at the end), compares it with SHOP3's reference plan, and prints per problem our CPU
 time, SHOP3's CPU time from the benchmark README, and their ratio; then the median ratio and the
-machine.  Usage::
+machine.
 
-    .venv/bin/python bench/planner.py [--quick] [--repeat N] [--markdown]
+Then how closely time limits are kept: in-process searches that only a limit stops (endless
+recursion, an exponential proof, a state that grows with every step), and ``python -m planner shop
+--timeout S`` on growing states, wall time against the limit (the tests pin where a search stops, not
+how fast).  Usage::
+
+    .venv/bin/python bench/planner.py [--quick] [--repeat N] [--markdown] [--timeout S]
 """
 
 from __future__ import annotations
 
 import argparse
 import platform
+import re
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -43,6 +51,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="blocks 100 and logistics k=1 only")
     ap.add_argument("--repeat", type=int, default=1, help="runs per problem; the median CPU time is kept")
     ap.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    ap.add_argument(
+        "--timeout", type=float, help="the --timeout of the command-line runs on growing states (default 2, 10 in full)"
+    )
     args = ap.parse_args(argv)
 
     figures = shop3_figures()
@@ -135,8 +146,82 @@ def main(argv=None) -> int:
             f"median ratio {statistics.median(r[7] for r in rs):.2f}"
         )
     print(f"median ratio (ours / SHOP3), all {len(rows)} problems: {statistics.median(ratios):.2f}")
+    print()
+    limits_in_process()
+    limits_on_the_command_line(args.timeout or (2.0 if args.quick else 10.0))
     print(f"machine: {describe(platform.python_implementation(), platform.machine())}")
     return 0 if all(r[8] for r in rows) else 1
+
+
+FOREVER = "(defdomain loop ((:operator (!tick) () () ()) (:method (spin) () ((!tick) (spin)))))"
+SLOW_PROOF = """(defdomain slow (
+  (:- (path ?x ?y) ((edge ?x ?y)) ((edge ?x ?z) (path ?z ?y) (never)))
+  (:- (never) ((missing)))
+  (:method (m) ((path n0 nowhere)) ((!a)))
+  (:operator (!a) () () ())))"""
+# states that grow with every step: a setof over all facts per step; a forall that doubles the state;
+# a join of every fact with every other fact per step
+GROWING = {
+    "setof over a growing state": """(defdomain grow (
+  (:operator (!add ?n) () () ((fact ?n)))
+  (:method (grow ?n) ((setof ?x (fact ?x) ?all) (assign ?m (+ ?n 1))) ((!add ?m) (grow ?m)))))""",
+    "forall doubling the state": """(defdomain grow (
+  (:operator (!double ?n) () () ((forall (?x) ((fact ?x)) ((fact (?n ?x))))))
+  (:method (grow ?n) ((assign ?m (+ ?n 1))) ((!double ?m) (grow ?m)))))""",
+    "join over a growing state": """(defdomain grow (
+  (:operator (!add ?n) () () ((fact ?n)))
+  (:method (grow ?n) ((fact ?x) (fact ?y) (eval (> ?x 1000000000))) ((!add 0))
+                     ((assign ?m (+ ?n 1))) ((!add ?m) (grow ?m)))))""",
+}
+GROWING_PROBLEM = "(defproblem p grow ((fact 0)) ((grow 0)))"
+
+
+def limits_in_process() -> None:
+    """Searches that only a limit stops, in-process: wall time of find_plans against the limit."""
+    edges = " ".join(f"(edge n{i} n{j})" for i in range(30) for j in range(i + 1, 30))
+    cases = [
+        ("endless recursion", FOREVER, "(defproblem p loop () ((spin)))", 0.2, {"max_depth": 10**9}),
+        ("an exponential axiom proof", SLOW_PROOF, f"(defproblem p slow ({edges}) ((m)))", 0.3, {}),
+        *((name, text, GROWING_PROBLEM, 1.0, {}) for name, text in GROWING.items()),
+    ]
+    print("time limits in-process (find_plans, wall time including the explanation of the failure):")
+    for name, domain_text, problem_text, limit, options in cases:
+        domain = parse_domain(domain_text)
+        (problem,) = parse_problems(problem_text)
+        t = time.perf_counter()
+        result = find_plans(domain, problem, time_limit=limit, **options)
+        wall = time.perf_counter() - t
+        print(
+            f"  {name:28s} limit {limit:4.1f} s  stopped by {result.limit}, after {wall:6.3f} s "
+            f"({(wall - limit) / limit * 100:+5.1f}%), {result.stats.nodes_expanded} nodes"
+        )
+
+
+def limits_on_the_command_line(timeout: float) -> None:
+    """``python -m planner shop --timeout S`` on growing states: exit status and process wall time
+    (interpreter start and file reading included) against the limit."""
+    repo = Path(__file__).resolve().parents[1]
+    print(f"time limits on the command line (python -m planner shop --timeout {timeout:g}, process wall time):")
+    with tempfile.TemporaryDirectory() as tmp:
+        problem = Path(tmp) / "p.lisp"
+        problem.write_text(GROWING_PROBLEM)
+        for name, text in GROWING.items():
+            domain = Path(tmp) / "d.lisp"
+            domain.write_text(text)
+            t = time.perf_counter()
+            r = subprocess.run(
+                [sys.executable, "-m", "planner", "shop", str(domain), str(problem), "--timeout", str(timeout)],
+                cwd=repo,
+                capture_output=True,
+                text=True,
+            )
+            wall = time.perf_counter() - t
+            searched = re.search(r"backtracks, ([\d.]+) s", r.stdout)
+            print(
+                f"  {name:28s} exit {r.returncode} ({'time limit' if 'time limit' in r.stderr else r.stderr[-60:]!r}), "
+                f"search {float(searched.group(1)) if searched else float('nan'):6.3f} s, process {wall:6.3f} s "
+                f"({(wall - timeout) / timeout * 100:+5.1f}% over the limit)"
+            )
 
 
 if __name__ == "__main__":

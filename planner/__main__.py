@@ -12,7 +12,7 @@ import os
 import sys
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     from planner.shop import cli as shop_cli
 
@@ -41,7 +41,8 @@ def main(argv=None) -> int:
         instantiate.set_defaults(run=deliberation_cli.run)
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        status: int = args.run(args)
+        return status
     except BrokenPipeError:
         # the reader went away (``... | head``): not an error of ours; keep Python from complaining at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

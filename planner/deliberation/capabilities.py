@@ -22,11 +22,16 @@ with owlrl on a small case.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from rdflib import BNode, URIRef
+from rdflib.namespace import OWL
+from rdflib.term import Node
+
+from planner.owl.names import local_name
 
 from .knowledge import Knowledge
-from .namespaces import KNOWROB, SRDL_CAP, SRDL_COMP, local_name
+from .namespaces import KNOWROB, SRDL_CAP, SRDL_COMP
 
 SUB_ACTION = KNOWROB.subAction
 COMPONENT_LINKS = (SRDL_COMP.subComponent, SRDL_COMP.succeedingLink, SRDL_COMP.succeedingJoint, SRDL_COMP.hasComponent)
@@ -49,7 +54,7 @@ class CapabilityReport:
     def missing(self) -> tuple[str, ...]:
         return self.missing_capabilities + self.missing_components
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "action": self.action,
             "robot": self.robot,
@@ -70,31 +75,31 @@ class CapabilityReport:
         )
 
 
-def named_members(kb: Knowledge, cls) -> list:
+def named_members(kb: Knowledge, cls: Node) -> list[Node]:
     """A named class as itself; an anonymous intersection as its named members."""
     if isinstance(cls, URIRef):
         return [cls]
-    from rdflib.namespace import OWL
-
     lst = kb.graph.value(cls, OWL.intersectionOf)
     return [m for m in kb.rdf_list(lst) if isinstance(m, URIRef)] if lst is not None else []
 
 
-def sub_actions(kb: Knowledge, action) -> list:
-    out = []
+def sub_actions(kb: Knowledge, action: Node) -> list[Node]:
+    out: list[Node] = []
     for r in kb.restrictions(action, SUB_ACTION, "some"):
         out += named_members(kb, r.filler)
     return out
 
 
-def _fillers(kb: Knowledge, cls, prop) -> list:
+def _fillers(kb: Knowledge, cls: Node, prop: URIRef) -> list[Node]:
     return [r.filler for r in kb.restrictions(cls, prop, "some") if isinstance(r.filler, URIRef)]
 
 
-def required(kb: Knowledge, action) -> tuple[set, set]:
+def required(kb: Knowledge, action: Node) -> tuple[set[Node], set[Node]]:
     """(capabilities, component types) the action and all its sub-actions depend on."""
-    caps, comps = set(), set()
-    seen, stack = set(), [action]
+    caps: set[Node] = set()
+    comps: set[Node] = set()
+    seen: set[Node] = set()
+    stack = [action]
     while stack:
         a = stack.pop()
         if a in seen:
@@ -119,19 +124,19 @@ def required(kb: Knowledge, action) -> tuple[set, set]:
 class RobotCapabilities:
     """What one robot has, computed once per knowledge set and robot."""
 
-    def __init__(self, kb: Knowledge, robot):
+    def __init__(self, kb: Knowledge, robot: Node) -> None:
         self.kb = kb
         self.robot = robot
         self.asserted = self._asserted()
         self.components = self._components()
-        self._component_types = set()
+        self._component_types: set[Node] = set()
         for c in self.components:
             self._component_types |= kb.types(c)
-        self._memo: dict = {}
+        self._memo: dict[Node, bool] = {}
 
-    def _asserted(self) -> set:
+    def _asserted(self) -> set[Node]:
         kb = self.kb
-        out = set()
+        out: set[Node] = set()
         for x in kb.graph.objects(self.robot, SRDL_CAP.hasCapability):  # rule 1
             for t in kb.types(x) | ({x} if isinstance(x, URIRef) else set()):
                 out |= kb.superclasses(t)
@@ -141,7 +146,7 @@ class RobotCapabilities:
         out.discard(SRDL_CAP.Capability)
         return {c for c in out if not isinstance(c, BNode)}
 
-    def _components(self) -> set:
+    def _components(self) -> set[Node]:
         g = self.kb.graph
         seen, stack = {self.robot}, [self.robot]
         while stack:
@@ -158,14 +163,15 @@ class RobotCapabilities:
         seen.discard(self.robot)
         return seen
 
-    def has_component(self, comp_type) -> bool:
+    def has_component(self, comp_type: Node) -> bool:
         return comp_type in self._component_types
 
-    def has(self, cap, _depth: int = 0) -> bool:
+    def has(self, cap: Node) -> bool:
         if cap in self.asserted:
             return True
-        if cap in self._memo:
-            return self._memo[cap]
+        known = self._memo.get(cap)
+        if known is not None:
+            return known
         self._memo[cap] = False  # guards cycles in dependsOnCapability
         kb = self.kb
         comps = _fillers(kb, cap, SRDL_COMP.dependsOnComponent)
@@ -181,7 +187,7 @@ class RobotCapabilities:
         return ok
 
 
-def match(kb: Knowledge, action, robot, robot_caps: RobotCapabilities | None = None) -> CapabilityReport:
+def match(kb: Knowledge, action: Node, robot: Node, robot_caps: RobotCapabilities | None = None) -> CapabilityReport:
     """Whether ``robot`` can execute ``action``, and what it misses."""
     rc = robot_caps or RobotCapabilities(kb, robot)
     caps, comps = required(kb, action)
@@ -197,7 +203,7 @@ def match(kb: Knowledge, action, robot, robot_caps: RobotCapabilities | None = N
     )
 
 
-def robots_in(kb: Knowledge) -> list:
+def robots_in(kb: Knowledge) -> list[Node]:
     """Robot individuals: instances of knowrob:Robot, or of a class with ``hasCapability`` axioms."""
     found = set(kb.instances(KNOWROB.Robot))
     for r in kb.all_restrictions():
@@ -208,9 +214,9 @@ def robots_in(kb: Knowledge) -> list:
     return sorted(found, key=str)
 
 
-def recipes_in(kb: Knowledge) -> list:
+def recipes_in(kb: Knowledge) -> list[Node]:
     """Action classes with sub-actions of their own: the recipes."""
-    out = set()
+    out: set[Node] = set()
     for r in kb.all_restrictions():
         if r.on_property == SUB_ACTION:
             for cls in kb.direct_subclasses(r.node):

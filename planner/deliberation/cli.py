@@ -12,10 +12,11 @@ import json
 import sys
 from pathlib import Path
 
+from planner.owl.names import local_name
+
 from .errors import DeliberationError
-from .namespaces import local_name
 from .parameters import parse_assignments
-from .pipeline import DEFAULT
+from .pipeline import DEFAULT, InstantiationResult, task_text
 from .sources import sources_from_paths
 
 
@@ -43,7 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--timeout", type=float, default=30.0, metavar="S", help="planning time limit in seconds")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     try:
         sources = sources_from_paths(args.kb)
         result = DEFAULT.instantiate(
@@ -78,11 +79,11 @@ def run(args) -> int:
     return 2 if result.limit else 1
 
 
-def _print_text(result) -> None:
+def _print_text(result: InstantiationResult) -> None:
     print(result.report.explain())
     if not result.report.executable:
         return
-    print("tasks: " + " ".join(t.task.text() for t in result.network))
+    print("tasks: " + " ".join(task_text(t) for t in result.network))
     if result.chosen is None:
         print("no plan.")
         if result.explanation_text:

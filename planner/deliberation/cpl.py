@@ -12,10 +12,13 @@ from __future__ import annotations
 
 import heapq
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
+from planner.shop.model import Atom
+from planner.shop.plan import Step
+
 from .errors import DeliberationError
-from .shop_syntax import Atom
 from .world_state import SymbolInfo
 
 # relations of the initial state that describe a location through other designators
@@ -40,12 +43,12 @@ def _check_symbol(s: str) -> str:
     return s
 
 
-def designators_for(steps, facts, symbols: dict[str, SymbolInfo]) -> list[Designator]:
+def designators_for(steps: Sequence[Step], facts: Sequence[Atom], symbols: dict[str, SymbolInfo]) -> list[Designator]:
     """The designators the steps need (and what those depend on), in definition order."""
     relations: dict[str, list[tuple[str, str]]] = {}
     for f in facts:
-        if f.name in LOCATION_RELATIONS and len(f.args) == 2 and isinstance(f.args[0], str):
-            relations.setdefault(f.args[0], []).append((f.name, str(f.args[1])))
+        if f[0] in LOCATION_RELATIONS and len(f) == 3 and isinstance(f[1], str):
+            relations.setdefault(f[1], []).append((f[0], str(f[2])))
     wanted: dict[str, Designator] = {}
     pending = [str(a) for s in steps for a in s.args if isinstance(a, str) and str(a) in symbols]
     while pending:
@@ -97,7 +100,7 @@ def _lisp_string(s: str) -> str:
     return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _step_form(step, defined: frozenset = frozenset()) -> str:
+def _step_form(step: Step, defined: frozenset[str] = frozenset()) -> str:
     """One step; an argument with a designator is spliced in (``,coke1``), any other argument (a
     constant of the annotations that names no individual, a literal) stays data inside the backquote,
     so no comma ever refers to a variable that is not bound."""
@@ -115,7 +118,12 @@ def _step_form(step, defined: frozenset = frozenset()) -> str:
 
 
 def write_cpl(
-    steps, facts: tuple[Atom, ...], symbols: dict[str, SymbolInfo], *, name: str = "generated-plan", comment: str = ""
+    steps: Sequence[Step],
+    facts: Sequence[Atom],
+    symbols: dict[str, SymbolInfo],
+    *,
+    name: str = "generated-plan",
+    comment: str = "",
 ) -> str:
     """The CPL program for ``steps`` (internal ``!!`` operators are left out: they move nothing)."""
     actions = [s for s in steps if not s.name.startswith("!!")]

@@ -16,12 +16,15 @@ Each index is built on first use and kept, so a warm request is a dictionary loo
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
-from rdflib import BNode, Graph, Literal, URIRef
+from rdflib import BNode, Graph, Literal
 from rdflib.collection import Collection
 from rdflib.namespace import OWL, RDF, RDFS
+from rdflib.term import Node
 
 from .errors import UnknownIdentifierError
 
@@ -31,10 +34,10 @@ class Restriction:
     """An ``owl:Restriction`` node read as (property, kind, filler); kind is ``some``, ``value``,
     ``all``, ``min`` or ``exactly`` (cardinalities keep the number as filler)."""
 
-    node: object
-    on_property: URIRef
+    node: Node
+    on_property: Node
     kind: str
-    filler: object
+    filler: Node
 
 
 _RESTRICTION_KINDS = (
@@ -51,12 +54,12 @@ _RESTRICTION_KINDS = (
 class Knowledge:
     """One merged graph plus lazily built indexes. Treat it as immutable once built."""
 
-    def __init__(self, graph: Graph, names: tuple[str, ...] = ()):
+    def __init__(self, graph: Graph, names: tuple[str, ...] = ()) -> None:
         self.graph = graph
         self.names = names
 
     @classmethod
-    def merge(cls, graphs, names=()) -> Knowledge:
+    def merge(cls, graphs: Iterable[Graph], names: Iterable[str] = ()) -> Knowledge:
         merged = Graph()
         for g in graphs:
             for triple in g:
@@ -64,7 +67,7 @@ class Knowledge:
         return cls(merged, tuple(names))
 
     # -- lists -----------------------------------------------------------------------------------
-    def rdf_list(self, head) -> list:
+    def rdf_list(self, head: Node | None) -> list[Node]:
         """The members of an RDF collection, in order (``rdf:parseType="Collection"`` / Turtle ``( )``)."""
         if head is None or head == RDF.nil:
             return []
@@ -72,8 +75,8 @@ class Knowledge:
 
     # -- subsumption -----------------------------------------------------------------------------
     @cached_property
-    def _direct_supers(self) -> dict:
-        supers: dict = defaultdict(set)
+    def _direct_supers(self) -> dict[Node, set[Node]]:
+        supers: dict[Node, set[Node]] = defaultdict(set)
         g = self.graph
         for c, d in g.subject_objects(RDFS.subClassOf):
             supers[c].add(d)
@@ -86,10 +89,10 @@ class Knowledge:
         return supers
 
     @cached_property
-    def _super_cache(self) -> dict:
+    def _super_cache(self) -> dict[Node, frozenset[Node]]:
         return {}
 
-    def superclasses(self, cls) -> frozenset:
+    def superclasses(self, cls: Node) -> frozenset[Node]:
         """Every class (named or anonymous) that subsumes ``cls``, ``cls`` included."""
         cache = self._super_cache
         hit = cache.get(cls)
@@ -107,18 +110,18 @@ class Knowledge:
         cache[cls] = result
         return result
 
-    def is_subclass(self, cls, of) -> bool:
+    def is_subclass(self, cls: Node, of: Node) -> bool:
         return of in self.superclasses(cls)
 
     @cached_property
-    def _direct_subs(self) -> dict:
-        subs: dict = defaultdict(set)
+    def _direct_subs(self) -> dict[Node, set[Node]]:
+        subs: dict[Node, set[Node]] = defaultdict(set)
         for c, ds in self._direct_supers.items():
             for d in ds:
                 subs[d].add(c)
         return subs
 
-    def subclasses(self, cls) -> frozenset:
+    def subclasses(self, cls: Node) -> frozenset[Node]:
         """Every class subsumed by ``cls``, ``cls`` included."""
         seen = {cls}
         stack = [cls]
@@ -131,21 +134,24 @@ class Knowledge:
 
     # -- restrictions ----------------------------------------------------------------------------
     @cached_property
-    def _restrictions(self) -> dict:
+    def _restrictions(self) -> dict[Node, Restriction]:
         found = {}
         g = self.graph
         for node in g.subjects(OWL.onProperty, None):
             prop = g.value(node, OWL.onProperty)
+            if prop is None:
+                continue
             for pred, kind in _RESTRICTION_KINDS:
                 filler = g.value(node, pred)
                 if filler is not None:
-                    if kind in ("min", "exactly") and g.value(node, OWL.onClass) is not None:
-                        filler = g.value(node, OWL.onClass)
+                    on_class = g.value(node, OWL.onClass)
+                    if kind in ("min", "exactly") and on_class is not None:
+                        filler = on_class
                     found[node] = Restriction(node, prop, kind, filler)
                     break
         return found
 
-    def restrictions(self, cls, on_property=None, kind=None) -> list[Restriction]:
+    def restrictions(self, cls: Node, on_property: Node | None = None, kind: str | None = None) -> list[Restriction]:
         """Restrictions that hold for every instance of ``cls`` (its own and inherited ones),
         in a stable order."""
         out = []
@@ -166,13 +172,13 @@ class Knowledge:
         """Every restriction node of the knowledge."""
         return list(self._restrictions.values())
 
-    def direct_subclasses(self, cls) -> frozenset:
+    def direct_subclasses(self, cls: Node) -> frozenset[Node]:
         return frozenset(self._direct_subs.get(cls, ()))
 
-    def asserted_types(self, individual) -> frozenset:
+    def asserted_types(self, individual: Node) -> frozenset[Node]:
         return frozenset(self._asserted_types.get(individual, ()))
 
-    def own_restrictions(self, cls, on_property=None) -> list[Restriction]:
+    def own_restrictions(self, cls: Node, on_property: Node | None = None) -> list[Restriction]:
         """Restrictions stated on ``cls`` itself (directly or inside its intersection superclasses),
         not inherited from named superclasses: a recipe's own sub-actions."""
         out = []
@@ -196,32 +202,32 @@ class Knowledge:
 
     # -- individuals -----------------------------------------------------------------------------
     @cached_property
-    def _asserted_types(self) -> dict:
-        types: dict = defaultdict(set)
+    def _asserted_types(self) -> dict[Node, set[Node]]:
+        types: dict[Node, set[Node]] = defaultdict(set)
         for s, o in self.graph.subject_objects(RDF.type):
             types[s].add(o)
         return types
 
-    def types(self, individual) -> frozenset:
+    def types(self, individual: Node) -> frozenset[Node]:
         """Asserted and entailed classes of an individual (cax-sco, cls-int2)."""
-        out = set()
+        out: set[Node] = set()
         for t in self._asserted_types.get(individual, ()):
             out |= self.superclasses(t)
         return frozenset(out)
 
-    def is_instance(self, individual, cls) -> bool:
+    def is_instance(self, individual: Node, cls: Node) -> bool:
         return cls in self.types(individual)
 
-    def instances(self, cls) -> list:
+    def instances(self, cls: Node) -> list[Node]:
         """Individuals that are instances of ``cls``, sorted by IRI for stable output."""
         subs = self.subclasses(cls)
         found = {s for s, ts in self._asserted_types.items() if ts & subs}
         return sorted(found, key=str)
 
-    def exists(self, iri) -> bool:
+    def exists(self, iri: Node) -> bool:
         return (iri, None, None) in self.graph or (None, None, iri) in self.graph
 
-    def require(self, iri, what: str):
+    def require(self, iri: Node, what: str) -> Node:
         if not self.exists(iri):
             shown = ", ".join(self.names[:6]) + (" ..." if len(self.names) > 6 else "")
             raise UnknownIdentifierError(
@@ -230,17 +236,8 @@ class Knowledge:
             )
         return iri
 
-    def value(self, s, p, default=None):
-        v = self.graph.value(s, p)
-        return default if v is None else v
-
-    def objects(self, s, p) -> list:
-        return sorted(self.graph.objects(s, p), key=str)
-
-    def subjects(self, p, o) -> list:
-        return sorted(self.graph.subjects(p, o), key=str)
-
-    def literal(self, s, p, default=None):
+    def literal(self, s: Node, p: Node, default: Any = None) -> Any:
+        """The Python value of the literal ``s p ?``, or ``default`` when there is none."""
         v = self.graph.value(s, p)
         if isinstance(v, Literal):
             return v.toPython()

@@ -2,12 +2,13 @@
 
 The project's own namespaces are the ones `fixtures/README.md` fixes; KnowRob and SRDL keep the
 ``ias.cs.tum.edu`` IRIs the real corpus files use, so the fixtures and the corpus share one vocabulary.
+The names people and SHOP see for an IRI (``local_name``, ``symbol``) are :mod:`planner.owl.names`'.
 """
 
 from __future__ import annotations
 
-from rdflib import Namespace
-from rdflib.namespace import OWL, RDF, RDFS, XSD
+from rdflib import Namespace, URIRef
+from rdflib.namespace import OWL, RDF, RDFS, XSD, DefinedNamespace
 
 CORE = Namespace("http://roboearth-deliberation.org/kb/core.owl#")
 PLAN = Namespace("http://roboearth-deliberation.org/kb/plan.owl#")
@@ -20,7 +21,7 @@ SRDL2 = Namespace("http://ias.cs.tum.edu/kb/srdl2.owl#")
 SRDL_COMP = Namespace("http://ias.cs.tum.edu/kb/srdl2-comp.owl#")
 SRDL_CAP = Namespace("http://ias.cs.tum.edu/kb/srdl2-cap.owl#")
 
-PREFIXES = {
+PREFIXES: dict[str, Namespace | type[DefinedNamespace]] = {
     "core": CORE,
     "plan": PLAN,
     "world": WORLD,
@@ -38,29 +39,11 @@ PREFIXES = {
 }
 
 
-def local_name(iri) -> str:
-    """The part of an IRI after ``#`` (or the last ``/``): the name a person and SHOP see."""
-    text = str(iri)
-    for sep in ("#", "/"):
-        if sep in text:
-            tail = text.rsplit(sep, 1)[1]
-            if tail:
-                return tail
-    return text
-
-
-def symbol(iri) -> str:
-    """The SHOP symbol of an individual: its local name, lower-cased (SHOP is case-insensitive)."""
-    return local_name(iri).lower()
-
-
-def expand(name: str):
+def expand(name: str) -> URIRef:
     """``"world:coke1"`` -> the full IRI; a full IRI is returned unchanged (as an rdflib URIRef)."""
-    from rdflib import URIRef
-
     if "://" in name or name.startswith("urn:"):
         return URIRef(name)
     prefix, _, rest = name.partition(":")
     if rest and prefix in PREFIXES:
-        return PREFIXES[prefix][rest]
+        return URIRef(str(PREFIXES[prefix]) + rest)  # not PREFIXES[prefix][rest]: owl:/rdf: refuse unknown names
     return URIRef(name)

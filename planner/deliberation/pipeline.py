@@ -5,6 +5,12 @@ state -> SHOP2 domain and problem -> all plans, the shortest chosen -> CRAM plan
 knowledge comes as `Source` values (or ``(name, bytes, format)`` triples), so the site can pass
 document revisions without files. Everything before planning is cached per set of source hashes and
 request, so a second request on unchanged knowledge skips parsing and compiling.
+
+The domain and problem are built as :mod:`planner.shop` objects and planned with directly; their SHOP2
+text (``domain_text``, ``problem_text``) is an export, for people, downloads and ``--shop-out``.
+
+A request's ``time_limit`` is one deadline for all the search it does: the search for plans, the
+explanation of a failure and the search for the recipe task that fails share it.
 """
 
 from __future__ import annotations
@@ -12,51 +18,63 @@ from __future__ import annotations
 import threading
 import time
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Any, TypeVar
 
 from rdflib import URIRef
+
+from planner.owl.names import local_name, symbol
+from planner.shop import Domain, Problem, SearchResult, ShopError, TaskList, find_plans, prepare
+from planner.shop.terms import Term, format_term
+from planner.shop.writer import write_domain, write_problem
 
 from .annotations import CompiledDomain, compile_domain
 from .capabilities import CapabilityReport, RobotCapabilities, match
 from .cpl import write_cpl
-from .errors import AnnotationError, DeliberationError, UnknownIdentifierError
+from .errors import AnnotationError, UnknownIdentifierError
 from .knowledge import Knowledge
-from .namespaces import KNOWROB, expand, local_name, symbol
+from .namespaces import KNOWROB, expand
 from .recipes import PlannedAction, task_network
-from .shop_syntax import ProblemSpec
 from .sources import GraphCache, Source
 from .world_state import InitialState, build_initial_state
 
-Progress = Callable[[str, dict], None]
-
-
-class PlanningUnavailable(DeliberationError):
-    """The HTN planner (planner.shop) cannot be imported."""
+Progress = Callable[[str, dict[str, Any]], None]
+_K = TypeVar("_K")
+_V = TypeVar("_V")
 
 
 @dataclass(frozen=True)
 class PlanSummary:
-    steps: tuple[tuple, ...]  # ("!op", "arg", ...) including internal "!!" steps, as found
+    steps: tuple[tuple[Term, ...], ...]  # ("!op", "arg", ...) including internal "!!" steps, as found
     cost: float
     actions: int  # steps that are not internal
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"steps": [list(s) for s in self.steps], "cost": self.cost, "actions": self.actions}
 
 
 @dataclass(frozen=True)
+class Planning:
+    """What a request plans with: the initial state, the compiled domain, the task network, and the
+    planner's domain and problem built from them (with their SHOP2 text, an export)."""
+
+    state: InitialState
+    domain: CompiledDomain
+    network: tuple[PlannedAction, ...]
+    problem: Problem
+    domain_text: str
+    problem_text: str
+
+
+@dataclass(frozen=True)
 class Compiled:
-    """Everything a plan request needs before search; cached."""
+    """Everything a plan request needs before search; cached.  ``planning`` is None when the robot
+    lacks what the recipe needs (the report says what)."""
 
     kb: Knowledge
     report: CapabilityReport
-    state: InitialState | None
-    domain: CompiledDomain | None
-    network: tuple[PlannedAction, ...]
-    domain_text: str
-    problem_text: str
-    parsed: tuple | None  # (planner Domain, planner Problem)
+    planning: Planning | None
 
 
 @dataclass(frozen=True)
@@ -70,12 +88,12 @@ class InstantiationResult:
     cpl: str
     domain_text: str
     problem_text: str
-    explanation: dict | None
+    explanation: dict[str, Any] | None
     explanation_text: str
-    tree: dict | None
+    tree: dict[str, Any] | None
     limit: str | None
-    timings: dict = field(default_factory=dict)
-    network: tuple = ()
+    timings: dict[str, float] = field(default_factory=dict)
+    network: tuple[PlannedAction, ...] = ()
     cached: bool = False
 
     @property
@@ -87,7 +105,7 @@ class InstantiationResult:
     def chosen_plan(self) -> PlanSummary | None:
         return None if self.chosen is None else self.plans[self.chosen]
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "executable": self.executable,
             "missing": list(self.report.missing),
@@ -99,7 +117,7 @@ class InstantiationResult:
             "robot": self.robot,
             "environment": self.environment,
             "capabilities": self.report.to_dict(),
-            "tasks": [t.task.text() for t in self.network],
+            "tasks": [task_text(t) for t in self.network],
             "explanation": self.explanation,
             "explanation_text": self.explanation_text,
             "limit": self.limit,
@@ -107,7 +125,12 @@ class InstantiationResult:
         }
 
 
-def as_sources(items) -> tuple[Source, ...]:
+def task_text(action: PlannedAction) -> str:
+    """A task of the network as SHOP2 writes it: ``(pick-up-object amigo-robot1 coke1)``."""
+    return format_term(action.task.call())
+
+
+def as_sources(items: Iterable[Source | tuple[str, bytes | str, str | None]]) -> tuple[Source, ...]:
     """`Source` values from sources or ``(name, bytes, format)`` triples (format may be None)."""
     out = []
     for item in items:
@@ -122,10 +145,10 @@ def as_sources(items) -> tuple[Source, ...]:
 class Deliberation:
     """The pipeline with its caches (parsed graphs, merged knowledge, compiled requests)."""
 
-    def __init__(self, capacity: int = 32):
+    def __init__(self, capacity: int = 32) -> None:
         self.graphs = GraphCache()
-        self._kbs: OrderedDict = OrderedDict()
-        self._compiled: OrderedDict = OrderedDict()
+        self._kbs: OrderedDict[tuple[str, ...], Knowledge] = OrderedDict()
+        self._compiled: OrderedDict[tuple[Any, ...], Compiled] = OrderedDict()
         self._capacity = capacity
         self._lock = threading.Lock()
 
@@ -135,7 +158,7 @@ class Deliberation:
             self._kbs.clear()
             self._compiled.clear()
 
-    def _remember(self, table: OrderedDict, key, value):
+    def _remember(self, table: OrderedDict[_K, _V], key: _K, value: _V) -> None:
         with self._lock:
             table[key] = value
             table.move_to_end(key)
@@ -151,7 +174,17 @@ class Deliberation:
             self._remember(self._kbs, key, kb)
         return kb
 
-    def compile(self, task, robot, environment, sources, params, timings, progress) -> tuple[Compiled, bool]:
+    def compile(
+        self,
+        task: URIRef,
+        robot: URIRef,
+        environment: URIRef,
+        sources: tuple[Source, ...],
+        params: dict[str, URIRef],
+        timings: dict[str, float],
+        progress: Progress,
+    ) -> tuple[Compiled, bool]:
+        """Everything before the search for this request: (compiled, whether it came from the cache)."""
         key = (
             tuple(sorted(s.digest for s in sources)),
             str(task),
@@ -172,76 +205,54 @@ class Deliberation:
         kb.require(robot, "robot")
         kb.require(environment, "environment")
         for prop, value in params.items():  # a typo here would only show up as "no plan"
-            kb.require(URIRef(value), f"parameter {local_name(prop)}")
+            kb.require(value, f"parameter {local_name(prop)}")
         progress("match", {})
         report = match(kb, task, robot, RobotCapabilities(kb, robot))
         t2 = time.perf_counter()
         timings["match"] = t2 - t1
-        if not report.executable:
-            compiled = Compiled(kb, report, None, None, (), "", "", None)
-            self._remember(self._compiled, key, compiled)
-            return compiled, False
-        progress("compile", {})
-        state = build_initial_state(kb, robot, environment)
-        domain = compile_domain(kb, robot, name=f"deliberation-{symbol(robot)}")
-        members = [URIRef(i.iri) for i in state.symbols.values() if i.kind in ("object", "location")]
-        network = tuple(task_network(kb, task, domain.links, robot=robot, params=params, environment_members=members))
-        problem = ProblemSpec(
-            f"{symbol(task)}-{symbol(robot)}-{symbol(environment)}",
-            domain.spec.name,
-            state.facts,
-            tuple(a.task for a in network),
-        )
-        about = f"task {task}\nrobot {robot}\nenvironment {environment}"
-        domain_text = domain.spec.text("SHOP2 domain compiled from the HTN annotations for\n" + about)
-        problem_text = problem.text("SHOP2 problem compiled from the semantic map, the SRDL and the recipe:\n" + about)
-        shop = _shop()
-        try:
-            parsed = (
-                shop.parse_domain(domain_text, source=f"<domain compiled for {local_name(robot)}>"),
-                shop.parse_problems(problem_text, source=f"<problem {problem.name}>")[0],
-            )
-        except shop.ShopError as exc:  # the annotations compiled to something the planner refuses
-            raise AnnotationError(
-                f"the HTN annotations compile to a domain the planner refuses: {exc} "
-                f"(write it out with --shop-out to see the line)"
-            ) from exc
-        timings["compile"] = time.perf_counter() - t2
-        compiled = Compiled(kb, report, state, domain, network, domain_text, problem_text, parsed)
+        planning = None
+        if report.executable:
+            progress("compile", {})
+            planning = _planning(kb, task, robot, environment, params)
+            timings["compile"] = time.perf_counter() - t2
+        compiled = Compiled(kb, report, planning)
         self._remember(self._compiled, key, compiled)
         return compiled, False
 
     def instantiate(
         self,
-        task_iri,
-        robot_iri,
-        environment_iri,
-        sources,
+        task_iri: str,
+        robot_iri: str,
+        environment_iri: str,
+        sources: Iterable[Source | tuple[str, bytes | str, str | None]],
         *,
-        params=None,
+        params: dict[str, str] | None = None,
         progress: Progress | None = None,
         time_limit: float | None = 30.0,
         max_nodes: int | None = None,
         cpl_name: str = "generated-plan",
     ) -> InstantiationResult:
+        """Plan ``task_iri`` for ``robot_iri`` in ``environment_iri`` (see :func:`instantiate`)."""
         started = time.perf_counter()
-        progress = progress or (lambda stage, info: None)
-        sources = as_sources(sources)
+        deadline = started + time_limit if time_limit is not None else None
+        report_progress: Progress = progress or _no_progress
+        source_tuple = as_sources(sources)
         task, robot, environment = expand(str(task_iri)), expand(str(robot_iri)), expand(str(environment_iri))
         resolved = resolve_params(params or {})
-        timings: dict = {}
-        compiled, cached = self.compile(task, robot, environment, sources, resolved, timings, progress)
-        common = dict(
+        timings: dict[str, float] = {}
+        compiled, cached = self.compile(task, robot, environment, source_tuple, resolved, timings, report_progress)
+        planning = compiled.planning
+        common: dict[str, Any] = dict(
             task=str(task),
             robot=str(robot),
             environment=str(environment),
             report=compiled.report,
-            domain_text=compiled.domain_text,
-            problem_text=compiled.problem_text,
-            network=compiled.network,
+            domain_text=planning.domain_text if planning else "",
+            problem_text=planning.problem_text if planning else "",
+            network=planning.network if planning else (),
             cached=cached,
         )
-        if compiled.parsed is None:
+        if planning is None:
             timings["total"] = time.perf_counter() - started
             return InstantiationResult(
                 plans=(),
@@ -254,15 +265,15 @@ class Deliberation:
                 timings=timings,
                 **common,
             )
-        shop = _shop()
         t0 = time.perf_counter()
-        progress("plan", {})
-        result = shop.find_plans(
-            *compiled.parsed,
+        report_progress("plan", {})
+        result = _search(
+            planning.domain.domain,
+            planning.problem,
             which="all",
-            time_limit=time_limit,
+            deadline=deadline,
             max_nodes=max_nodes,
-            progress=lambda n: progress("plan", {"nodes_expanded": n}),
+            progress=lambda n: report_progress("plan", {"nodes_expanded": n}),
         )
         timings["plan"] = time.perf_counter() - t0
         plans = tuple(
@@ -272,20 +283,18 @@ class Deliberation:
         cpl, tree, explanation, text = "", None, None, ""
         if chosen is not None:
             t1 = time.perf_counter()
-            progress("cpl", {})
+            report_progress("cpl", {})
+            plan = result.plans[chosen]
             cpl = write_cpl(
-                result.plans[chosen].steps,
-                compiled.state.facts,
-                compiled.state.symbols,
+                plan.steps,
+                planning.state.facts,
+                planning.state.symbols,
                 name=cpl_name,
                 comment=f"CRAM plan for {local_name(task)} on {local_name(robot)} in {local_name(environment)}\n"
                 f"plan {chosen + 1} of {len(plans)}, {plans[chosen].actions} actions",
             )
             timings["cpl"] = time.perf_counter() - t1
-            try:
-                tree = result.plans[chosen].tree.to_dict()
-            except AttributeError:
-                tree = None
+            tree = plan.tree.to_dict() if plan.tree is not None else None
         else:
             if result.explanation is not None:
                 explanation = result.explanation.to_dict()
@@ -293,12 +302,12 @@ class Deliberation:
             if result.limit:
                 text = f"search stopped by its {result.limit} limit before a plan was found. " + text
             else:
-                failing = _first_failing_task(shop, compiled, time_limit)
+                failing = _first_failing_task(planning, deadline, max_nodes)
                 if failing is not None:
-                    done, task = failing
-                    explanation = dict(explanation or {}, failing_task=task)
+                    done, failed = failing
+                    explanation = dict(explanation or {}, failing_task=failed)
                     before = ("after " + ", ".join(done) + " (which can be achieved), ") if done else ""
-                    text = f"no plan: {before}the task {task} cannot be achieved.\n" + text
+                    text = f"no plan: {before}the task {failed} cannot be achieved.\n" + text
         timings["total"] = time.perf_counter() - started
         return InstantiationResult(
             plans=plans,
@@ -313,26 +322,80 @@ class Deliberation:
         )
 
 
-def _first_failing_task(shop, compiled: Compiled, time_limit) -> tuple[list[str], str] | None:
-    """Which recipe task makes planning fail: the shortest prefix of the task network without a plan.
-    The planner explains the top task; this says which step of the recipe the map or robot blocks."""
-    tasks = [a.task for a in compiled.network]
-    if len(tasks) < 2:
-        return None
-    facts = compiled.state.facts
-    for k in range(1, len(tasks) + 1):
-        problem = ProblemSpec("prefix", compiled.domain.spec.name, facts, tuple(tasks[:k]))
-        found = shop.find_plans(
-            compiled.parsed[0], shop.parse_problems(problem.text())[0], which="first", time_limit=time_limit
-        )
-        if found.limit:
-            return None
-        if not found.plans:
-            return [t.text() for t in tasks[: k - 1]], tasks[k - 1].text()
+def _no_progress(_stage: str, _info: dict[str, Any]) -> None:
     return None
 
 
-def resolve_params(params: dict) -> dict:
+def _planning(kb: Knowledge, task: URIRef, robot: URIRef, environment: URIRef, params: dict[str, URIRef]) -> Planning:
+    """The planner's domain and problem for the request, checked and compiled by the planner."""
+    state = build_initial_state(kb, robot, environment)
+    domain = compile_domain(kb, robot, name=f"deliberation-{symbol(robot)}")
+    members = [URIRef(i.iri) for i in state.symbols.values() if i.kind in ("object", "location")]
+    network = tuple(task_network(kb, task, domain.links, robot=robot, params=params, environment_members=members))
+    problem = Problem(
+        f"{symbol(task)}-{symbol(robot)}-{symbol(environment)}",
+        domain.domain.name,
+        state.facts,
+        TaskList(True, tuple(a.task for a in network)),
+        source=f"<problem for {symbol(robot)} in {symbol(environment)}>",
+    )
+    try:
+        prepare(domain.domain, problem)
+    except ShopError as exc:  # the annotations compiled to something the planner refuses
+        raise AnnotationError(f"the HTN annotations compile to a domain the planner refuses: {exc}") from exc
+    about = f"task {task}\nrobot {robot}\nenvironment {environment}"
+    return Planning(
+        state,
+        domain,
+        network,
+        problem,
+        write_domain(domain.domain, comment="SHOP2 domain compiled from the HTN annotations for\n" + about),
+        write_problem(
+            problem, comment="SHOP2 problem compiled from the semantic map, the SRDL and the recipe:\n" + about
+        ),
+    )
+
+
+def _search(domain: Domain, problem: Problem, **options: Any) -> SearchResult:
+    """The planner's search; what it refuses at run time is an annotation error (it names the element)."""
+    try:
+        return find_plans(domain, problem, **options)
+    except ShopError as exc:
+        raise AnnotationError(f"the HTN annotations compile to a domain the planner refuses: {exc}") from exc
+
+
+def _first_failing_task(
+    planning: Planning, deadline: float | None, max_nodes: int | None
+) -> tuple[list[str], str] | None:
+    """Which recipe task makes planning fail: the shortest prefix of the task network without a plan.
+    The planner explains the top task; this says which step of the recipe the map or robot blocks.
+
+    The top-level tasks are ordered and SHOP never looks ahead, so every plan for a prefix starts with
+    a plan for each shorter prefix: once a prefix has no plan, no longer one has.  The shortest such
+    prefix is found by bisection, in about log2(n) searches, which share the request's deadline."""
+    tasks = [a.task for a in planning.network]
+    if len(tasks) < 2:
+        return None
+    shortest_failing, longest_planned = len(tasks), 0  # the whole network has no plan
+    while longest_planned + 1 < shortest_failing:
+        k = (longest_planned + shortest_failing) // 2
+        prefix = Problem(
+            "prefix", planning.problem.domain_name, planning.problem.state, TaskList(True, tuple(tasks[:k]))
+        )
+        found = _search(
+            planning.domain.domain, prefix, which="first", deadline=deadline, max_nodes=max_nodes, explain=False
+        )
+        if found.limit:
+            return None
+        if found.plans:
+            longest_planned = k
+        else:
+            shortest_failing = k
+    texts = [format_term(t.call()) for t in tasks]
+    return texts[: shortest_failing - 1], texts[shortest_failing - 1]
+
+
+def resolve_params(params: dict[str, str]) -> dict[str, URIRef]:
     """``{"objectActedOn": "world:coke1"}`` -> full IRIs; a bare property name is a KnowRob one."""
     out = {}
     for prop, value in params.items():
@@ -343,33 +406,24 @@ def resolve_params(params: dict) -> dict:
     return out
 
 
-def _shop():
-    try:
-        import planner.shop as shop
-
-        shop.find_plans  # noqa: B018 - the API must be complete
-    except (ImportError, AttributeError) as exc:
-        raise PlanningUnavailable(f"the HTN planner planner.shop is not available: {exc}") from exc
-    return shop
-
-
 DEFAULT = Deliberation()
 
 
 def instantiate(
-    task_iri,
-    robot_iri,
-    environment_iri,
-    graphs_or_sources,
+    task_iri: str,
+    robot_iri: str,
+    environment_iri: str,
+    graphs_or_sources: Iterable[Source | tuple[str, bytes | str, str | None]],
     *,
-    params=None,
-    progress=None,
+    params: dict[str, str] | None = None,
+    progress: Progress | None = None,
     time_limit: float | None = 30.0,
     max_nodes: int | None = None,
 ) -> InstantiationResult:
     """The service entry point: plan ``task`` for ``robot`` in ``environment`` from the given sources
     (`Source` values or ``(name, bytes, format)`` triples). Raises `DeliberationError` subclasses for
-    input a person must fix; "no plan" and "robot cannot" are results, not errors."""
+    input a person must fix; "no plan" and "robot cannot" are results, not errors.  ``time_limit``
+    (seconds) bounds all the searching the request does, together."""
     return DEFAULT.instantiate(
         task_iri,
         robot_iri,
@@ -389,6 +443,6 @@ __all__ = [
     "PlanSummary",
     "as_sources",
     "resolve_params",
-    "PlanningUnavailable",
+    "task_text",
     "UnknownIdentifierError",
 ]

@@ -7,16 +7,21 @@ HTN method that decomposes it, with its parameters bound through the method's va
 from __future__ import annotations
 
 import heapq
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from rdflib import URIRef
+from rdflib.term import Node
+
+from planner.owl.names import local_name, symbol
+from planner.shop.model import TaskAtom
+from planner.shop.terms import Term, Var
 
 from .annotations import MethodLink
 from .capabilities import named_members
 from .errors import AnnotationError, ParameterError, RecipeStructureError
 from .knowledge import Knowledge
-from .namespaces import CORE, KNOWROB, local_name, symbol
-from .shop_syntax import Atom, Var
+from .namespaces import CORE, KNOWROB
 
 SUB_ACTION = KNOWROB.subAction
 
@@ -27,14 +32,14 @@ class PlannedAction:
 
     action: str
     method: str
-    task: Atom
+    task: TaskAtom
     bindings: tuple[tuple[str, str], ...]  # (property IRI, individual symbol)
 
 
-def ordered_sub_actions(kb: Knowledge, recipe) -> list:
+def ordered_sub_actions(kb: Knowledge, recipe: Node) -> list[Node]:
     """The recipe's own sub-actions in an order that respects every ordering constraint; ties are
     broken by IRI so the order is reproducible."""
-    subs = []
+    subs: list[Node] = []
     for r in kb.own_restrictions(recipe, SUB_ACTION):
         if r.kind != "some":
             continue
@@ -43,7 +48,7 @@ def ordered_sub_actions(kb: Knowledge, recipe) -> list:
                 subs.append(m)
     if not subs:
         return []
-    pairs = []
+    pairs: list[tuple[Node, Node]] = []
     for r in kb.own_restrictions(recipe, KNOWROB.orderingConstraints):
         orders = [r.filler] if r.kind == "value" else []
         for o in orders:
@@ -56,8 +61,9 @@ def ordered_sub_actions(kb: Knowledge, recipe) -> list:
                         f"sub-actions ({', '.join(local_name(s) for s in subs)}); fix the constraint or add "
                         f"a 'subAction some {local_name(end) if end is not None else '?'}' restriction"
                     )
+            assert before is not None and after is not None  # both are sub-actions (checked above)
             pairs.append((before, after))
-    succ = {s: set() for s in subs}
+    succ: dict[Node, set[Node]] = {s: set() for s in subs}
     indeg = {s: 0 for s in subs}
     for b, a in pairs:
         if a not in succ[b]:
@@ -83,20 +89,20 @@ def ordered_sub_actions(kb: Knowledge, recipe) -> list:
     return out
 
 
-def _method_for(kb: Knowledge, action, links: tuple[MethodLink, ...]) -> MethodLink | None:
+def _method_for(kb: Knowledge, action: Node, links: tuple[MethodLink, ...]) -> MethodLink | None:
     supers = kb.superclasses(action)
     candidates = [link for link in links for c in link.decomposes if URIRef(c) in supers]
     if not candidates:
         return None
 
     # the most specific concept wins (a method for PickingUpAnObject beats one for Action)
-    def depth(link):
+    def depth(link: MethodLink) -> int:
         return max(len(kb.superclasses(URIRef(c))) for c in link.decomposes if URIRef(c) in supers)
 
     return max(candidates, key=lambda link: (depth(link), link.platform_specific, -len(link.iri)))
 
 
-def _infer(kb: Knowledge, action, prop, environment_members) -> URIRef | None:
+def _infer(kb: Knowledge, action: Node, prop: URIRef, environment_members: Sequence[URIRef]) -> URIRef | None:
     """A parameter the operator left open, when the map has exactly one candidate for it."""
     for r in kb.restrictions(action, prop, "some"):
         found = [m for m in environment_members if kb.is_instance(m, r.filler)]
@@ -107,12 +113,12 @@ def _infer(kb: Knowledge, action, prop, environment_members) -> URIRef | None:
 
 def task_network(
     kb: Knowledge,
-    recipe,
+    recipe: Node,
     links: tuple[MethodLink, ...],
     *,
-    robot,
-    params: dict,
-    environment_members=(),
+    robot: URIRef,
+    params: dict[str, URIRef],
+    environment_members: Sequence[URIRef] = (),
     _depth: int = 0,
 ) -> list[PlannedAction]:
     """The ordered tasks for ``recipe``. ``params`` maps property IRIs to individuals."""
@@ -130,7 +136,7 @@ def task_network(
                 f"'plan:decomposes' one of them, or give {local_name(recipe)} sub-actions"
             )
         return [_bind(kb, recipe, link, robot, params, environment_members)]
-    out = []
+    out: list[PlannedAction] = []
     for sub in subs:
         link = _method_for(kb, sub, links)
         if link is not None:
@@ -148,23 +154,32 @@ def task_network(
     return out
 
 
-def _bind(kb: Knowledge, action, link: MethodLink, robot, params, members) -> PlannedAction:
+def _bind(
+    kb: Knowledge,
+    action: Node,
+    link: MethodLink,
+    robot: URIRef,
+    params: dict[str, URIRef],
+    members: Sequence[URIRef],
+) -> PlannedAction:
     by_var: dict[str, str] = {}
     for prop, var in link.mappings:
         by_var.setdefault(var, prop)
-    args, bindings = [], []
-    for a in link.head.args:
+    args: list[Term] = []
+    bindings: list[tuple[str, str]] = []
+    for a in link.head[1:]:
         if not isinstance(a, Var):
             args.append(a)
             continue
-        prop = by_var.get(a.name)
-        if prop is None:
+        mapped = by_var.get(a.name)
+        if mapped is None:
             raise AnnotationError(
-                f"{link.iri}: head variable ?{a.name} has no plan:VariableMapping, so the recipe action "
+                f"{link.iri}: head variable {a.name} has no plan:VariableMapping, so the recipe action "
                 f"{local_name(action)} cannot fill it; map it from a recipe property"
             )
+        prop = mapped
         p = URIRef(prop)
-        value = None
+        value: Node | None = None
         for r in kb.restrictions(action, p, "value"):
             value = r.filler
         if value is None and p == CORE.performedBy:
@@ -180,4 +195,4 @@ def _bind(kb: Knowledge, action, link: MethodLink, robot, params, members) -> Pl
             )
         args.append(symbol(value))
         bindings.append((prop, symbol(value)))
-    return PlannedAction(str(action), link.iri, Atom(link.head.name, tuple(args)), tuple(bindings))
+    return PlannedAction(str(action), link.iri, TaskAtom(link.head[0], tuple(args)), tuple(bindings))

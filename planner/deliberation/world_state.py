@@ -15,18 +15,22 @@ from dataclasses import dataclass
 
 from rdflib import Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS
+from rdflib.term import Node
+
+from planner.owl.names import local_name, symbol
+from planner.shop.model import Atom
+from planner.shop.terms import Term
 
 from .errors import UnknownIdentifierError
 from .knowledge import Knowledge
-from .namespaces import CORE, KNOWROB, SRDL_COMP, local_name, symbol
-from .shop_syntax import Atom
+from .namespaces import CORE, KNOWROB, SRDL_COMP
 
 _SKIP_PROPERTIES = {RDF.type, KNOWROB.describedInMap, OWL.sameAs, RDFS.seeAlso}
 _SKIP_TYPES = {KNOWROB.SemanticMapPerception, KNOWROB.RotationMatrix3D}
 _META = (str(OWL), str(RDF), str(RDFS))
 
 
-def name_symbol(iri) -> str:
+def name_symbol(iri: str | Node) -> str:
     """A class or property as a predicate name: camelCase split by hyphens, lower case."""
     return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "-", local_name(iri)).replace("--", "-").lower()
 
@@ -45,24 +49,25 @@ class SymbolInfo:
 @dataclass(frozen=True)
 class RobotModel:
     robot: URIRef
-    arms: tuple[URIRef, ...]
-    grippers: tuple[URIRef, ...]
-    trays: tuple[URIRef, ...]
+    arms: tuple[Node, ...]
+    grippers: tuple[Node, ...]
+    trays: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class InitialState:
-    facts: tuple[Atom, ...]
-    symbols: dict  # symbol -> SymbolInfo
+    facts: tuple[Atom, ...]  # ground atoms (predicate, arguments...), in the order they are stated
+    symbols: dict[str, SymbolInfo]
     robot: RobotModel
     start_region: str
 
 
-def robot_model(kb: Knowledge, robot) -> RobotModel:
+def robot_model(kb: Knowledge, robot: URIRef) -> RobotModel:
     """The robot's arms, grippers and tray: its components typed core:Arm/Gripper/Tray, found
     through ``srdl2-comp:subComponent`` (or, for SRDL that does not link them, by namespace)."""
     g = kb.graph
-    comps, stack = set(), [robot]
+    comps: set[Node] = set()
+    stack: list[Node] = [robot]
     while stack:
         x = stack.pop()
         for y in g.objects(x, SRDL_COMP.subComponent):
@@ -71,7 +76,7 @@ def robot_model(kb: Knowledge, robot) -> RobotModel:
                 stack.append(y)
     ns = str(robot).rsplit("#", 1)[0]
 
-    def parts(cls):
+    def parts(cls: URIRef) -> tuple[Node, ...]:
         linked = [c for c in comps if kb.is_instance(c, cls)]
         if not linked:
             linked = [c for c in kb.instances(cls) if str(c).rsplit("#", 1)[0] == ns]
@@ -80,15 +85,15 @@ def robot_model(kb: Knowledge, robot) -> RobotModel:
     return RobotModel(robot, parts(CORE.Arm), parts(CORE.Gripper), parts(CORE.Tray))
 
 
-def _type_facts(kb: Knowledge, ind) -> list[Atom]:
-    out = []
+def _type_facts(kb: Knowledge, ind: Node) -> list[Atom]:
+    out: list[Atom] = []
     for t in sorted(kb.types(ind), key=str):
         if isinstance(t, URIRef) and not str(t).startswith(_META):
-            out.append(Atom(name_symbol(t), (symbol(ind),)))
+            out.append((name_symbol(t), symbol(ind)))
     return out
 
 
-def _most_specific_type(kb: Knowledge, ind) -> str:
+def _most_specific_type(kb: Knowledge, ind: Node) -> str:
     asserted = [t for t in kb.asserted_types(ind) if isinstance(t, URIRef) and not str(t).startswith(_META)]
     preferred = [t for t in asserted if str(t).startswith(str(KNOWROB))] or asserted
     # prefer a type that is not a superclass of another asserted type
@@ -96,7 +101,7 @@ def _most_specific_type(kb: Knowledge, ind) -> str:
     return name_symbol(sorted(specific, key=str)[0]) if specific else "thing"
 
 
-def _value(v):
+def _value(v: Node) -> Term:
     if isinstance(v, Literal):
         py = v.toPython()
         if isinstance(py, (int, float)) and not isinstance(py, bool):
@@ -105,7 +110,7 @@ def _value(v):
     return symbol(v)
 
 
-def build_initial_state(kb: Knowledge, robot, environment) -> InitialState:
+def build_initial_state(kb: Knowledge, robot: URIRef, environment: URIRef) -> InitialState:
     """The facts of the initial state and the symbol table, for ``robot`` in the map ``environment``."""
     g = kb.graph
     members = [s for s in g.subjects(KNOWROB.describedInMap, environment)]
@@ -137,34 +142,34 @@ def build_initial_state(kb: Knowledge, robot, environment) -> InitialState:
                 continue
             if isinstance(o, Literal) and not str(p).startswith(str(CORE)):
                 continue  # sizes and the like: geometry is the simulator's business
-            facts.append(Atom(name_symbol(p), (symbol(m), _value(o))))
+            facts.append((name_symbol(p), symbol(m), _value(o)))
             if p in symmetric and isinstance(o, URIRef):
-                facts.append(Atom(name_symbol(p), (symbol(o), symbol(m))))
+                facts.append((name_symbol(p), symbol(o), symbol(m)))
             if isinstance(o, URIRef) and o not in member_set and symbol(o) not in symbols:
                 symbols[symbol(o)] = SymbolInfo(symbol(o), str(o), "state", _most_specific_type(kb, o))
 
     r = symbol(robot)
-    facts.append(Atom("robot", (r,)))
-    facts += [f for f in _type_facts(kb, robot) if f.name != "robot"]
-    facts.append(Atom("robot-at", (r, symbol(start))))
+    facts.append(("robot", r))
+    facts += [f for f in _type_facts(kb, robot) if f[0] != "robot"]
+    facts.append(("robot-at", r, symbol(start)))
     symbols[r] = SymbolInfo(r, str(robot), "robot-part", _most_specific_type(kb, robot))
     for arm in model.arms:
         a = symbol(arm)
         facts += _type_facts(kb, arm)
-        facts += [Atom("arm-of", (a, r)), Atom("arm-parked", (a,))]
+        facts += [("arm-of", a, r), ("arm-parked", a)]
         state = g.value(arm, CORE.gripperState)
-        facts.append(Atom("gripper-state", (a, symbol(state) if state is not None else "object-state-closed")))
-        facts += [Atom("holds", (a, symbol(o))) for o in g.objects(arm, CORE.holds)]
+        facts.append(("gripper-state", a, symbol(state) if state is not None else "object-state-closed"))
+        facts += [("holds", a, symbol(o)) for o in g.objects(arm, CORE.holds)]
         symbols[a] = SymbolInfo(a, str(arm), "robot-part", "arm")
     for grip in model.grippers:
         facts += _type_facts(kb, grip)
-        facts += [Atom("gripper-of-arm", (symbol(grip), symbol(a))) for a in g.objects(grip, CORE.gripperOfArm)]
+        facts += [("gripper-of-arm", symbol(grip), symbol(a)) for a in g.objects(grip, CORE.gripperOfArm)]
         symbols[symbol(grip)] = SymbolInfo(symbol(grip), str(grip), "robot-part", "gripper")
     for tray in model.trays:
         t = symbol(tray)
         facts += _type_facts(kb, tray)
-        facts += [Atom("tray-of", (t, r)), Atom("tray-config", (t, "tray-down"))]
-        facts += [Atom("on-tray", (symbol(o), t)) for o in g.objects(tray, CORE.holds)]
+        facts += [("tray-of", t, r), ("tray-config", t, "tray-down")]
+        facts += [("on-tray", symbol(o), t) for o in g.objects(tray, CORE.holds)]
         symbols[t] = SymbolInfo(t, str(tray), "robot-part", "tray")
     for const, kind in (
         ("object-state-open", "object-state"),

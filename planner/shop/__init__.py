@@ -18,7 +18,7 @@ from .loader import parse_domain, parse_problems
 from .model import Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
 from .planfile import parse_plan
-from .search import Planner, find_plans
+from .search import Planner, find_plans, prepare
 from .validate import Validation, validate_plan
 from .writer import write_domain, write_problem
 
@@ -26,6 +26,7 @@ __all__ = [
     "parse_domain",
     "parse_problems",
     "find_plans",
+    "prepare",
     "write_domain",
     "write_problem",
     "parse_plan",

@@ -10,79 +10,55 @@ satisfiers are found later (see :mod:`planner.shop.state`).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
+from typing import Any, TypeAlias
 
-from .conditions import (
-    ALL,
-    Condition,
-    Context,
-    Scope,
-    _collect_all,
-    build,
-    compile_goal,
-    compile_pattern,
-    match,
-    normalize,
-    tuple_builder,
-)
+from .conditions import Condition, Context, normalize
 from .errors import ShopError, UnboundVariableError
-from .lisp import UNBOUND, LispCompiler, strip
-from .model import TaskAtom, TaskList
-from .network import Leaf, seq
-from .terms import DottedList, Var, format_term, variables_of
+from .lisp import UNBOUND, Evaluator, LispCompiler, strip
+from .model import Axiom, Method, Operator, TaskAtom, TaskList
+from .network import Leaf, Net, seq
+from .patterns import Env, Pattern, Scope, build, compile_pattern, match, tuple_builder, unbound_names
+from .solutions import ALL, Solver, collect_all
+from .terms import Term, Var, format_term, make_list, variables_of
 
 PROT = 1
 ATOM = 0
+_FORALL = 2
+Effect: TypeAlias = tuple[int, Any]  # (ATOM, atom) or (PROT, protected literal)
+# a compiled effect item: (ATOM | PROT, pattern, the effect as written) or (_FORALL, bounds, items)
+_Item: TypeAlias = tuple[Any, ...]
 _fresh_counter = itertools.count(1)
 
 
-def _where(kind, item) -> str:
-    line = getattr(item, "line", None)
-    return f" in {kind} {item.name}" + (f" (line {line})" if line else "")
-
-
-def _unbound_names(p, env, scope: Scope) -> list[str]:
-    names = scope.names()
-    out = []
-
-    def walk(q):
-        if q[0] == "v":
-            if env[q[1]] is UNBOUND:
-                out.append(names[q[1]])
-        elif q[0] == "l":
-            for r in q[1]:
-                walk(r)
-        elif q[0] == "d":
-            for r in q[1]:
-                walk(r)
-            walk(q[2])
-
-    walk(p)
-    return out
+def _where(kind: str, item: Operator | Method | Axiom) -> str:
+    place = f"line {item.line}" if item.line else item.origin
+    return f" in {kind} {item.name}" + (f" ({place})" if place else "")
 
 
 class _Effects:
     """A delete or add list, expanded per application in SHOP's order."""
 
-    def __init__(self, form, scope: Scope, ctx: Context, where: str, what: str):
+    def __init__(self, form: Term, scope: Scope, ctx: Context, where: str, what: str) -> None:
         self.scope = scope
         self.where = where
         self.what = what
         self.ctx = ctx
+        self.var: Pattern | None = None
+        self.items: list[_Item] | None = None
         if isinstance(form, Var):
             self.var = compile_pattern(form, scope)
-            self.items = None
         else:
-            self.var = None
             self.items = [self._compile_item(e) for e in (form or ())]
         # no forall, no list variable: build the items directly, last written first
-        self.plain = None
-        if self.items is not None and all(i[0] != 2 for i in self.items):
+        self.plain: list[tuple[int, Pattern, Term, Callable[[Env], tuple[Any, ...]] | None]] | None = None
+        if self.items is not None and all(i[0] != _FORALL for i in self.items):
             self.plain = [
                 (kind, pat, form, tuple_builder(pat[1]) if pat[0] == "l" else None)
                 for kind, pat, form in reversed(self.items)
             ]
 
-    def _compile_item(self, e):
+    def _compile_item(self, e: Term) -> _Item:
         e = strip(e)
         if isinstance(e, Var):  # (:op (!!assert ?fact) :add (?fact)): an atom given at run time
             return (ATOM, compile_pattern(e, self.scope), e)
@@ -93,19 +69,19 @@ class _Effects:
         if e[0] == "forall":
             if len(e) != 4:
                 raise ShopError(f"(forall (?vars) bounds effects) expected, got {format_term(e)}{self.where}")
-            bounds = compile_goal(normalize(e[2]), self.scope, ALL, self.ctx, self.where)
+            bounds = self.ctx.compile_precondition(e[2], self.scope, ALL, self.where)
             body = e[3]
             if not (isinstance(body, tuple) and body and isinstance(body[0], tuple)):
                 body = (body,)  # a single effect written without its list
             subs = [self._compile_item(x) for x in body]
-            return (2, bounds, subs)
+            return (_FORALL, bounds, subs)
         return (ATOM, compile_pattern(e, self.scope), e)
 
-    def expand(self, env) -> list:
+    def expand(self, env: Env) -> list[Effect]:
         """SHOP's process-*-list + shop-union: last written first, each atom once."""
         plain = self.plain
         if plain is not None:
-            out = []
+            out: dict[Effect, None] = {}  # an ordered set: each effect once, first place kept
             for kind, pat, form, fast in plain:
                 if fast is not None:
                     value = fast(env)
@@ -114,7 +90,7 @@ class _Effects:
                 else:
                     value = build(pat, env)
                 if value is UNBOUND:
-                    names = ", ".join(_unbound_names(pat, env, self.scope))
+                    names = ", ".join(unbound_names(pat, env, self.scope))
                     raise UnboundVariableError(
                         f"unbound variable {names} in the {self.what} effect {format_term(form)}"
                         f"{self.where}: bind it in the precondition or the operator's head"
@@ -122,11 +98,10 @@ class _Effects:
                 if pat[0] == "v" and isinstance(value, tuple) and value and value[0] == ":protection":
                     kind, value = PROT, value[1]
                 item = (kind, value)
-                if len(out) and item in out:
-                    continue
-                out.append(item)
-            return out
-        seq: list = []
+                if item not in out:
+                    out[item] = None
+            return list(out)
+        seq: list[Effect] = []
         if self.var is not None:
             value = build(self.var, env)
             if value is UNBOUND:
@@ -140,26 +115,25 @@ class _Effects:
                     seq.append((PROT, atom[1]))
                 else:
                     seq.append((ATOM, atom))
-        else:
+        elif self.items is not None:
             self._expand_items(self.items, env, seq)
-        out = []
-        seen = set()
-        for item in reversed(seq):
-            if item not in seen:
-                seen.add(item)
-                out.append(item)
-        return out
+        return list(dict.fromkeys(reversed(seq)))
 
-    def _expand_items(self, items, env, seq):
+    def _expand_items(self, items: list[_Item], env: Env, seq: list[Effect]) -> None:
         for item in items:
-            if item[0] == 2:
-                for snap in _collect_all(item[1], env):
+            if item[0] == _FORALL:
+                bounds: Solver = item[1]
+                budget = self.ctx.budget
+                for snap in collect_all(bounds, env, budget):
+                    budget.work += 1
+                    if budget.work >= budget.next_check:
+                        budget.check()
                     self._expand_items(item[2], list(snap), seq)
                 continue
             kind, pat, form = item
             value = build(pat, env)
             if value is UNBOUND:
-                names = ", ".join(_unbound_names(pat, env, self.scope))
+                names = ", ".join(unbound_names(pat, env, self.scope))
                 raise UnboundVariableError(
                     f"unbound variable {names} in the {self.what} effect {format_term(form)}{self.where}: "
                     f"bind it in the precondition or the operator's head"
@@ -167,7 +141,7 @@ class _Effects:
             seq.append((kind, value))
 
 
-def _effect_vars(effects, out, bound_here=frozenset()):
+def _effect_vars(effects: Term, out: dict[Var, Term], bound_here: frozenset[Var] = frozenset()) -> None:
     if isinstance(effects, Var) or not isinstance(effects, tuple):
         return
     for e in effects:
@@ -181,11 +155,11 @@ def _effect_vars(effects, out, bound_here=frozenset()):
                 out.setdefault(v, e)
 
 
-def _check_effect_variables(op, where):
+def _check_effect_variables(op: Operator, where: str) -> None:
     """An effect variable that neither the head nor the precondition can bind is a domain error
     (SHOP3 only notices when it tries to add a non-ground atom)."""
     known = set(variables_of(op.head)) | set(variables_of(op.precondition))
-    found: dict = {}
+    found: dict[Var, Term] = {}
     _effect_vars(op.delete, found)
     _effect_vars(op.add, found)
     for v, e in found.items():
@@ -197,43 +171,52 @@ def _check_effect_variables(op, where):
 
 
 class CompiledOperator:
-    def __init__(self, op, ctx: Context):
+    """An operator compiled for search: head patterns, precondition, effect lists and cost."""
+
+    def __init__(self, op: Operator, ctx: Context) -> None:
         self.op = op
         self.name = op.name
         self.where = _where("operator", op)
         scope = self.scope = Scope()
         self.head = [compile_pattern(strip(a), scope) for a in op.head[1:]]
         self.head_slots = _head_slots(self.head)
-        self.has_pre = normalize(op.precondition) != ("and",)
-        self.pre = Condition(op.precondition, scope, ctx, self.where) if self.has_pre else None
+        self.has_pre = normalize(op.precondition) != ("and",)  # () is no precondition
+        self.pre: Condition | None = Condition(op.precondition, scope, ctx, self.where) if self.has_pre else None
         self.dels = _Effects(op.delete, scope, ctx, self.where, "delete")
         self.adds = _Effects(op.add, scope, ctx, self.where, "add")
         _check_effect_variables(op, self.where)
         cost = strip(op.cost)
         if isinstance(cost, (int, float)):
-            self.cost = lambda env, c=cost: c
+            self.cost: Evaluator = lambda _env: cost
         else:
             self.cost = LispCompiler(scope.slot, self.where).compile(cost)
         self.nslots = len(scope)
 
 
 class CompiledMethod:
-    def __init__(self, method, ctx: Context):
+    """A method compiled for search: head patterns and its branches (name, condition, task template)."""
+
+    def __init__(self, method: Method, ctx: Context) -> None:
         self.method = method
         self.name = method.name
         self.where = _where("method", method)
         scope = self.scope = Scope()
         self.head = [compile_pattern(strip(a), scope) for a in method.head[1:]]
         self.head_slots = _head_slots(self.head)
-        self.branches = []
+        self.branches: list[tuple[str, Condition, _Template]] = []
         for i, br in enumerate(method.branches):
             cond = Condition(br.precondition, scope, ctx, self.where + f", branch {br.name or i + 1}")
-            self.branches.append((br.name or f"branch-{i + 1}", cond, _compile_tasks(br.tasks, scope)))
+            tasks = br.tasks if br.tasks is not None else TaskList(True, ())
+            self.branches.append((br.name or f"branch-{i + 1}", cond, _compile_tasks(tasks, scope)))
         self.nslots = len(scope)
 
 
-def _compile_tasks(tl: TaskList, scope: Scope):
-    def comp(item):
+# a task template: ("t", name, arg patterns, immediate, fast builder) or ("s", ordered, templates)
+_Template: TypeAlias = tuple[Any, ...]
+
+
+def _compile_tasks(tl: TaskList, scope: Scope) -> _Template:
+    def comp(item: TaskAtom | TaskList) -> _Template:
         if isinstance(item, TaskAtom):
             pats = [compile_pattern(strip(a), scope) for a in item.args]
             return ("t", item.name, pats, item.immediate, tuple_builder(pats))
@@ -242,7 +225,7 @@ def _compile_tasks(tl: TaskList, scope: Scope):
     return comp(tl)
 
 
-def build_fresh(p, env, fresh, made_var=None):
+def build_fresh(p: Pattern, env: Env, fresh: dict[int, Var], made_var: list[bool] | None = None) -> Term:
     """The value of pattern ``p``; unbound variables become fresh task variables (one per slot),
     and ``made_var[0]`` is set when the value contains a variable."""
     kind = p[0]
@@ -262,13 +245,10 @@ def build_fresh(p, env, fresh, made_var=None):
     if kind == "l":
         return tuple(build_fresh(q, env, fresh, made_var) for q in p[1])
     items = tuple(build_fresh(q, env, fresh, made_var) for q in p[1])
-    tail = build_fresh(p[2], env, fresh, made_var)
-    if isinstance(tail, tuple):
-        return items + tail
-    return DottedList(items, tail)
+    return make_list(items, build_fresh(p[2], env, fresh, made_var))
 
 
-def instantiate(tmpl, env, fresh, ground_env):
+def instantiate(tmpl: _Template, env: Env, fresh: dict[int, Var], ground_env: bool) -> Net | None:
     """A method's task list under one satisfier.  ``ground_env`` says the values in ``env`` hold no
     task variables (true when the reduced task was ground), so only fresh variables can make a
     subtask non-ground and no subtask needs a full groundness scan."""
@@ -284,8 +264,8 @@ def instantiate(tmpl, env, fresh, ground_env):
     return seq(tmpl[1], tuple(c for c in (instantiate(x, env, fresh, ground_env) for x in tmpl[2]) if c is not None))
 
 
-def network_of(tl: TaskList):
-    def conv(item):
+def network_of(tl: TaskList) -> Net | None:
+    def conv(item: TaskAtom | TaskList) -> Net | None:
         if isinstance(item, TaskAtom):
             return Leaf(item.name, tuple(strip(a) for a in item.args), item.immediate)
         return seq(item.ordered, tuple(c for c in (conv(i) for i in item.items) if c is not None))
@@ -293,7 +273,7 @@ def network_of(tl: TaskList):
     return conv(tl)
 
 
-def _head_slots(head):
+def _head_slots(head: list[Pattern]) -> list[int] | None:
     """The slots of a head made only of distinct variables (the common case), else None."""
     slots = [p[1] for p in head if p[0] == "v"]
     if len(slots) == len(head) and len(set(slots)) == len(slots):
@@ -301,20 +281,22 @@ def _head_slots(head):
     return None
 
 
-def unify_head(head, args, env, slots=None):
+def unify_head(
+    head: list[Pattern], args: tuple[Term, ...], env: Env, slots: list[int] | None = None
+) -> list[tuple[Pattern, Var]] | None:
     """Bind the clause's head slots to the task's arguments; free task variables become aliases."""
     if slots is not None and len(slots) == len(args):
-        aliases = None
+        fast: list[tuple[Pattern, Var]] | None = None
         for slot, a in zip(slots, args):
             if a.__class__ is Var:
-                if aliases is None:
-                    aliases = []
-                aliases.append((("v", slot), a))
+                if fast is None:
+                    fast = []
+                fast.append((("v", slot), a))
             else:
                 env[slot] = a
-        return aliases or []
-    aliases = []
-    trail: list = []
+        return fast or []
+    aliases: list[tuple[Pattern, Var]] = []
+    trail: list[int] = []
     if len(head) != len(args):
         return None
     for hp, a in zip(head, args):
@@ -326,11 +308,11 @@ def unify_head(head, args, env, slots=None):
     return aliases
 
 
-def bind_aliases(aliases, env, bindings):
+def bind_aliases(aliases: list[tuple[Pattern, Var]], env: Env, bindings: dict[Var, Term]) -> dict[Var, Term] | None:
     """After a precondition: give free task variables the values their head slots got."""
     if not aliases:
         return bindings
-    new = None
+    new: dict[Var, Term] | None = None
     for hp, var in aliases:
         value = build(hp, env)
         if value is UNBOUND:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import NoReturn, TextIO
 
 from .errors import ShopError
 from .loader import parse_domain, parse_problems
@@ -22,7 +23,7 @@ class ArgumentParser(argparse.ArgumentParser):
     reported as bad input, exit status 3; argparse's own 2 is this command's "a limit stopped the
     search"."""
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
@@ -59,7 +60,7 @@ def _read(path: str) -> str:
         raise ShopError(f"{path} is not UTF-8 text ({exc.reason})", source=path) from None
 
 
-def run(args: argparse.Namespace, out=None, err=None) -> int:
+def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None) -> int:
     out = out or sys.stdout
     err = err or sys.stderr
     try:
@@ -129,7 +130,7 @@ def run(args: argparse.Namespace, out=None, err=None) -> int:
     return EXIT_PLANS
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     parser = ArgumentParser(
         prog="python -m planner shop", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )

@@ -3,11 +3,15 @@ message that says what to do: the planner reads hand-written Lisp, so a bare tra
 
 from __future__ import annotations
 
+from types import TracebackType
+
 
 class ShopError(Exception):
     """Base class for every problem in a SHOP domain, problem or plan that a person can fix."""
 
-    def __init__(self, message: str, *, source: str | None = None, line: int | None = None, column: int | None = None):
+    def __init__(
+        self, message: str, *, source: str | None = None, line: int | None = None, column: int | None = None
+    ) -> None:
         self.message = message
         self.source = source
         self.line = line
@@ -27,7 +31,7 @@ class ShopError(Exception):
             return self.message
         return f"{self.where()}: {self.message}"
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, str | int | None]:
         return {
             "error": type(self).__name__,
             "message": self.message,
@@ -61,16 +65,17 @@ class located:
     """Context manager: errors raised inside get this file and line unless they already have one
     (compiled clauses know their text, not where it came from)."""
 
-    def __init__(self, source, line):
+    def __init__(self, source: str | None, line: int | None) -> None:
         self.source, self.line = source, line
 
-    def __enter__(self):
+    def __enter__(self) -> located:
         return self
 
-    def __exit__(self, exc_type, exc, tb):
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
         if isinstance(exc, ShopError):
             if exc.source is None:
                 exc.source = self.source
             if exc.line is None:
                 exc.line = self.line
-        return False

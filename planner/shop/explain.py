@@ -8,24 +8,34 @@ Literals are shown with the task's values substituted."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
 
-from .clauses import unify_head
-from .conditions import Condition, Scope, TimeUp, compile_pattern, normalize
+from .clauses import network_of, unify_head
+from .conditions import Condition, Scope, TimeUp, conjuncts
 from .errors import ShopError
 from .lisp import UNBOUND, strip
-from .network import top_tasks
-from .terms import Var, format_term
+from .model import Problem
+from .network import Leaf, resolve, top_tasks
+from .patterns import Env, compile_pattern
+from .state import State
+from .terms import Term, Var, format_term
+
+if TYPE_CHECKING:
+    from .search import Planner, SearchNode
+
+Outcome = Literal["head-mismatch", "precondition-failed", "applicable", "not-evaluated"]
+_OUT_OF_TIME = "no time was left to prove it: the time limit ran out"
 
 
 @dataclass(frozen=True, slots=True)
 class BranchReport:
     method: str
     branch: str
-    outcome: str  # "head-mismatch" | "precondition-failed" | "applicable" | "not-evaluated"
+    outcome: Outcome
     failed_literal: str | None = None
     line: int | None = None
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "method": self.method,
             "branch": self.branch,
@@ -38,9 +48,9 @@ class BranchReport:
 @dataclass(frozen=True, slots=True)
 class TaskReport:
     task: str
-    branches: tuple
+    branches: tuple[BranchReport, ...]
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"task": self.task, "branches": [b.to_dict() for b in self.branches]}
 
 
@@ -50,10 +60,10 @@ class DeadEnd:
     tasks SHOP would try next) could be done; each is reported as for the top tasks."""
 
     steps_done: int
-    last_steps: tuple
-    pending: tuple
+    last_steps: tuple[str, ...]
+    pending: tuple[TaskReport, ...]
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "steps_done": self.steps_done,
             "last_steps": list(self.last_steps),
@@ -63,10 +73,10 @@ class DeadEnd:
 
 @dataclass(frozen=True, slots=True)
 class Explanation:
-    tasks: tuple
+    tasks: tuple[TaskReport, ...]
     deepest: DeadEnd | None = None
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "tasks": [t.to_dict() for t in self.tasks],
             "deepest": self.deepest.to_dict() if self.deepest is not None else None,
@@ -85,7 +95,7 @@ class Explanation:
         return "\n".join(lines)
 
 
-def _report_lines(tasks) -> list:
+def _report_lines(tasks: tuple[TaskReport, ...]) -> list[str]:
     lines = []
     for t in tasks:
         lines.append(f"task {t.task}:")
@@ -109,7 +119,7 @@ def _report_lines(tasks) -> list:
     return lines
 
 
-def _with_values(term, scope, env):
+def _with_values(term: Term, scope: Scope, env: Env) -> Term:
     """``term`` with the variables the task's arguments bound replaced by their values."""
     if isinstance(term, Var):
         slot = scope.slots.get(term)
@@ -120,87 +130,85 @@ def _with_values(term, scope, env):
     return term
 
 
-def _first_failing(pre, head_pats, args, ctx) -> tuple[str, str | None]:
-    """Try ever longer prefixes of the precondition's conjunction (in the state of ``ctx``);
+def _first_failing(
+    planner: Planner, pre: Term, head_args: tuple[Term, ...], args: tuple[Term, ...]
+) -> tuple[Outcome, str | None]:
+    """Try ever longer prefixes of the precondition's conjunction (in the planner's current state);
     report the first conjunct whose addition leaves no satisfier, shown with the task's values."""
-    goal = normalize(pre)
-    wrap = ("and",)
-    if isinstance(goal, tuple) and goal and goal[0] == ":first":
-        goal, wrap = normalize(tuple(goal[1:])), (":first",)
-    elif isinstance(goal, tuple) and goal and goal[0] == ":sort-by":
-        goal = normalize(goal[-1])
-    conjuncts = list(goal[1:]) if isinstance(goal, tuple) and goal and goal[0] == "and" else [goal]
-    for i in range(1, len(conjuncts) + 1):
+    wrap, goals = conjuncts(pre)
+    budget = planner.ctx.budget
+    for i in range(1, len(goals) + 1):
         scope = Scope()
-        pats = [compile_pattern(strip(a), scope) for a in head_pats]
-        literal = conjuncts[i - 1]
+        pats = [compile_pattern(strip(a), scope) for a in head_args]
+        literal = goals[i - 1]
         try:
-            cond = Condition(wrap + tuple(conjuncts[:i]), scope, ctx, "")
+            cond = Condition(wrap + tuple(goals[:i]), scope, planner.ctx, "")
         except ShopError as exc:  # an unsupported construct: report it rather than hide the rest
             return "precondition-failed", f"{format_term(strip(literal))} ({exc})"
         env = [UNBOUND] * len(scope)
         if unify_head(pats, args, env) is None:
             return "head-mismatch", None
         shown = format_term(_with_values(strip(literal), scope, env))
+        if budget.expired():
+            return "not-evaluated", f"{shown} ({_OUT_OF_TIME})"
         try:
             ok = cond.first(env) is not None
         except ShopError as exc:
             return "precondition-failed", f"{shown} ({exc})"
         except TimeUp:
-            return "not-evaluated", f"{shown} (proving it took longer than the explanation's time budget)"
+            return "not-evaluated", f"{shown} ({_OUT_OF_TIME})"
         if not ok:
             return "precondition-failed", shown
     return "applicable", None
 
 
-def _task_report(planner, leaf, args) -> TaskReport:
+def _task_report(planner: Planner, leaf: Leaf, args: tuple[Term, ...]) -> TaskReport:
     task_text = format_term((leaf.name,) + tuple(args))
     branches = []
     if leaf.primitive:
         op = planner.domain.operator(leaf.name)
         if op is not None:
-            outcome, lit = _first_failing(op.precondition, op.head[1:], args, planner.ctx)
+            outcome, lit = _first_failing(planner, op.precondition, op.head[1:], args)
             branches.append(BranchReport(op.name, "operator", outcome, lit, op.line))
     else:
         for m in planner.domain.methods_for(leaf.name):
             for i, br in enumerate(m.branches):
-                outcome, lit = _first_failing(br.precondition, m.head[1:], args, planner.ctx)
+                outcome, lit = _first_failing(planner, br.precondition, m.head[1:], args)
                 branches.append(BranchReport(m.name, br.name or f"branch-{i + 1}", outcome, lit, m.line))
     return TaskReport(task_text, tuple(branches))
 
 
-def _dead_end_report(planner, problem, node) -> DeadEnd | None:
+def _dead_end_report(planner: Planner, problem: Problem, node: SearchNode) -> DeadEnd | None:
     """Replay the steps that led to the deepest dead end and explain its pending tasks there."""
-    from .network import resolve
-    from .state import State
-
     steps = planner.steps_of(node)
     state = State(problem.state)
     planner.ctx.state = state
+    budget = planner.ctx.budget
     try:
         for step in steps:
+            if budget.expired():
+                return None
             cop = planner.operator(step.name)
             if cop is None or planner.apply(cop, step.args, {}, state) is None:
                 return None  # cannot happen for steps the search applied; be safe rather than wrong
     except TimeUp:
         return None
-    top = node[1]
-    immediate = [leaf for leaf in top if leaf.immediate]
-    pending = immediate[:1] or list(top[:5])
+    immediate = [leaf for leaf in node.top if leaf.immediate]
+    pending = immediate[:1] or list(node.top[:5])
     reports = tuple(
-        _task_report(planner, leaf, leaf.args if leaf.ground else resolve(leaf.args, node[6])) for leaf in pending
+        _task_report(planner, leaf, leaf.args if leaf.ground else resolve(leaf.args, node.bindings)) for leaf in pending
     )
     return DeadEnd(len(steps), tuple(s.to_text() for s in steps[-3:]), reports)
 
 
-def explain_failure(planner, problem, dead_end=None) -> Explanation:
-    from .clauses import network_of
-    from .state import State
-
+def explain_failure(planner: Planner, problem: Problem, dead_end: SearchNode | None = None) -> Explanation:
+    """Why ``problem`` has no plan: a report per top task in the initial state, and one for the
+    deepest dead end the search reached.  Bounded by the planner's budget (the search's deadline):
+    what there is no time left to prove is reported as not evaluated."""
     planner.ctx.state = State(problem.state)
     net = network_of(problem.tasks)
     reports = tuple(_task_report(planner, leaf, leaf.args) for leaf in top_tasks(net))
     deepest = None
-    if dead_end is not None and dead_end[2] is not None:
+    if dead_end is not None and dead_end.plan is not None:
         deepest = _dead_end_report(planner, problem, dead_end)
     return Explanation(reports, deepest)

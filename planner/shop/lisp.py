@@ -11,33 +11,49 @@ Expressions are compiled once into closures over an environment (a list of varia
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from fractions import Fraction
+from typing import Any, TypeAlias
 
 from .errors import LispEvaluationError, UnsupportedFunctionError
-from .terms import DottedList, LispString, Var, format_term
+from .terms import DottedList, LispString, Var, format_term, make_list
 
 T = "t"
-NIL = ()
-UNBOUND = type("Unbound", (), {"__repr__": lambda self: "<unbound>", "__slots__": ()})()
+NIL: tuple[()] = ()
 
 
-def truthy(value) -> bool:
+class _Unbound:
+    """The value of a variable slot that has no value yet (one instance: :data:`UNBOUND`)."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "<unbound>"
+
+
+UNBOUND: Any = _Unbound()
+
+LispFunction: TypeAlias = Callable[..., Any]
+Evaluator: TypeAlias = Callable[[Sequence[Any]], Any]  # a compiled expression: env -> value
+
+
+def truthy(value: Any) -> bool:
     return value != () and value is not None and value is not False
 
 
-def _b(flag: bool):
+def _b(flag: bool) -> Any:
     return T if flag else NIL
 
 
-def _num(x, fname):
+def _num(x: Any, fname: str) -> Any:
     if isinstance(x, bool) or not isinstance(x, (int, float)):
         raise LispEvaluationError(f"{fname}: {format_term(x) if not isinstance(x, Var) else x} is not a number")
     return x
 
 
-def _arith(fname, op, unit):
-    def f(*args):
-        args = [_num(a, fname) for a in args]
+def _arith(fname: str, op: Callable[[Any, Any], Any], unit: int) -> LispFunction:
+    def f(*given: Any) -> Any:
+        args = [_num(a, fname) for a in given]
         if not args:
             return unit
         acc = args[0]
@@ -52,7 +68,7 @@ def _arith(fname, op, unit):
     return f
 
 
-def _div(a, b):
+def _div(a: Any, b: Any) -> Any:
     if b == 0:
         raise LispEvaluationError("/: division by zero")
     if isinstance(a, int) and isinstance(b, int):
@@ -61,15 +77,15 @@ def _div(a, b):
     return a / b
 
 
-def _compare(fname, op):
-    def f(*args):
-        args = [_num(a, fname) for a in args]
+def _compare(fname: str, op: Callable[[Any, Any], bool]) -> LispFunction:
+    def f(*given: Any) -> Any:
+        args = [_num(a, fname) for a in given]
         return _b(all(op(x, y) for x, y in zip(args, args[1:])))
 
     return f
 
 
-def _eql(a, b) -> bool:
+def _eql(a: Any, b: Any) -> bool:
     if isinstance(a, (int, float)) and isinstance(b, (int, float)):
         return type(a) is type(b) and a == b
     if isinstance(a, tuple) and isinstance(b, tuple):
@@ -77,20 +93,20 @@ def _eql(a, b) -> bool:
     return type(a) is type(b) and a == b
 
 
-def _equal(a, b) -> bool:
+def _equal(a: object, b: object) -> bool:
     if isinstance(a, (int, float)) and isinstance(b, (int, float)):
         return type(a) is type(b) and a == b
     return a == b
 
 
-def _as_list(x, fname):
+def _as_list(x: Any, fname: str) -> tuple[Any, ...]:
     if isinstance(x, tuple):
         return x
     raise LispEvaluationError(f"{fname}: {format_term(x)} is not a list")
 
 
-def _member(item, lst, *keys):
-    test = _eql
+def _member(item: Any, lst: Any, *keys: Any) -> Any:
+    test: Callable[[Any, Any], bool] = _eql
     if keys:
         if len(keys) == 2 and keys[0] == ":test":
             fn = keys[1]
@@ -104,15 +120,11 @@ def _member(item, lst, *keys):
     return NIL
 
 
-def _cons(a, b):
-    if isinstance(b, tuple):
-        return (a,) + b
-    if isinstance(b, DottedList):
-        return DottedList((a,) + b.items, b.tail)
-    return DottedList((a,), b)
+def _cons(a: Any, b: Any) -> Any:
+    return make_list((a,), b)
 
 
-def _car(x):
+def _car(x: Any) -> Any:
     if x == ():
         return NIL
     if isinstance(x, tuple):
@@ -122,7 +134,7 @@ def _car(x):
     raise LispEvaluationError(f"car: {format_term(x)} is not a list")
 
 
-def _cdr(x):
+def _cdr(x: Any) -> Any:
     if x == ():
         return NIL
     if isinstance(x, tuple):
@@ -132,18 +144,18 @@ def _cdr(x):
     raise LispEvaluationError(f"cdr: {format_term(x)} is not a list")
 
 
-def _nth(n, lst):
+def _nth(n: Any, lst: Any) -> Any:
     lst = _as_list(lst, "nth")
     return lst[n] if 0 <= n < len(lst) else NIL
 
 
-def _error(*args):
+def _error(*args: Any) -> Any:
     raise LispEvaluationError(
         "domain called (error ...): " + " ".join(str(a) if isinstance(a, LispString) else format_term(a) for a in args)
     )
 
 
-def _rem(a, b):
+def _rem(a: Any, b: Any) -> Any:
     if b == 0:
         raise LispEvaluationError("rem: division by zero")
     r = math.fmod(a, b)
@@ -155,7 +167,7 @@ def _rem(a, b):
 _MAX_EXPT_BITS = 100_000
 
 
-def _expt(a, b):
+def _expt(a: Any, b: Any) -> Any:
     if isinstance(a, int) and isinstance(b, int) and b > 0 and abs(a) > 1 and b * abs(a).bit_length() > _MAX_EXPT_BITS:
         raise LispEvaluationError(f"expt: ({a} ^ {b}) has more than {_MAX_EXPT_BITS} bits")
     result = a**b
@@ -164,11 +176,11 @@ def _expt(a, b):
     return result
 
 
-def _round_half_even(x):
+def _round_half_even(x: float) -> int:
     return round(x)
 
 
-FUNCTIONS = {
+FUNCTIONS: dict[str, LispFunction] = {
     "+": _arith("+", lambda a, b: a + b, 0),
     "-": _arith("-", lambda a, b: a - b, 0),
     "*": _arith("*", lambda a, b: a * b, 1),
@@ -224,8 +236,8 @@ FUNCTIONS = {
     "second": lambda x: _nth(1, x),
     "third": lambda x: _nth(2, x),
     "nth": _nth,
-    "append": lambda *ls: tuple(y for l in ls for y in _as_list(l, "append")),
-    "reverse": lambda l: tuple(reversed(_as_list(l, "reverse"))),
+    "append": lambda *lists: tuple(y for x in lists for y in _as_list(x, "append")),
+    "reverse": lambda x: tuple(reversed(_as_list(x, "reverse"))),
     "identity": lambda x: x,
     "variablep": lambda x: _b(isinstance(x, Var)),
     "error": _error,
@@ -235,23 +247,25 @@ FUNCTIONS = {
 class LispCompiler:
     """Compiles expressions whose variables live in slots given by ``slot_of(var) -> int``."""
 
-    def __init__(self, slot_of, where: str = ""):
+    def __init__(self, slot_of: Callable[[Var], int], where: str = "") -> None:
         self.slot_of = slot_of
         self.where = where
 
-    def unsupported(self, name) -> UnsupportedFunctionError:
+    def unsupported(self, name: object) -> UnsupportedFunctionError:
         return UnsupportedFunctionError(
             f"Lisp function {name!r} is not in the planner's safe set{self.where}; supported: "
             + ", ".join(sorted(FUNCTIONS))
             + " (plus quote, function, if, and, or, when, unless)"
         )
 
-    def compile(self, form):
+    def compile(self, form: Any) -> Evaluator:
         """``fn(env) -> value`` that evaluates ``form`` as SHOP would after substitution."""
         if isinstance(form, Var):
             slot = self.slot_of(form)
 
-            def var(env, slot=slot, name=form.name):
+            name = form.name
+
+            def var(env: Sequence[Any]) -> Any:
                 value = env[slot]
                 if value is UNBOUND:
                     raise LispEvaluationError(
@@ -260,14 +274,12 @@ class LispCompiler:
                 return eval_value(value)
 
             return var
-        if isinstance(form, LispString) or isinstance(form, (int, float)):
-            return lambda env, v=form: v
+        if isinstance(form, (LispString, int, float)) or form == T or (isinstance(form, str) and form.startswith(":")):
+            return _constant(form)
         if isinstance(form, str):
-            if form == T or form.startswith(":"):
-                return lambda env, v=form: v
             sym = form
 
-            def unbound(env):
+            def unbound(_env: Sequence[Any]) -> Any:
                 raise LispEvaluationError(
                     f"the Lisp variable {sym} is unbound{self.where}: quote symbols that are data, e.g. '{sym}"
                 )
@@ -276,7 +288,7 @@ class LispCompiler:
         if isinstance(form, DottedList):
             raise LispEvaluationError(f"cannot evaluate the dotted list {form!r}{self.where}")
         if not form:
-            return lambda env: NIL
+            return _constant(NIL)
         head, args = form[0], form[1:]
         if head == "quote":
             return self.template(args[0])
@@ -284,19 +296,18 @@ class LispCompiler:
             name = args[0]
             if name not in FUNCTIONS:
                 raise self.unsupported(name)
-            fn = FUNCTIONS[name]
-            return lambda env: fn
+            return _constant(FUNCTIONS[name])
         if head == "if":
             test = self.compile(args[0])
-            then = self.compile(args[1]) if len(args) > 1 else (lambda env: NIL)
-            other = self.compile(args[2]) if len(args) > 2 else (lambda env: NIL)
+            then = self.compile(args[1]) if len(args) > 1 else _constant(NIL)
+            other = self.compile(args[2]) if len(args) > 2 else _constant(NIL)
             return lambda env: then(env) if truthy(test(env)) else other(env)
         if head in ("and", "or", "when", "unless"):
             parts = [self.compile(a) for a in args]
             if head == "and":
 
-                def land(env):
-                    value = T
+                def land(env: Sequence[Any]) -> Any:
+                    value: Any = T
                     for p in parts:
                         value = p(env)
                         if not truthy(value):
@@ -306,7 +317,7 @@ class LispCompiler:
                 return land
             if head == "or":
 
-                def lor(env):
+                def lor(env: Sequence[Any]) -> Any:
                     for p in parts:
                         value = p(env)
                         if truthy(value):
@@ -317,9 +328,9 @@ class LispCompiler:
             test, body = parts[0], parts[1:]
             want = head == "when"
 
-            def guarded(env):
+            def guarded(env: Sequence[Any]) -> Any:
                 if truthy(test(env)) == want:
-                    value = NIL
+                    value: Any = NIL
                     for p in body:
                         value = p(env)
                     return value
@@ -334,53 +345,49 @@ class LispCompiler:
         if head not in FUNCTIONS:
             raise self.unsupported(head)
         fn = FUNCTIONS[head]
-        parts = [self.compile(a) for a in args]
+        arguments = [self.compile(a) for a in args]
+        fname = head
 
-        def call(env, fn=fn, parts=parts, head=head):
-            args = [p(env) for p in parts]
+        def call(env: Sequence[Any]) -> Any:
+            values = [p(env) for p in arguments]
             try:
-                return fn(*args)
+                return fn(*values)
             except TypeError as exc:
-                raise LispEvaluationError(f"{head}: wrong arguments ({exc}){self.where}") from None
+                raise LispEvaluationError(f"{fname}: wrong arguments ({exc}){self.where}") from None
             except (ArithmeticError, ValueError) as exc:
                 # (mod 1 0), (sqrt -1), (max), (expt 0 -1): a domain error, never a traceback
-                call_text = "(" + " ".join([head, *(format_term(a) for a in args)]) + ")"
+                call_text = "(" + " ".join([fname, *(format_term(a) for a in values)]) + ")"
                 raise LispEvaluationError(f"{head}: cannot evaluate {call_text}: {exc}{self.where}") from None
 
         return call
 
-    def template(self, term):
+    def template(self, term: Any) -> Evaluator:
         """``fn(env) -> term`` with variables replaced by their values (unbound ones stay Vars)."""
         if isinstance(term, Var):
             slot = self.slot_of(term)
 
-            def var(env, slot=slot, v=term):
+            def value_of(env: Sequence[Any]) -> Any:
                 value = env[slot]
-                return v if value is UNBOUND else value
+                return term if value is UNBOUND else value
 
-            return var
+            return value_of
         if isinstance(term, tuple):
             if not any_var(term):
-                value = strip(term)
-                return lambda env: value
+                return _constant(strip(term))
             parts = [self.template(t) for t in term]
             return lambda env: tuple(p(env) for p in parts)
         if isinstance(term, DottedList):
             items = [self.template(t) for t in term.items]
             tail = self.template(term.tail)
-            return lambda env: _cons_all([p(env) for p in items], tail(env))
-        return lambda env, v=term: v
+            return lambda env: make_list(tuple(p(env) for p in items), tail(env))
+        return _constant(term)
 
 
-def _cons_all(items, tail):
-    if isinstance(tail, tuple):
-        return tuple(items) + tail
-    if isinstance(tail, DottedList):
-        return DottedList(tuple(items) + tail.items, tail.tail)
-    return DottedList(tuple(items), tail)
+def _constant(value: Any) -> Evaluator:
+    return lambda _env: value
 
 
-def any_var(term) -> bool:
+def any_var(term: Any) -> bool:
     if isinstance(term, Var):
         return True
     if isinstance(term, tuple):
@@ -390,7 +397,7 @@ def any_var(term) -> bool:
     return False
 
 
-def strip(term):
+def strip(term: Any) -> Any:
     """A reader list (with positions) as a plain tuple, recursively."""
     if isinstance(term, tuple):
         return tuple(strip(t) for t in term)
@@ -399,7 +406,11 @@ def strip(term):
     return term
 
 
-def eval_value(value):
+def _no_variables(var: Var) -> int:
+    raise LispEvaluationError(f"the variable {var.name} has no value when the expression is evaluated")
+
+
+def eval_value(value: Any) -> Any:
     """Evaluate a substituted value as Lisp would: numbers and strings are themselves, keywords and
     ``t`` too, ``nil`` is nil; any other symbol is an unbound Lisp variable; a list is a call."""
     if isinstance(value, (int, float, LispString)) or value == ():
@@ -414,5 +425,5 @@ def eval_value(value):
     if isinstance(value, Var):
         raise LispEvaluationError(f"the variable {value.name} has no value when the expression is evaluated")
     if isinstance(value, tuple):
-        return LispCompiler(lambda v: 0).compile(value)([])
+        return LispCompiler(_no_variables).compile(value)([])
     raise LispEvaluationError(f"cannot evaluate {value!r}")

@@ -4,10 +4,14 @@ forms).  Shape errors name the form, its line and what a correct form looks like
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from typing import Any
+
 from .errors import ShopSyntaxError
-from .model import EMPTY_TASKS, Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
+from .lisp import strip
+from .model import EMPTY_TASKS, Atom, Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
 from .sexpr import read_all
-from .terms import DottedList, Var
+from .terms import DottedList, Term, Var
 
 _ARITHMETIC_HEADS = {
     "+",
@@ -29,17 +33,17 @@ _ARITHMETIC_HEADS = {
 }
 
 
-def _pos(form, source):
+def _pos(form: Any, source: str) -> dict[str, Any]:
     return {"source": source, "line": getattr(form, "line", None), "column": getattr(form, "column", None)}
 
 
-def _unquote(form):
+def _unquote(form: Any) -> Any:
     while isinstance(form, tuple) and len(form) == 2 and form[0] in ("quote", "quasiquote"):
         form = form[1]
     return form
 
 
-def _walk(forms, heads):
+def _walk(forms: Any, heads: tuple[str, ...]) -> Iterator[tuple[Any, ...]]:
     """Yield every form headed by one of ``heads``, looking inside wrappers but not inside a hit."""
     for form in forms:
         if isinstance(form, tuple) and form:
@@ -66,7 +70,7 @@ def parse_problems(text: str, source: str = "<problem>") -> tuple[Problem, ...]:
     return problems
 
 
-def domain_from_form(form, source: str) -> Domain:
+def domain_from_form(form: Any, source: str) -> Domain:
     if len(form) < 3:
         raise ShopSyntaxError(
             "defdomain needs a name and a list of items: (defdomain name (items...))", **_pos(form, source)
@@ -79,7 +83,9 @@ def domain_from_form(form, source: str) -> Domain:
     items = _unquote(form[2])
     if not isinstance(items, tuple):
         raise ShopSyntaxError("defdomain's second argument must be a list of items", **_pos(form, source))
-    operators, methods, axioms = [], [], []
+    operators: list[Operator] = []
+    methods: list[Method] = []
+    axioms: list[Axiom] = []
     for item in items:
         if not isinstance(item, tuple) or not item:
             raise ShopSyntaxError(
@@ -102,7 +108,7 @@ def domain_from_form(form, source: str) -> Domain:
     return Domain(name=name, operators=tuple(operators), methods=tuple(methods), axioms=tuple(axioms), source=source)
 
 
-def _check_head(head, item, source, what, bang: bool | None):
+def _check_head(head: Any, item: Any, source: str, what: str, bang: bool | None) -> Atom:
     if not isinstance(head, tuple) or not head or not isinstance(head[0], str):
         raise ShopSyntaxError(f"{what} head must be a list starting with a symbol, got {head!r}", **_pos(item, source))
     if bang is True and not head[0].startswith("!"):
@@ -114,13 +120,13 @@ def _check_head(head, item, source, what, bang: bool | None):
     return tuple(head)
 
 
-def _is_cost(form) -> bool:
-    if isinstance(form, (int, float)) or isinstance(form, Var):
+def _is_cost(form: Any) -> bool:
+    if isinstance(form, (int, float, Var)):
         return True
     return isinstance(form, tuple) and bool(form) and form[0] in _ARITHMETIC_HEADS
 
 
-def _effects(form):
+def _effects(form: Any) -> Term:
     """A delete or add list: a list of atoms, a single atom, or a variable holding a list."""
     if isinstance(form, Var):
         return form
@@ -131,7 +137,7 @@ def _effects(form):
     return tuple(form) if isinstance(form, tuple) else form
 
 
-def operator_from_form(item, source) -> Operator:
+def operator_from_form(item: Any, source: str) -> Operator:
     """SHOP2 ``(:operator h pre del add [cost])``; also SHOP1 ``(:operator h del add [cost])``,
     which SHOP3 still accepts and the logistics and blocks domains use."""
     parts = item[1:]
@@ -169,7 +175,7 @@ def operator_from_form(item, source) -> Operator:
 _OP_KEYS = {":precond": "precondition", ":delete": "delete", ":add": "add", ":cost": "cost"}
 
 
-def op_from_form(item, source) -> Operator:
+def op_from_form(item: Any, source: str) -> Operator:
     """SHOP3's keyword form ``(:op (!name ?args) :precond P :delete D :add A :cost C)``; every
     keyword is optional."""
     if len(item) < 2:
@@ -177,7 +183,7 @@ def op_from_form(item, source) -> Operator:
             "(:op (!name ?args) [:precond P] [:delete D] [:add A] [:cost C]) needs a head", **_pos(item, source)
         )
     head = _check_head(item[1], item, source, "an operator", True)
-    parts = {"precondition": (), "delete": (), "add": (), "cost": 1.0}
+    parts: dict[str, Any] = {"precondition": (), "delete": (), "add": (), "cost": 1.0}
     rest = item[2:]
     if len(rest) % 2:
         raise ShopSyntaxError(
@@ -201,7 +207,7 @@ def op_from_form(item, source) -> Operator:
     )
 
 
-def method_from_form(item, source) -> Method:
+def method_from_form(item: Any, source: str) -> Method:
     parts = item[1:]
     if not parts:
         raise ShopSyntaxError(
@@ -209,7 +215,7 @@ def method_from_form(item, source) -> Method:
         )
     head = _check_head(parts[0], item, source, "a method", False)
     rest = list(parts[1:])
-    branches = []
+    branches: list[Branch] = []
     while rest:
         name = None
         if isinstance(rest[0], str) and len(rest) >= 3:
@@ -228,7 +234,7 @@ def method_from_form(item, source) -> Method:
     return Method(head=head, branches=tuple(branches), line=getattr(item, "line", None))
 
 
-def axiom_from_form(item, source) -> Axiom:
+def axiom_from_form(item: Any, source: str) -> Axiom:
     parts = item[1:]
     if not parts:
         raise ShopSyntaxError("(:- (head ?args) [name] tail ...) needs a head", **_pos(item, source))
@@ -236,7 +242,7 @@ def axiom_from_form(item, source) -> Axiom:
     rest = list(parts[1:])
     if not rest:
         return Axiom(head=head, branches=(Branch(None, ()),), line=getattr(item, "line", None))
-    branches = []
+    branches: list[Branch] = []
     while rest:
         name = None
         if isinstance(rest[0], str) and len(rest) >= 2:
@@ -245,7 +251,7 @@ def axiom_from_form(item, source) -> Axiom:
     return Axiom(head=head, branches=tuple(branches), line=getattr(item, "line", None))
 
 
-def task_from_form(form, item, source) -> TaskAtom:
+def task_from_form(form: Any, item: Any, source: str) -> TaskAtom:
     body = tuple(form)
     immediate = False
     if body and body[0] == ":task":
@@ -258,7 +264,7 @@ def task_from_form(form, item, source) -> TaskAtom:
     return TaskAtom(body[0], tuple(body[1:]), immediate)
 
 
-def task_list_from_form(form, item, source) -> TaskList:
+def task_list_from_form(form: Any, item: Any, source: str) -> TaskList:
     """SHOP's ``process-task-list``: () is empty; (:ordered ..)/(:unordered ..) are kept; a bare
     task becomes a one-task ordered list; a list of tasks is ordered."""
     form = _unquote(form)
@@ -267,8 +273,8 @@ def task_list_from_form(form, item, source) -> TaskList:
     if not form:
         return EMPTY_TASKS
     head = form[0]
+    items: list[TaskAtom | TaskList] = []
     if head in (":ordered", ":unordered"):
-        items = []
         for sub in form[1:]:
             tl = task_list_from_form(sub, item, source) if _is_task_list(sub) else None
             if tl is None:
@@ -278,7 +284,6 @@ def task_list_from_form(form, item, source) -> TaskList:
         return TaskList(head == ":ordered", tuple(items))
     if isinstance(head, str):
         return TaskList(True, (task_from_form(form, item, source),))
-    items = []
     for sub in form:
         if _is_task_list(sub):
             tl = task_list_from_form(sub, item, source)
@@ -291,11 +296,11 @@ def task_list_from_form(form, item, source) -> TaskList:
     return TaskList(True, tuple(items))
 
 
-def _is_task_list(form) -> bool:
+def _is_task_list(form: Any) -> bool:
     return isinstance(form, tuple) and bool(form) and form[0] in (":ordered", ":unordered")
 
 
-def problem_from_form(form, source) -> Problem:
+def problem_from_form(form: Any, source: str) -> Problem:
     line = getattr(form, "line", None)
     args = [_unquote(a) for a in form[1:]]
     if len(args) == 4:
@@ -315,11 +320,11 @@ def problem_from_form(form, source) -> Problem:
         raise ShopSyntaxError("a problem name must be a symbol", **_pos(form, source))
     if not isinstance(state, tuple):
         raise ShopSyntaxError(f"problem {name}: the initial state must be a list of atoms", **_pos(form, source))
-    atoms = []
+    atoms: list[Atom] = []
     for atom in state:
         if not isinstance(atom, tuple) or not atom or not isinstance(atom[0], str):
             raise ShopSyntaxError(f"problem {name}: {atom!r} is not an atom (pred args...)", **_pos(form, source))
-        atoms.append(_plain(atom))
+        atoms.append(strip(atom))
     return Problem(
         name=name,
         domain_name=domain_name,
@@ -328,16 +333,3 @@ def problem_from_form(form, source) -> Problem:
         source=source,
         line=line,
     )
-
-
-def _plain(term):
-    """Strip reader position wrappers so that state atoms are plain hashable tuples."""
-    if isinstance(term, tuple):
-        return tuple(_plain(t) for t in term)
-    if isinstance(term, DottedList):
-        return DottedList(tuple(_plain(t) for t in term.items), _plain(term.tail))
-    return term
-
-
-def plain(term):
-    return _plain(term)

@@ -4,12 +4,25 @@ Preconditions, effects and Lisp expressions are kept as the terms they were writ
 symbols, :class:`~planner.shop.terms.Var`), so that the writer can print them back unchanged and two
 domains compare equal exactly when they say the same thing.  Task lists are normalised the way SHOP's
 ``process-task-list`` does (a bare task or a list of tasks becomes an ``:ordered`` list), because the
-search depends on that structure.  Source positions are carried for error messages but never compared.
+search depends on that structure.  Where an item came from (source line, or the IRI of the annotation
+it was compiled from) is carried for error messages but never compared.
+
+The model is built by the reader (:mod:`planner.shop.loader`) from SHOP text, or directly by a program
+(:mod:`planner.deliberation.annotations` builds it from OWL); :mod:`planner.shop.writer` prints it.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, TypeAlias
+
+from .terms import Term
+
+if TYPE_CHECKING:
+    from .search import Planner
+
+Atom: TypeAlias = tuple[Any, ...]  # (predicate args...): a fact, or a head such as (!op ?x ?y)
 
 
 @dataclass(frozen=True, slots=True)
@@ -17,12 +30,16 @@ class TaskAtom:
     """One task occurrence in a task list: ``(name args...)``, maybe ``(:task :immediate name ...)``."""
 
     name: str
-    args: tuple
+    args: tuple[Term, ...]
     immediate: bool = False
 
     @property
     def primitive(self) -> bool:
         return self.name.startswith("!")
+
+    def call(self) -> Atom:
+        """``(name args...)`` as a tuple, as :meth:`planner.shop.plan.Step.call` gives a step."""
+        return (self.name, *self.args)
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,9 +47,9 @@ class TaskList:
     """``(:ordered ...)`` or ``(:unordered ...)`` over tasks and nested task lists."""
 
     ordered: bool
-    items: tuple  # of TaskAtom | TaskList
+    items: tuple[TaskAtom | TaskList, ...]
 
-    def atoms(self):
+    def atoms(self) -> Iterator[TaskAtom]:
         for item in self.items:
             if isinstance(item, TaskList):
                 yield from item.atoms()
@@ -50,16 +67,18 @@ class Operator:
     ``delete`` and ``add`` are tuples of effects (atoms, ``(:protection atom)``, ``(forall ...)``) or
     a variable that will hold such a list (the blocks domain's ``!!assert``)."""
 
-    head: tuple
-    precondition: object
-    delete: object
-    add: object
-    cost: object = 1.0
+    head: Atom
+    precondition: Term
+    delete: Term
+    add: Term
+    cost: Term = 1.0
     line: int | None = field(default=None, compare=False)
+    origin: str | None = field(default=None, compare=False)  # e.g. the IRI of an annotation
 
     @property
     def name(self) -> str:
-        return self.head[0]
+        name: str = self.head[0]
+        return name
 
     @property
     def internal(self) -> bool:
@@ -71,7 +90,7 @@ class Branch:
     """One ``[name] precondition tasklist`` triple of a method (or ``[name] tail`` of an axiom)."""
 
     name: str | None
-    precondition: object
+    precondition: Term
     tasks: TaskList | None = None  # None for axiom branches
 
 
@@ -79,82 +98,94 @@ class Branch:
 class Method:
     """``(:method (name ?params) [b1] pre1 tasks1 [b2] pre2 tasks2 ...)``: branches are if-then-else."""
 
-    head: tuple
-    branches: tuple
+    head: Atom
+    branches: tuple[Branch, ...]
     line: int | None = field(default=None, compare=False)
+    origin: str | None = field(default=None, compare=False)
 
     @property
     def name(self) -> str:
-        return self.head[0]
+        name: str = self.head[0]
+        return name
 
 
 @dataclass(frozen=True, slots=True)
 class Axiom:
     """``(:- head [b1] tail1 [b2] tail2 ...)``: the first tail that holds decides (SHOP's cut)."""
 
-    head: tuple
-    branches: tuple
+    head: Atom
+    branches: tuple[Branch, ...]
     line: int | None = field(default=None, compare=False)
+    origin: str | None = field(default=None, compare=False)
 
     @property
     def name(self) -> str:
-        return self.head[0]
+        name: str = self.head[0]
+        return name
+
+
+class DomainIndex:
+    """What a :class:`Domain` derives from its items, computed on first use: the items grouped by name,
+    and the planner compiled for it (:func:`planner.shop.search.planner_for`).
+
+    It is a cache, not part of the domain's value: it never takes part in equality, and it pickles as
+    an empty index (a worker process that receives a domain compiles its own planner)."""
+
+    __slots__ = ("operators", "methods", "axioms", "planner")
+
+    def __init__(self) -> None:
+        self.operators: dict[str, Operator] | None = None
+        self.methods: dict[str, tuple[Method, ...]] | None = None
+        self.axioms: dict[str, tuple[Axiom, ...]] | None = None
+        self.planner: Planner | None = None
+
+    def __reduce__(self) -> tuple[type[DomainIndex], tuple[()]]:
+        return (DomainIndex, ())
 
 
 @dataclass(frozen=True)
 class Domain:
     name: str
-    operators: tuple = ()
-    methods: tuple = ()
-    axioms: tuple = ()
+    operators: tuple[Operator, ...] = ()
+    methods: tuple[Method, ...] = ()
+    axioms: tuple[Axiom, ...] = ()
     source: str | None = field(default=None, compare=False)
-
-    def __getstate__(self):
-        # compiled planners and lookup tables are caches: rebuilt on demand, never pickled
-        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)
+    index: DomainIndex = field(default_factory=DomainIndex, init=False, repr=False, compare=False)
 
     def operator(self, name: str) -> Operator | None:
-        return self._operators_by_name().get(name)
+        ops = self.index.operators
+        if ops is None:  # the first operator of a name wins
+            ops = self.index.operators = {}
+            for op in self.operators:
+                ops.setdefault(op.name, op)
+        return ops.get(name)
 
-    def methods_for(self, name: str) -> tuple:
-        return self._methods_by_name().get(name, ())
+    def methods_for(self, name: str) -> tuple[Method, ...]:
+        methods = self.index.methods
+        if methods is None:
+            methods = self.index.methods = _by_name(self.methods)
+        return methods.get(name, ())
 
-    def axioms_for(self, name: str) -> tuple:
-        return self._axioms_by_name().get(name, ())
+    def axioms_for(self, name: str) -> tuple[Axiom, ...]:
+        axioms = self.index.axioms
+        if axioms is None:
+            axioms = self.index.axioms = _by_name(self.axioms)
+        return axioms.get(name, ())
 
-    def _operators_by_name(self) -> dict:
-        cache = self.__dict__.get("_ops")
-        if cache is None:  # the first operator of a name wins
-            cache = {name: ops[0] for name, ops in self._by_name("_ops_all", self.operators).items()}
-            object.__setattr__(self, "_ops", cache)
-        return cache
 
-    def _methods_by_name(self) -> dict:
-        return self._by_name("_meths", self.methods)
-
-    def _axioms_by_name(self) -> dict:
-        return self._by_name("_axs", self.axioms)
-
-    def _by_name(self, slot: str, items) -> dict:
-        """``items`` grouped by name in domain order, computed once (the domain is frozen)."""
-        cache = self.__dict__.get(slot)
-        if cache is None:
-            grouped: dict = {}
-            for item in items:
-                grouped.setdefault(item.name, []).append(item)
-            cache = {k: tuple(v) for k, v in grouped.items()}
-            object.__setattr__(self, slot, cache)
-        return cache
+def _by_name(items: tuple[Method, ...] | tuple[Axiom, ...]) -> dict[str, Any]:
+    """``items`` grouped by name, in domain order."""
+    grouped: dict[str, list[Any]] = {}
+    for item in items:
+        grouped.setdefault(item.name, []).append(item)
+    return {k: tuple(v) for k, v in grouped.items()}
 
 
 @dataclass(frozen=True)
 class Problem:
     name: str
     domain_name: str | None
-    state: tuple  # ground atoms, in the order written
+    state: tuple[Atom, ...]  # ground atoms, in the order written
     tasks: TaskList
     source: str | None = field(default=None, compare=False)
     line: int | None = field(default=None, compare=False)

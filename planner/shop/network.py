@@ -11,51 +11,61 @@ behaviour, including ``force-immediate-reduction``, which makes SHOP descend int
 
 from __future__ import annotations
 
-from .terms import Var, is_ground
+from collections.abc import Iterator
+from typing import Any, TypeAlias, final
+
+from .terms import Term, Var, format_term, is_ground
+
+TaskKey: TypeAlias = tuple[str, tuple[Term, ...], bool]  # a task occurrence's value
 
 
+@final
 class Leaf:
     """One task occurrence; ``k`` is its value (name, arguments, immediate flag)."""
 
     __slots__ = ("name", "args", "immediate", "primitive", "ground", "k")
 
-    def __init__(self, name: str, args: tuple, immediate: bool = False, ground: bool | None = None):
+    def __init__(self, name: str, args: tuple[Term, ...], immediate: bool = False, ground: bool | None = None) -> None:
         self.name = name
         self.args = args
         self.immediate = immediate
         self.primitive = name.startswith("!")
         self.ground = is_ground(args) if ground is None else ground
-        self.k = (name, args, immediate)
+        self.k: TaskKey = (name, args, immediate)
 
     def as_immediate(self) -> Leaf:
         return Leaf(self.name, self.args, True, self.ground)
 
-    def key(self):
+    def key(self) -> TaskKey:
         return self.k
 
-    def __repr__(self):
-        from .terms import format_term
-
+    def __repr__(self) -> str:
         body = format_term((self.name,) + tuple(self.args))
         return f"(:immediate {body[1:]}" if self.immediate else body
 
 
+@final
 class Seq:
     __slots__ = ("ordered", "children", "_tk")
 
-    def __init__(self, ordered: bool, children: tuple):
+    def __init__(self, ordered: bool, children: tuple[Net, ...]) -> None:
         self.ordered = ordered
         self.children = children
-        self._tk = None  # keys of the top tasks below, computed on demand (the Seq is immutable)
+        # the keys of the top tasks below, computed on demand by _top_keys (the children never change)
+        self._tk: frozenset[TaskKey] | None = None
 
-    def key(self):
+    def key(self) -> tuple[Any, ...]:
         return (self.ordered, tuple(c.key() for c in self.children))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return "(" + (":ordered " if self.ordered else ":unordered ") + " ".join(map(repr, self.children)) + ")"
 
 
-def seq(ordered: bool, children: tuple):
+Net: TypeAlias = Leaf | Seq
+Top: TypeAlias = tuple[Leaf, ...]  # the top tasks of a network, in SHOP's order
+
+
+def seq(ordered: bool, children: tuple[Net, ...]) -> Net | None:
     """A list of subnetworks; an empty list is nothing and a one-element list is its element.
 
     SHOP keeps such wrappers (``(:ordered (:ordered ... ))`` grows by one level per recursive
@@ -69,109 +79,32 @@ def seq(ordered: bool, children: tuple):
     return Seq(ordered, children)
 
 
-def top_tasks(net) -> list:
+def top_tasks(net: Net | None) -> list[Leaf]:
     """SHOP's ``get-top-tasks``: the tasks with no predecessor, in tree order."""
     if net is None:
         return []
-    if isinstance(net, Leaf):
+    if type(net) is Leaf:
         return [net]
     if net.ordered:
         return top_tasks(net.children[0]) if net.children else []
-    out = []
+    out: list[Leaf] = []
     for c in net.children:
         out.extend(top_tasks(c))
     return out
 
 
-def _find_next(task, net):
-    """SHOP's ``find-next-main-list``: the tasks that become top tasks once ``task`` is done.
-
-    Returns (released, found, go_next); ``go_next`` means the enclosing list must release its next
-    element because ``task`` was the last thing left in this one."""
-    if isinstance(net, Leaf):
-        return [], False, True
-    children = net.children
-    tk = task.k
-    if not net.ordered:
-        for sub in children:
-            if sub.__class__ is Leaf and sub.k == tk:
-                return [], True, len(children) <= 1
-            answer, found, go_next = _find_next(task, sub)
-            if found:
-                return answer, True, go_next and len(children) <= 1
-        return [], False, True
-    if not children:
-        return [], False, True
-    first = children[0]
-    if first.__class__ is Leaf and first.k == tk:
-        if len(children) <= 1:
-            return [], True, True
-        return top_tasks(children[1]), True, False
-    answer, found, go_next = _find_next(task, first)
-    if found:
-        if go_next:
-            if len(children) <= 1:
-                return answer, True, True
-            return top_tasks(children[1]), True, False
-        return answer, True, False
-    return [], False, False
-
-
-def _delete(net, task):
-    """The network without ``task``; lists that become empty disappear (None if nothing is left)."""
-    if net.__class__ is Leaf:
-        return (None, True) if net.k == task.k else (net, False)
-    children = net.children
-    if net.ordered:
-        if not children:
-            return None, False
-        new_first, found = _delete(children[0], task)
-        if not found:
-            return net, False
-        rest = children[1:]
-        new_children = ((new_first,) + rest) if new_first is not None else rest
-        return seq(True, new_children), True
-    for i, sub in enumerate(children):
-        new_sub, found = _delete(sub, task)
-        if found:
-            if new_sub is None:
-                new_children = children[:i] + children[i + 1 :]
-            else:
-                new_children = children[:i] + (new_sub,) + children[i + 1 :]
-            return seq(False, new_children), True
-    return net, False
-
-
-def _replace(net, task, reduction):
-    if net.__class__ is Leaf:
-        return (reduction, True) if net.k == task.k else (net, False)
-    children = net.children
-    if net.ordered:
-        if not children:
-            return net, False
-        new_first, found = _replace(children[0], task, reduction)
-        if not found:
-            return net, False
-        return Seq(True, (new_first,) + children[1:]), True
-    for i, sub in enumerate(children):
-        new_sub, found = _replace(sub, task, reduction)
-        if found:
-            return Seq(False, children[:i] + (new_sub,) + children[i + 1 :]), True
-    return net, False
-
-
-def _top_keys(net) -> frozenset:
+def _top_keys(net: Net) -> frozenset[TaskKey]:
     """The values of the tasks SHOP's search order can reach in ``net`` (its top tasks)."""
-    if net.__class__ is Leaf:
+    if type(net) is Leaf:
         return frozenset((net.k,))
     cached = net._tk
     if cached is None:
         if net.ordered:
             cached = _top_keys(net.children[0])
         else:
-            keys = set()
+            keys: set[TaskKey] = set()
             for c in net.children:
-                if c.__class__ is Leaf:
+                if type(c) is Leaf:
                     keys.add(c.k)
                 else:
                     keys |= c._tk if c._tk is not None else _top_keys(c)
@@ -180,22 +113,22 @@ def _top_keys(net) -> frozenset:
     return cached
 
 
-def _path(net, tk):
+def _path(net: Net, tk: TaskKey) -> list[int] | None:
     """Child indexes from ``net`` down to the first leaf equal to ``tk``, in SHOP's search order
     (every child of an unordered list, only the first of an ordered one), reversed; or None."""
-    if net.__class__ is Leaf:
+    if type(net) is Leaf:
         return [] if net.k == tk else None
     children = net.children
     if net.ordered:
         first = children[0]
-        if first.__class__ is Leaf:
+        if type(first) is Leaf:
             return [0] if first.k == tk else None
         p = _path(first, tk)
         if p is not None:
             p.append(0)
         return p
     for i, sub in enumerate(children):
-        if sub.__class__ is Leaf:
+        if type(sub) is Leaf:
             if sub.k == tk:
                 return [i]
         else:
@@ -204,29 +137,33 @@ def _path(net, tk):
                 keys = _top_keys(sub)
             if tk in keys:
                 p = _path(sub, tk)
+                assert p is not None  # its top keys say it is there
                 p.append(i)
                 return p
     return None
 
 
-def _nodes_on(net, path):
-    nodes = [net]
+def _lists_on(net: Net, path: list[int]) -> list[Seq]:
+    """The lists from ``net`` down to the leaf at the end of ``path`` (the leaf left out)."""
+    lists: list[Seq] = []
+    node: Any = net  # a Seq on every step of the path (the path only goes through lists)
     for idx in reversed(path):
-        nodes.append(nodes[-1].children[idx])
-    return nodes
+        lists.append(node)
+        node = node.children[idx]
+    return lists
 
 
-def complete(net, top: tuple, task):
+def complete(net: Net | None, top: Top, task: Leaf) -> tuple[Net | None, Top]:
     """Remove a finished task: (new network, new top tasks).
 
     One walk finds the task; what it releases is then read off the path exactly as SHOP's
     ``find-next-main-list`` computes it, and the path is rebuilt without the task."""
-    path = _path(net, task.k)
-    if path is None:
+    path = _path(net, task.k) if net is not None else None
+    if net is None or path is None:
         return net, _without(top, task)
-    nodes = _nodes_on(net, path)  # nodes[-1] is the leaf
+    nodes = _lists_on(net, path)  # the lists above the leaf
     indexes = path[::-1]  # indexes[d] is the child index taken at nodes[d]
-    released: list = []
+    released: list[Leaf] = []
     go_next = True
     for d in range(len(indexes) - 1, -1, -1):
         parent = nodes[d]
@@ -239,7 +176,7 @@ def complete(net, top: tuple, task):
                 go_next = False
         else:
             go_next = n <= 1
-    new = None
+    new: Net | None = None
     for d in range(len(indexes) - 1, -1, -1):
         parent = nodes[d]
         i = indexes[d]
@@ -251,13 +188,13 @@ def complete(net, top: tuple, task):
     return new, _without(top, task) + tuple(released)
 
 
-def reduce(net, top: tuple, task, reduction):
+def reduce(net: Net | None, top: Top, task: Leaf, reduction: Net) -> tuple[Net | None, Top]:
     """Replace ``task`` by ``reduction`` (a non-empty Seq or Leaf): (new network, new top tasks)."""
-    path = _path(net, task.k)
+    path = _path(net, task.k) if net is not None else None
     new_top = _without(top, task) + tuple(top_tasks(reduction))
-    if path is None:
+    if net is None or path is None:
         return net, new_top
-    nodes = _nodes_on(net, path)
+    nodes = _lists_on(net, path)
     indexes = path[::-1]
     new = reduction
     for d in range(len(indexes) - 1, -1, -1):
@@ -268,7 +205,7 @@ def reduce(net, top: tuple, task, reduction):
     return new, new_top
 
 
-def _without(top: tuple, task) -> tuple:
+def _without(top: Top, task: Leaf) -> Top:
     tk = task.k
     for i, t in enumerate(top):
         if t.k == tk:
@@ -276,7 +213,7 @@ def _without(top: tuple, task) -> tuple:
     return top
 
 
-def _already_immediate(red) -> bool:
+def _already_immediate(red: Net) -> bool:
     if isinstance(red, Leaf):
         return red.immediate
     if not red.children:
@@ -286,7 +223,7 @@ def _already_immediate(red) -> bool:
     return any(_already_immediate(c) for c in red.children)
 
 
-def force_immediate(red) -> list:
+def force_immediate(red: Net) -> list[Net]:
     """SHOP's ``force-immediate-reduction``: alternatives of ``red`` with a first task made
     immediate (one alternative per possible first task of an unordered list)."""
     if _already_immediate(red):
@@ -298,24 +235,24 @@ def force_immediate(red) -> list:
         return []
     if red.ordered:
         return [Seq(True, (f,) + children[1:]) for f in force_immediate(children[0])]
-    out = []
+    out: list[Net] = []
     for i, c in enumerate(children):
         for f in force_immediate(c):
             out.append(Seq(False, children[:i] + (f,) + children[i + 1 :]))
     return out
 
 
-def leaves(net):
+def leaves(net: Net | None) -> Iterator[Leaf]:
     if net is None:
         return
-    if isinstance(net, Leaf):
+    if type(net) is Leaf:
         yield net
     else:
         for c in net.children:
             yield from leaves(c)
 
 
-def resolve(term, bindings: dict):
+def resolve(term: Term, bindings: dict[Var, Term]) -> Term:
     """``term`` with task variables bound by earlier operators replaced by their values."""
     if isinstance(term, Var):
         seen = 0

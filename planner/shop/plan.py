@@ -4,8 +4,12 @@ limit that stopped the search, and, when nothing was found, an explanation."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
-from .terms import format_term
+from .terms import Term, format_term
+
+if TYPE_CHECKING:
+    from .explain import Explanation
 
 
 @dataclass(frozen=True, slots=True)
@@ -16,7 +20,7 @@ class Step:
     list, like logistics' ``(!add-protection (truck-at t1 l1))``, gets a tuple there."""
 
     name: str
-    args: tuple
+    args: tuple[Term, ...]
     cost: float = 1.0
 
     @property
@@ -24,17 +28,17 @@ class Step:
         """``!!name`` operators are bookkeeping, not actions."""
         return self.name.startswith("!!")
 
-    def call(self) -> tuple:
+    def call(self) -> tuple[Term, ...]:
         return (self.name,) + tuple(self.args)
 
     def to_text(self) -> str:
         return format_term(self.call())
 
-    def to_list(self) -> list:
+    def to_list(self) -> list[Any]:
         return [self.name] + [_jsonable(a) for a in self.args]
 
 
-def _jsonable(term):
+def _jsonable(term: Term) -> Any:
     if isinstance(term, tuple):
         return [_jsonable(t) for t in term]
     if isinstance(term, (int, float, str)):
@@ -47,14 +51,14 @@ class TreeNode:
     """A task in the decomposition tree: reduced by ``method`` (its ``branch``) into ``children``,
     or, for a primitive task, carried out by the plan step ``step`` (an index into ``plan.steps``)."""
 
-    task: tuple
+    task: tuple[Term, ...]
     method: str | None = None
     branch: str | None = None
-    children: tuple = ()
+    children: tuple[TreeNode, ...] = ()
     step: int | None = None
 
-    def to_dict(self) -> dict:
-        d = {"task": _jsonable(self.task)}
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"task": _jsonable(self.task)}
         if self.step is not None:
             d["step"] = self.step
         else:
@@ -69,7 +73,7 @@ class TreeNode:
         if self.step is not None:
             lines = [head + f"  [step {self.step}]"]
         else:
-            label = self.method + (f" / {self.branch}" if self.branch else "")
+            label = (self.method or "?") + (f" / {self.branch}" if self.branch else "")
             lines = [head + f"  <- {label}"]
             lines += [c.to_text(indent + 1) for c in self.children]
         return "\n".join(lines)
@@ -77,9 +81,9 @@ class TreeNode:
 
 @dataclass(frozen=True, slots=True)
 class PlanTree:
-    roots: tuple
+    roots: tuple[TreeNode, ...]
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"roots": [r.to_dict() for r in self.roots]}
 
     def to_text(self) -> str:
@@ -91,12 +95,12 @@ class Plan:
     """Steps in order (internal ``!!`` operators included; ``actions`` leaves them out), the total
     cost, and the decomposition tree that produced it (not part of equality)."""
 
-    steps: tuple
+    steps: tuple[Step, ...]
     cost: float = 0.0
     tree: PlanTree | None = field(default=None, compare=False)
 
     @property
-    def actions(self) -> tuple:
+    def actions(self) -> tuple[Step, ...]:
         """Steps that are real actions (not ``!!internal`` bookkeeping)."""
         return tuple(s for s in self.steps if not s.internal)
 
@@ -107,14 +111,18 @@ class Plan:
         """One operator call per line with its cost, as SHOP prints plans."""
         return "\n".join(f"{s.to_text()} {_cost_text(s.cost)}" for s in self.steps)
 
-    def to_dict(self) -> dict:
-        d = {"steps": [s.to_list() for s in self.steps], "costs": [s.cost for s in self.steps], "cost": self.cost}
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {
+            "steps": [s.to_list() for s in self.steps],
+            "costs": [s.cost for s in self.steps],
+            "cost": self.cost,
+        }
         if self.tree is not None:
             d["tree"] = self.tree.to_dict()
         return d
 
 
-def _cost_text(cost) -> str:
+def _cost_text(cost: object) -> str:
     return repr(float(cost)) if isinstance(cost, (int, float)) else str(cost)
 
 
@@ -129,7 +137,7 @@ class Stats:
     plans_found: int = 0
     inferences: int = 0
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "nodes_expanded": self.nodes_expanded,
             "backtracks": self.backtracks,
@@ -145,23 +153,23 @@ class SearchResult:
     what stopped the search early; the plans are then the best found so far), ``stats``, and, when no
     plan was found, an ``explanation`` (:class:`planner.shop.explain.Explanation`)."""
 
-    plans: tuple
+    plans: tuple[Plan, ...]
     stats: Stats
     limit: str | None = None
-    explanation: object = None
+    explanation: Explanation | None = None
 
     @property
     def found(self) -> bool:
         return bool(self.plans)
 
-    def to_dict(self, tree: bool = False) -> dict:
+    def to_dict(self, tree: bool = False) -> dict[str, Any]:
         plans = []
         for p in self.plans:
-            d = {"steps": [s.to_list() for s in p.steps], "cost": p.cost}
+            d: dict[str, Any] = {"steps": [s.to_list() for s in p.steps], "cost": p.cost}
             if tree and p.tree is not None:
                 d["tree"] = p.tree.to_dict()
             plans.append(d)
-        out = {"plans": plans, "stats": self.stats.to_dict(), "limit": self.limit}
+        out: dict[str, Any] = {"plans": plans, "stats": self.stats.to_dict(), "limit": self.limit}
         if self.explanation is not None:
             out["explanation"] = self.explanation.to_dict()
         return out

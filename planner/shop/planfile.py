@@ -4,17 +4,25 @@ list of plans ``find-plans`` returns (the first plan is read)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 from .errors import ShopSyntaxError
 from .lisp import strip
 from .plan import Plan, Step
 from .sexpr import read_all
+from .terms import format_term
 
 
-def _is_call(x) -> bool:
+def _is_call(x: Any) -> bool:
     return isinstance(x, tuple) and bool(x) and isinstance(x[0], str) and x[0].startswith("!")
 
 
-def _steps_from(items, source) -> list[Step]:
+def _shown(x: Any, limit: int = 80) -> str:
+    text = format_term(strip(x))
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _steps_from(items: Any, source: str) -> list[Step]:
     steps: list[Step] = []
     i = 0
     items = list(items)
@@ -31,7 +39,7 @@ def _steps_from(items, source) -> list[Step]:
         else:
             line = getattr(x, "line", None)
             raise ShopSyntaxError(
-                f"expected an operator call such as (!op a b) or a cost, got {x!r}", source=source, line=line
+                f"expected an operator call such as (!op a b) or a cost, got {_shown(x)}", source=source, line=line
             )
         i += 1
     return steps
@@ -45,6 +53,7 @@ def parse_plan(text: str, source: str = "<plan>") -> Plan:
                 if f[j] == ":plan":
                     forms = [f[j + 1]]
                     break
+    items: Any = forms
     if len(forms) == 1 and isinstance(forms[0], tuple) and not _is_call(forms[0]):
         items = forms[0]
         # find-plans returns a list of plans, ((plan1...) (plan2...)): read the first one
@@ -58,7 +67,5 @@ def parse_plan(text: str, source: str = "<plan>") -> Plan:
             and not (len(items[0]) == 2 and isinstance(items[0][1], (int, float)))
         ):
             items = items[0]
-    else:
-        items = forms
     steps = _steps_from(items, source)
     return Plan(steps=tuple(steps), cost=float(sum(s.cost for s in steps)))

@@ -1,10 +1,13 @@
 """SHOP2's search: depth-first forward decomposition with backtracking, on an explicit stack.
 
-``seek-plans`` in SHOP3 is recursive; here every search node is a generator of its successors and the
-stack holds those generators, so a 2000-step plan needs no deep recursion.  The state is changed in
-place by operators and rolled back from its undo log whenever the search returns to a node (no state
-copies).  Which task is tried, in which order, follows SHOP3: if a top task is ``:immediate`` only the
-first such task is tried; otherwise every top task is tried in order; methods in the order written,
+``seek-plans`` in SHOP3 is recursive; here the stack holds, for every :class:`SearchNode` on the
+current path, a generator of its successors, so a 2000-step plan needs no deep recursion.  The state
+is changed in place by operators and rolled back from its undo log whenever the search returns to a
+node (no state copies).  The time limit is one deadline, looked at between nodes and, through the
+context's :class:`~planner.shop.solutions.Budget`, inside the proofs and effects of a node.
+
+Which task is tried, in which order, follows SHOP3: if a top task is ``:immediate`` only the first
+such task is tried; otherwise every top task is tried in order; methods in the order written,
 branches as if-then-else, satisfiers in SHOP's order (see :mod:`planner.shop.conditions`), and method
 reductions are forced immediate (SHOP's ``force-immediate-reduction``).
 """
@@ -14,43 +17,105 @@ from __future__ import annotations
 import sys
 import threading
 import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any, Literal, TypeAlias
 
 from .clauses import (
     ATOM,
     PROT,
     CompiledMethod,
     CompiledOperator,
+    Effect,
     bind_aliases,
     build_fresh,
     instantiate,
     network_of,
     unify_head,
 )
-from .conditions import Context, TimeUp
+from .conditions import Context
 from .errors import ShopError, UnknownTaskError, located
 from .lisp import UNBOUND
 from .model import Domain, Problem, TaskAtom
-from .network import complete, force_immediate, leaves, reduce, resolve, top_tasks
+from .network import Leaf, Net, Top, complete, force_immediate, leaves, reduce, resolve, top_tasks
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
+from .solutions import CHECK_EVERY, FIRST, Budget, Solver, TimeUp
+from .state import Literal as StateLiteral
 from .state import State
-from .terms import format_term
+from .terms import Term, Var, format_term
 
-WHICH = ("first", "all", "shortest", "cheapest")
+Which: TypeAlias = Literal["first", "all", "shortest", "cheapest"]
+WHICH: tuple[Which, ...] = ("first", "all", "shortest", "cheapest")
 DEFAULT_MAX_DEPTH = 100_000
+EXPLANATION_BUDGET = 2.0  # seconds an explanation may take when the search had no time limit
+Progress: TypeAlias = Callable[[int], None]
+
+
+@dataclass(slots=True)
+class Applied:
+    """The event of a node made by applying an operator: ``leaf`` became plan step ``step``.  Never
+    changed once made (like :class:`SearchNode`, not frozen because one is made per node)."""
+
+    leaf: Leaf
+    step: Step
+
+
+@dataclass(slots=True)
+class Reduced:
+    """The event of a node made by reducing ``leaf`` with ``method``'s ``branch`` into ``reduction``
+    (None when the branch has no subtasks)."""
+
+    leaf: Leaf
+    method: str
+    branch: str
+    reduction: Net | None
+
+
+# Persistent linked lists, newest first, shared between a node and its successors: (item, rest).
+PlanLink: TypeAlias = "tuple[Step, PlanLink] | None"
+EventLink: TypeAlias = "tuple[Applied | Reduced, EventLink] | None"
+
+
+@dataclass(slots=True)
+class SearchNode:
+    """One node of the search: the task network still to do and what led there.  Treated as immutable
+    (successors are new nodes); not frozen only because frozen dataclasses are slower to create, and
+    the search creates one per step it tries."""
+
+    network: Net | None
+    top: Top  # the network's top tasks, in SHOP's order
+    plan: PlanLink  # the steps so far, newest first
+    cost: float
+    actions: int  # steps that are not !!internal
+    depth: int  # operators applied and methods reduced so far
+    bindings: dict[Var, Term]  # task variables bound by earlier operators
+    events: EventLink  # every application and reduction so far, newest first
+
+
+class _Frame:
+    """A node on the search stack: its successors still to try and the state mark to return to."""
+
+    __slots__ = ("successors", "mark", "node", "expanded")
+
+    def __init__(self, successors: Iterator[SearchNode], mark: int, node: SearchNode) -> None:
+        self.successors = successors
+        self.mark = mark
+        self.node = node
+        self.expanded = False  # some successor was generated (else the node is a dead end)
 
 
 class Planner:
     """A domain compiled for search.  Compiling is done once per domain; searches reuse it."""
 
-    def __init__(self, domain: Domain):
+    def __init__(self, domain: Domain) -> None:
         self.domain = domain
         self.ctx = Context(domain)
-        self._ops: dict = {}
-        self._methods: dict = {}
-        self._checkers: dict = {}
+        self._ops: dict[str, CompiledOperator] = {}
+        self._methods: dict[str, list[CompiledMethod]] = {}
+        self._checkers: dict[StateLiteral, Callable[[], bool]] = {}
         self.busy = False
 
-    def operator(self, name):
+    def operator(self, name: str) -> CompiledOperator | None:
         cop = self._ops.get(name)
         if cop is None:
             op = self.domain.operator(name)
@@ -60,7 +125,7 @@ class Planner:
                 cop = self._ops[name] = CompiledOperator(op, self.ctx)
         return cop
 
-    def methods(self, name):
+    def methods(self, name: str) -> list[CompiledMethod]:
         cms = self._methods.get(name)
         if cms is None:
             cms = []
@@ -73,31 +138,31 @@ class Planner:
     def check(self, problem: Problem) -> None:
         """Every task the problem or a method names must be an operator or a method."""
 
-        def check_atom(atom: TaskAtom, where: str, line):
-            if atom.name.startswith("!"):
-                op = self.domain.operator(atom.name)
-                if op is None:
+        def check_atom(atom: TaskAtom, where: str, source: str | None, line: int | None) -> None:
+            if atom.primitive:
+                if self.domain.operator(atom.name) is None:
                     raise UnknownTaskError(
                         f"unknown operator {atom.name}{where}: the domain defines no (:operator ({atom.name} ...) ...)",
-                        source=self.domain.source if "method" in where else problem.source,
+                        source=source,
                         line=line,
                     )
             elif not self.domain.methods_for(atom.name):
                 raise UnknownTaskError(
                     f"unknown task {atom.name}{where}: the domain defines no (:method ({atom.name} ...) ...)",
-                    source=self.domain.source if "method" in where else problem.source,
+                    source=source,
                     line=line,
                 )
 
         for atom in problem.tasks.atoms():
-            check_atom(atom, f" in problem {problem.name}", problem.line)
+            check_atom(atom, f" in problem {problem.name}", problem.source, problem.line)
         for m in self.domain.methods:
+            where = f" in method {m.name}" + (f" ({m.origin})" if m.origin else "")
             for br in m.branches:
-                for atom in br.tasks.atoms():
-                    check_atom(atom, f" in method {m.name}", m.line)
+                for atom in br.tasks.atoms() if br.tasks is not None else ():
+                    check_atom(atom, where, self.domain.source, m.line)
 
     # -- protections -----------------------------------------------------------------------------
-    def _holds(self, literal) -> bool:
+    def _holds(self, literal: StateLiteral) -> bool:
         fn = self._checkers.get(literal)
         if fn is None:
             if len(self._checkers) >= 20_000:
@@ -107,19 +172,21 @@ class Planner:
             if isinstance(literal, tuple) and literal and literal[0] == "not" and len(literal) == 2:
                 positive, negate = literal[1], True
             if isinstance(positive, tuple) and positive and not self.domain.axioms_for(positive[0]):
-
-                def fn(positive=positive, negate=negate):
-                    return (positive in self.ctx.state) != negate
+                fn = self._stored_checker(positive, negate)
             else:
-                solve, n = self.ctx.dynamic_goal(literal, "first")
-
-                def fn(solve=solve, n=n):
-                    return solve([UNBOUND] * n, lambda: True)
-
+                fn = self._proof_checker(*self.ctx.dynamic_goal(literal, FIRST))
             self._checkers[literal] = fn
         return fn()
 
-    def _simple_literal(self, literal) -> bool:
+    def _stored_checker(self, atom: StateLiteral, negate: bool) -> Callable[[], bool]:
+        ctx = self.ctx
+        return lambda: (atom in ctx.state) != negate
+
+    @staticmethod
+    def _proof_checker(solve: Solver, n: int) -> Callable[[], bool]:
+        return lambda: solve([UNBOUND] * n, lambda: True)
+
+    def _simple_literal(self, literal: StateLiteral) -> bool:
         """A stored atom, or ``(not atom)``, of a predicate no axiom defines."""
         if isinstance(literal, tuple) and len(literal) == 2 and literal[0] == "not":
             literal = literal[1]
@@ -132,19 +199,23 @@ class Planner:
         )
 
     # -- one operator application ----------------------------------------------------------------
-    def apply(self, cop: CompiledOperator, args, bindings, state: State):
+    def apply(
+        self, cop: CompiledOperator, args: tuple[Term, ...], bindings: dict[Var, Term], state: State
+    ) -> tuple[Step, dict[Var, Term]] | None:
+        """Apply the operator to the task's arguments in ``state`` (changed in place, on its undo log):
+        the plan step and the task-variable bindings after it, or None if it does not apply."""
         env = [UNBOUND] * cop.nslots
         aliases = unify_head(cop.head, args, env, cop.head_slots)
         if aliases is None:
             return None
-        if cop.has_pre:
+        if cop.pre is not None:
             with located(self.domain.source, cop.op.line):
                 snap = cop.pre.first(env)
             if snap is None:
                 return None
             env = list(snap)
-        bindings = bind_aliases(aliases, env, bindings)
-        if bindings is None:
+        new_bindings = bind_aliases(aliases, env, bindings)
+        if new_bindings is None:
             return None
         with located(self.domain.source, cop.op.line):
             dels = cop.dels.expand(env)
@@ -157,14 +228,17 @@ class Planner:
         # predicate's list, which changes the satisfier order from then on; doing the same keeps our
         # plans identical to SHOP3's.
         mark = state.mark()
-        for kind, x in dels:
-            if kind == PROT:
-                state.unprotect(x)
-            else:
-                state.delete(x)
-        for kind, x in adds:
-            if kind == ATOM:
-                state.add(x)
+        if len(dels) + len(adds) > CHECK_EVERY:  # a forall over a big state: look at the clock as it goes
+            _change_checked(state, dels, adds, self.ctx.budget)
+        else:
+            for kind, x in dels:
+                if kind == PROT:
+                    state.unprotect(x)
+                else:
+                    state.delete(x)
+            for kind, x in adds:
+                if kind == ATOM:
+                    state.add(x)
         prots = state.protections
         if prots:
             for kind, x in dels:
@@ -189,9 +263,11 @@ class Planner:
                     )
                 state.protect(x, self._simple_literal(x))
         step_args = tuple(build_fresh(p, env, {}) for p in cop.head)
-        return Step(cop.name, step_args, float(cost)), bindings
+        return Step(cop.name, step_args, float(cost)), new_bindings
 
-    def reductions(self, cm: CompiledMethod, args, bindings, ground_env=False):
+    def reductions(
+        self, cm: CompiledMethod, args: tuple[Term, ...], bindings: dict[Var, Term], ground_env: bool = False
+    ) -> Iterator[tuple[str, Net | None, dict[Var, Term]]]:
         """SHOP's apply-method, lazily: the first branch whose precondition holds gives one reduction
         per satisfier (made immediate, repeats dropped); later branches are not tried."""
         env0 = [UNBOUND] * cm.nslots
@@ -203,8 +279,8 @@ class Planner:
                 sols = cond.all(env0)
             if not sols:
                 continue
-            seen = set()
-            fresh: dict = {}
+            seen: set[Any] = set()
+            fresh: dict[int, Var] = {}
             for snap in sols:
                 env = list(snap)
                 nb = bind_aliases(aliases, env, bindings)
@@ -228,67 +304,71 @@ class Planner:
     def search(
         self,
         problem: Problem,
-        which="first",
-        time_limit=None,
-        max_nodes=None,
-        max_depth=None,
-        progress=None,
-        cost_bound=None,
+        which: Which = "first",
+        time_limit: float | None = None,
+        max_nodes: int | None = None,
+        max_depth: int | None = None,
+        progress: Progress | None = None,
+        cost_bound: float | None = None,
+        deadline: float | None = None,
+        explain: bool = True,
     ) -> SearchResult:
+        """See :func:`find_plans`."""
         if which not in WHICH:
             raise ValueError(f"which must be one of {', '.join(WHICH)}, not {which!r}")
         self.check(problem)
         if max_depth is None:
             max_depth = DEFAULT_MAX_DEPTH
+        started = time.perf_counter()
+        if time_limit is not None:
+            deadline = started + time_limit if deadline is None else min(deadline, started + time_limit)
         old_limit = sys.getrecursionlimit()
         sys.setrecursionlimit(max(old_limit, 200_000))
         state = State(problem.state)
         self.ctx.state = state
-        started = time.perf_counter()
-        deadline = started + time_limit if time_limit is not None else None
-        self.ctx.deadline = deadline
-        net = network_of(problem.tasks)
+        self.ctx.budget.start(deadline)
         self.ctx.inferences = 0
-        root = (net, tuple(top_tasks(net)), None, 0.0, 0, 0, {}, None)
-        plans: list = []
-        best_len = None
-        best_cost = None
+        net = network_of(problem.tasks)
+        root = SearchNode(net, tuple(top_tasks(net)), None, 0.0, 0, 0, {}, None)
+        plans: list[Plan] = []
+        best_len: int | None = None
+        best_cost: float | None = None
         nodes = 0
         backtracks = 0
-        limit = None
+        limit: str | None = None
         depth_cut = False
-        stack = [[self._expand(root, state), state.mark(), root, False]]
-        if not root[1]:
+        stack = [_Frame(self._expand(root, state), state.mark(), root)]
+        if not root.top:
             plans.append(self._plan(root, net))  # nothing to do: the empty plan
             stack = []
-        dead_end = None  # the deepest node none of whose tasks could be done, for the explanation
+        dead_end: SearchNode | None = None  # the deepest node none of whose tasks could be done
         try:
             while stack:
-                entry = stack[-1]
-                if state.mark() != entry[1]:
-                    state.undo_to(entry[1])
-                child = next(entry[0], None)
+                frame = stack[-1]
+                if state.mark() != frame.mark:
+                    state.undo_to(frame.mark)
+                child = next(frame.successors, None)
                 if child is None:
                     stack.pop()
                     backtracks += 1
-                    if not entry[3] and (dead_end is None or entry[2][5] > dead_end[5]):
-                        dead_end = entry[2]
+                    if not frame.expanded and (dead_end is None or frame.node.depth > dead_end.depth):
+                        dead_end = frame.node
                     continue
-                entry[3] = True
+                frame.expanded = True
                 nodes += 1
-                if nodes & 63 == 0:
+                if nodes & 7 == 0:
                     if deadline is not None and time.perf_counter() > deadline:
                         limit = "time"
                         break
                     if progress is not None and nodes & 1023 == 0:
                         progress(nodes)
-                if which == "shortest" and best_len is not None and child[4] >= best_len:
+                if which == "shortest" and best_len is not None and child.actions >= best_len:
                     continue
-                if which == "cheapest" and best_cost is not None and child[3] >= best_cost:
+                if which == "cheapest" and best_cost is not None and child.cost >= best_cost:
                     continue
-                if cost_bound is not None and child[3] > cost_bound:
+                if cost_bound is not None and child.cost > cost_bound:
                     continue
-                if not child[1]:
+                if not child.top:
                     plan = self._plan(child, net)
                     if which == "first":
                         plans.append(plan)
@@ -297,14 +377,14 @@ class Planner:
                         plans.append(plan)
                     elif which == "shortest":
                         plans[:] = [plan]
-                        best_len = child[4]
+                        best_len = child.actions
                     else:
                         plans[:] = [plan]
-                        best_cost = child[3]
-                elif child[5] >= max_depth:
+                        best_cost = child.cost
+                elif child.depth >= max_depth:
                     depth_cut = True
                 else:
-                    stack.append([self._expand(child, state), state.mark(), child, False])
+                    stack.append(_Frame(self._expand(child, state), state.mark(), child))
                 if max_nodes is not None and nodes >= max_nodes and stack:
                     limit = "nodes"
                     break
@@ -318,8 +398,8 @@ class Planner:
             ) from None
         finally:
             sys.setrecursionlimit(old_limit)
-            self.ctx.deadline = None
-            state.undo_to(0)
+            self.ctx.budget.start(None)
+            self.ctx.state = State()  # the search's state is not restored, just dropped: it may be huge
         if limit is None and depth_cut and not (which == "first" and plans):
             limit = "depth"  # branches were cut: the plans (if any) may not be all there are
         seconds = time.perf_counter() - started
@@ -333,22 +413,22 @@ class Planner:
             inferences=self.ctx.inferences,
         )
         explanation = None
-        if not plans:
+        if not plans and explain:
             from .explain import explain_failure
 
-            # explaining re-proves preconditions, which can be as slow as the search: bound it too
-            budget = 2.0 if time_limit is None else max(0.2, min(2.0, 0.2 * time_limit))
-            self.ctx.deadline = time.perf_counter() + budget
+            # explaining re-proves preconditions, which can be as slow as the search: it shares the
+            # search's deadline, and without one it gets a bounded budget of its own
+            self.ctx.budget.start(deadline if deadline is not None else time.perf_counter() + EXPLANATION_BUDGET)
             try:
                 explanation = explain_failure(self, problem, dead_end)
             finally:
-                self.ctx.deadline = None
+                self.ctx.budget.start(None)
         return SearchResult(plans=tuple(plans), stats=stats, limit=limit, explanation=explanation)
 
-    def _expand(self, node, state):
+    def _expand(self, node: SearchNode, state: State) -> Iterator[SearchNode]:
         """The successors of a search node, one at a time (SHOP's seek-plans for one node): the
         first :immediate top task if there is one, otherwise every top task in order."""
-        net, top, plan, cost, nact, depth, bindings, events = node
+        net, top, bindings = node.network, node.top, node.bindings
         chosen = top
         for leaf in top:
             if leaf.immediate:
@@ -368,15 +448,15 @@ class Planner:
                     continue
                 step, nb = res
                 new_net, new_top = complete(net, top, leaf)
-                yield (
+                yield SearchNode(
                     new_net,
                     new_top,
-                    (step, plan),
-                    cost + step.cost,
-                    nact + (0 if step.internal else 1),
-                    depth + 1,
+                    (step, node.plan),
+                    node.cost + step.cost,
+                    node.actions + (0 if step.internal else 1),
+                    node.depth + 1,
                     nb,
-                    (("s", leaf, step), events),
+                    (Applied(leaf, step), node.events),
                 )
                 continue
             cms = self._methods.get(leaf.name) or self.methods(leaf.name)
@@ -390,87 +470,118 @@ class Planner:
                         new_net, new_top = complete(net, top, leaf)
                     else:
                         new_net, new_top = reduce(net, top, leaf, alt)
-                    yield (new_net, new_top, plan, cost, nact, depth + 1, nb, (("r", leaf, cm.name, name, alt), events))
+                    yield SearchNode(
+                        new_net,
+                        new_top,
+                        node.plan,
+                        node.cost,
+                        node.actions,
+                        node.depth + 1,
+                        nb,
+                        (Reduced(leaf, cm.name, name, alt), node.events),
+                    )
 
-    def steps_of(self, node) -> list:
+    @staticmethod
+    def steps_of(node: SearchNode) -> list[Step]:
         steps = []
-        p = node[2]
-        while p is not None:
-            steps.append(p[0])
-            p = p[1]
+        link = node.plan
+        while link is not None:
+            steps.append(link[0])
+            link = link[1]
         steps.reverse()
         return steps
 
-    def _plan(self, node, root_net) -> Plan:
+    def _plan(self, node: SearchNode, root_net: Net | None) -> Plan:
         steps = self.steps_of(node)
-        bindings = node[6]
-        events = []
-        e = node[7]
-        while e is not None:
-            events.append(e[0])
-            e = e[1]
+        bindings = node.bindings
+        events: list[Applied | Reduced] = []
+        link = node.events
+        while link is not None:
+            events.append(link[0])
+            link = link[1]
         events.reverse()
-        info = {}
-        index = 0
+        step_of: dict[int, int] = {}  # id(leaf) -> index of its plan step
+        reduction_of: dict[int, Reduced] = {}
         for ev in events:
-            if ev[0] == "s":
-                info[id(ev[1])] = ("s", index)
-                index += 1
+            if isinstance(ev, Applied):
+                step_of[id(ev.leaf)] = len(step_of)  # steps are applied in plan order
             else:
-                info[id(ev[1])] = ("r", ev[2], ev[3], tuple(leaves(ev[4])))
+                reduction_of[id(ev.leaf)] = ev
 
-        def node_of(leaf):
+        def node_of(leaf: Leaf) -> TreeNode:
             task = (leaf.name,) + (leaf.args if leaf.ground else tuple(resolve(leaf.args, bindings)))
-            rec = info.get(id(leaf))
-            if rec is None:
+            if id(leaf) in step_of:
+                return TreeNode(task=task, step=step_of[id(leaf)])
+            red = reduction_of.get(id(leaf))
+            if red is None:
                 return TreeNode(task=task)
-            if rec[0] == "s":
-                return TreeNode(task=task, step=rec[1])
-            return TreeNode(task=task, method=rec[1], branch=rec[2], children=tuple(node_of(c) for c in rec[3]))
+            children = tuple(node_of(c) for c in leaves(red.reduction))
+            return TreeNode(task=task, method=red.method, branch=red.branch, children=children)
 
         old = sys.getrecursionlimit()
         sys.setrecursionlimit(max(old, 200_000))
         try:
-            roots = tuple(node_of(l) for l in leaves(root_net))
+            roots = tuple(node_of(leaf) for leaf in leaves(root_net))
         finally:
             sys.setrecursionlimit(old)
-        return Plan(steps=tuple(steps), cost=float(node[3]), tree=PlanTree(roots))
+        return Plan(steps=tuple(steps), cost=float(node.cost), tree=PlanTree(roots))
+
+
+def _change_checked(state: State, dels: list[Effect], adds: list[Effect], budget: Budget) -> None:
+    """Apply ``dels`` then ``adds`` as :meth:`Planner.apply` does, charging the budget as it goes."""
+    for i, (kind, x) in enumerate(dels):
+        if i % CHECK_EVERY == 0:
+            budget.charge(CHECK_EVERY)
+        if kind == PROT:
+            state.unprotect(x)
+        else:
+            state.delete(x)
+    for i, (kind, x) in enumerate(adds):
+        if i % CHECK_EVERY == 0:
+            budget.charge(CHECK_EVERY)
+        if kind == ATOM:
+            state.add(x)
 
 
 _CACHE_LOCK = threading.Lock()
 
 
 def planner_for(domain: Domain) -> Planner:
-    """The compiled planner of ``domain``, kept on the (immutable) domain object for reuse; a
-    planner in use by another thread is not shared, a new one is compiled instead."""
+    """The compiled planner of ``domain``, kept in the domain's index for reuse; a planner in use by
+    another thread is not shared, a new one is compiled instead."""
     with _CACHE_LOCK:
-        cached = domain.__dict__.get("_planner")
+        cached = domain.index.planner
         if cached is not None and not cached.busy:
             cached.busy = True
             return cached
         planner = Planner(domain)
         planner.busy = True
         if cached is None:
-            object.__setattr__(domain, "_planner", planner)
+            domain.index.planner = planner
         return planner
 
 
 def find_plans(
     domain: Domain,
     problem: Problem,
-    which: str = "first",
-    time_limit=None,
-    max_nodes=None,
-    max_depth=None,
-    progress=None,
-    cost_bound=None,
+    which: Which = "first",
+    time_limit: float | None = None,
+    max_nodes: int | None = None,
+    max_depth: int | None = None,
+    progress: Progress | None = None,
+    cost_bound: float | None = None,
+    deadline: float | None = None,
+    explain: bool = True,
 ) -> SearchResult:
     """Search for plans of ``problem`` in ``domain`` (SHOP2 semantics).
 
     ``which``: "first", "all", "shortest" (fewest actions, ties: first found) or "cheapest"
     (lowest cost, branch and bound, ties: first found).  ``cost_bound`` prunes partial plans costing
-    more (SHOP's ``:optimize-cost N``).  Limits never hang: the result says which one was hit and
-    carries the plans found so far."""
+    more (SHOP's ``:optimize-cost N``).  ``time_limit`` (seconds from now) and ``deadline`` (a
+    ``time.perf_counter()`` value, for a caller whose several searches share one deadline) bound the
+    search and the explanation of a failure together; the earlier one holds.  Limits never hang: the
+    result says which one was hit and carries the plans found so far.  With ``explain`` (the default)
+    a search without a plan says why (:mod:`planner.shop.explain`)."""
     planner = planner_for(domain)
     try:
         return planner.search(
@@ -481,6 +592,23 @@ def find_plans(
             max_depth=max_depth,
             progress=progress,
             cost_bound=cost_bound,
+            deadline=deadline,
+            explain=explain,
         )
+    finally:
+        planner.busy = False
+
+
+def prepare(domain: Domain, problem: Problem) -> None:
+    """Check that every task ``problem`` and ``domain`` name exists and compile every clause of the
+    domain now, so that what the planner refuses (an unsupported function, an effect variable nothing
+    binds...) is raised here, located, rather than during a search; later searches reuse the work."""
+    planner = planner_for(domain)
+    try:
+        planner.check(problem)
+        for op in domain.operators:
+            planner.operator(op.name)
+        for m in domain.methods:
+            planner.methods(m.name)
     finally:
         planner.busy = False

@@ -12,6 +12,12 @@ comes first.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any, TypeAlias
+
+Atom: TypeAlias = tuple[Any, ...]  # a ground atom: (predicate, arguments...)
+Literal: TypeAlias = Any  # a protected condition: an atom, (not atom), or any formula
+
 _DEEP = 8  # list arguments up to this length are indexed element by element
 
 
@@ -21,31 +27,31 @@ class PredicateIndex:
 
     __slots__ = ("all", "args", "deep")
 
-    def __init__(self, arity: int):
-        self.all: dict = {}
-        self.args: list[dict] = [{} for _ in range(arity)]
-        self.deep: dict = {}
+    def __init__(self, arity: int) -> None:
+        self.all: dict[Atom, None] = {}  # an insertion-ordered set, read newest first
+        self.args: list[dict[Any, dict[Atom, None]]] = [{} for _ in range(arity)]
+        self.deep: dict[tuple[int, int], dict[Any, dict[Atom, None]]] = {}
 
 
 class State:
     """A mutable set of ground atoms with an undo log and SHOP's protection counts."""
 
-    def __init__(self, atoms=()):
-        self.index: dict[tuple, PredicateIndex] = {}
-        self.protections: dict = {}
-        self.complex_protections: dict = {}
-        self._log: list = []
+    def __init__(self, atoms: Iterable[Atom] = ()) -> None:
+        self.index: dict[tuple[str, int], PredicateIndex] = {}
+        self.protections: dict[Literal, int] = {}
+        self.complex_protections: dict[Literal, None] = {}
+        self._log: list[tuple[Any, ...]] = []
         for atom in atoms:
             self._insert(atom)
 
     # -- reading -----------------------------------------------------------------------------
-    def __contains__(self, atom) -> bool:
+    def __contains__(self, atom: Atom) -> bool:
         pi = self.index.get((atom[0], len(atom) - 1))
         return pi is not None and atom in pi.all
 
-    def atoms(self) -> list:
+    def atoms(self) -> list[Atom]:
         """Every atom, predicate by predicate, newest first within a predicate (SHOP's order)."""
-        out = []
+        out: list[Atom] = []
         for pi in self.index.values():
             out.extend(reversed(pi.all))
         return out
@@ -54,7 +60,7 @@ class State:
         return sum(len(pi.all) for pi in self.index.values())
 
     # -- changing, with undo ---------------------------------------------------------------------
-    def _insert(self, atom) -> None:
+    def _insert(self, atom: Atom) -> None:
         key = (atom[0], len(atom) - 1)
         pi = self.index.get(key)
         if pi is None:
@@ -72,16 +78,16 @@ class State:
             if value.__class__ is tuple and len(value) <= _DEEP:
                 deep = pi.deep
                 for j, sub in enumerate(value):
-                    d = deep.get((pos - 1, j))
-                    if d is None:
-                        d = deep[(pos - 1, j)] = {}
-                    bucket = d.get(sub)
+                    by_element = deep.get((pos - 1, j))
+                    if by_element is None:
+                        by_element = deep[(pos - 1, j)] = {}
+                    bucket = by_element.get(sub)
                     if bucket is None:
-                        d[sub] = {atom: None}
+                        by_element[sub] = {atom: None}
                     else:
                         bucket[atom] = None
 
-    def _remove(self, atom) -> None:
+    def _remove(self, atom: Atom) -> None:
         pi = self.index[(atom[0], len(atom) - 1)]
         del pi.all[atom]
         args = pi.args
@@ -93,17 +99,17 @@ class State:
                 for j, sub in enumerate(value):
                     del deep[(pos - 1, j)][sub][atom]
 
-    def add(self, atom) -> None:
+    def add(self, atom: Atom) -> None:
         if atom not in self:
             self._insert(atom)
             self._log.append((0, atom))
 
-    def delete(self, atom) -> None:
+    def delete(self, atom: Atom) -> None:
         if atom in self:
             self._remove(atom)
             self._log.append((1, atom))
 
-    def protect(self, literal, simple: bool = True) -> None:
+    def protect(self, literal: Literal, simple: bool = True) -> None:
         """Count one more protection of ``literal``.  ``simple`` literals (a stored atom, or the
         negation of one) can only be violated by deleting (adding) that atom; others must be
         re-proved after every operator, so they are also kept in ``complex_protections``."""
@@ -113,7 +119,7 @@ class State:
             self.complex_protections[literal] = None
         self._log.append((2, literal, old, simple))
 
-    def unprotect(self, literal) -> None:
+    def unprotect(self, literal: Literal) -> None:
         old = self.protections.get(literal)
         if old is None:
             return  # SHOP: "protection count not decremented since it is already 0"

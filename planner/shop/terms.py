@@ -10,6 +10,11 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import Any, TypeAlias
+
+# A term of SHOP's language: str | int | float | tuple of terms | Var | DottedList | LispString.  Terms
+# are dynamically typed data read from Lisp text (as JSON values are), so they are typed as Any.
+Term: TypeAlias = Any
 
 
 @dataclass(frozen=True, slots=True)
@@ -26,8 +31,8 @@ class Var:
 class DottedList:
     """``(items... . tail)``: a list pattern such as ``(?first . ?rest)``, or an improper list."""
 
-    items: tuple
-    tail: object
+    items: tuple[Term, ...]
+    tail: Term
 
     def __repr__(self) -> str:
         return "(" + " ".join(map(format_term, self.items)) + " . " + format_term(self.tail) + ")"
@@ -42,13 +47,13 @@ class LispString(str):
         return "LispString(" + str.__repr__(self) + ")"
 
 
-NIL = ()
+NIL: tuple[()] = ()
 
 _PLAIN_SYMBOL = re.compile(r"^[a-z0-9!?*+\-/<>=:._%&$^~@\[\]{}]+$")
 _NUMBER_LIKE = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([e][+-]?\d+)?$")
 
 
-def is_ground(term) -> bool:
+def is_ground(term: Term) -> bool:
     if isinstance(term, Var):
         return False
     if isinstance(term, tuple):
@@ -58,7 +63,7 @@ def is_ground(term) -> bool:
     return True
 
 
-def variables_of(term, out: dict | None = None) -> dict:
+def variables_of(term: Term, out: dict[Var, None] | None = None) -> dict[Var, None]:
     """The variables of ``term`` in order of first occurrence (a dict used as an ordered set)."""
     if out is None:
         out = {}
@@ -74,7 +79,7 @@ def variables_of(term, out: dict | None = None) -> dict:
     return out
 
 
-def make_list(items: tuple, tail):
+def make_list(items: tuple[Term, ...], tail: Term) -> Term:
     """``items`` consed onto ``tail``: a tuple when the tail is a proper list."""
     if isinstance(tail, tuple):
         return tuple(items) + tail
@@ -91,7 +96,7 @@ def format_symbol(sym: str) -> str:
     return "|" + sym.replace("|", "\\|") + "|"
 
 
-def format_term(term) -> str:
+def format_term(term: Term) -> str:
     """SHOP (Lisp) text for a term; the reader reads it back to an equal term."""
     if isinstance(term, LispString):
         return '"' + term.replace("\\", "\\\\").replace('"', '\\"') + '"'

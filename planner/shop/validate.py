@@ -10,10 +10,17 @@ naively, first branch that holds (SHOP's if-then-else).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
+from typing import Any, TypeAlias
 
 from .lisp import strip
-from .terms import DottedList, Var, format_term
+from .model import Axiom, Domain, Operator, Problem
+from .plan import Step
+from .terms import DottedList, Term, Var, format_term
+
+Bindings: TypeAlias = dict[Var, Term]
+Axioms: TypeAlias = dict[str, list[Axiom]]
 
 
 class NotValidatable(Exception):
@@ -25,10 +32,10 @@ class Validation:
     ok: bool
     steps_checked: int
     error: str | None = None
-    final_state: frozenset = frozenset()
+    final_state: frozenset[tuple[Any, ...]] = frozenset()
 
 
-def _subst(term, b):
+def _subst(term: Term, b: Bindings) -> Term:
     if isinstance(term, Var):
         if term in b:
             return _subst(b[term], b)
@@ -42,7 +49,9 @@ def _subst(term, b):
     return term
 
 
-def _unify(pat, val, b):
+def _unify(pat: Term, val: Term, b: Bindings | None) -> Bindings | None:
+    if b is None:
+        return None
     pat = _subst(pat, b)
     if isinstance(pat, Var):
         nb = dict(b)
@@ -65,7 +74,7 @@ def _unify(pat, val, b):
     return b if pat == val else None
 
 
-def _prove(goals, state, b, axioms):
+def _prove(goals: tuple[Term, ...], state: frozenset[Term], b: Bindings, axioms: Axioms) -> Iterator[Bindings]:
     """All bindings extending ``b`` under which the conjunction ``goals`` holds."""
     if not goals:
         yield b
@@ -107,18 +116,18 @@ def _prove(goals, state, b, axioms):
         raise NotValidatable(f"the checker does not evaluate ({head} ...)")
     for atom in state:
         if atom[0] == head and len(atom) == len(g):
-            b2 = _unify(g, atom, b)
-            if b2 is not None:
-                yield from _prove(rest, state, b2, axioms)
+            unified = _unify(g, atom, b)
+            if unified is not None:
+                yield from _prove(rest, state, unified, axioms)
     for axiom in axioms.get(head, ()):
-        for b2 in _prove_axiom(axiom, _subst(g, b), state, axioms):
-            yield from _prove(rest, state, {**b, **b2}, axioms)
+        for b3 in _prove_axiom(axiom, _subst(g, b), state, axioms):
+            yield from _prove(rest, state, {**b, **b3}, axioms)
 
 
 _renames = iter(range(1, 1 << 62))
 
 
-def _rename(term, mapping):
+def _rename(term: Term, mapping: dict[Var, Var]) -> Term:
     if isinstance(term, Var):
         if term not in mapping:
             mapping[term] = Var(f"{term.name}~{next(_renames)}")
@@ -130,9 +139,9 @@ def _rename(term, mapping):
     return term
 
 
-def _prove_axiom(axiom, goal, state, axioms):
+def _prove_axiom(axiom: Axiom, goal: Term, state: frozenset[Term], axioms: Axioms) -> Iterator[Bindings]:
     """Bindings of ``goal``'s variables by one axiom: the first branch that holds, all its answers."""
-    mapping: dict = {}
+    mapping: dict[Var, Var] = {}
     head = _rename(strip(axiom.head), mapping)
     b = _unify(head, goal, {})
     if b is None:
@@ -151,7 +160,7 @@ def _prove_axiom(axiom, goal, state, axioms):
             return
 
 
-def _vars(term):
+def _vars(term: Term) -> Iterator[Var]:
     if isinstance(term, Var):
         yield term
     elif isinstance(term, tuple):
@@ -159,7 +168,7 @@ def _vars(term):
             yield from _vars(t)
 
 
-def _conj(pre):
+def _conj(pre: Term) -> tuple[Term, ...]:
     pre = strip(pre)
     if isinstance(pre, Var):
         return (pre,)
@@ -170,7 +179,7 @@ def _conj(pre):
     return (pre,)
 
 
-def _effects(eff, b, what, step_text):
+def _effects(eff: Term, b: Bindings, what: str, step_text: str) -> list[Term]:
     value = _subst(strip(eff), b)
     if isinstance(value, Var):
         raise ValueError(f"{step_text}: the {what} list variable is unbound")
@@ -184,7 +193,7 @@ def _effects(eff, b, what, step_text):
     return out
 
 
-def _flatten(t):
+def _flatten(t: Term) -> Iterator[Term]:
     if isinstance(t, tuple):
         for x in t:
             yield from _flatten(x)
@@ -192,24 +201,25 @@ def _flatten(t):
         yield t
 
 
-def _holds(literal, state) -> bool:
+def _holds(literal: Term, state: set[Term]) -> bool:
     if isinstance(literal, tuple) and literal and literal[0] == "not":
         return literal[1] not in state
     return literal in state
 
 
-def validate_plan(domain, problem, steps) -> Validation:
+def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step | tuple[Term, ...]]) -> Validation:
     """Replay ``steps`` (Step objects or (name, *args) tuples) from the problem's initial state."""
-    state = set(problem.state)
-    protections: dict = {}
-    axioms: dict = {}
+    state: set[Term] = set(problem.state)
+    protections: dict[Term, int] = {}
+    axioms: Axioms = {}
     for a in domain.axioms:
         axioms.setdefault(a.name, []).append(a)
-    ops = {}
-    for op in domain.operators:
-        ops.setdefault(op.name, op)
+    ops: dict[str, Operator] = {}
+    for operator in domain.operators:
+        ops.setdefault(operator.name, operator)
+    steps = list(steps)
     for i, step in enumerate(steps):
-        call = step.call() if hasattr(step, "call") else tuple(step)
+        call = step.call() if isinstance(step, Step) else tuple(step)
         text = f"step {i} {format_term(call)}"
         op = ops.get(call[0])
         if op is None:

@@ -6,11 +6,11 @@ lists with explicit ``:ordered``/``:unordered``, so that reading the text again 
 
 from __future__ import annotations
 
-from .model import Domain, Problem, TaskAtom, TaskList
-from .terms import Var, format_term
+from .model import Axiom, Domain, Method, Operator, Problem, TaskAtom, TaskList
+from .terms import Term, Var, format_term
 
 
-def _list(items) -> str:
+def _list(items: Term) -> str:
     if isinstance(items, Var):
         return items.name
     if not items:
@@ -18,7 +18,7 @@ def _list(items) -> str:
     return "(" + " ".join(format_term(i) for i in items) + ")"
 
 
-def _formula(f) -> str:
+def _formula(f: Term) -> str:
     if isinstance(f, tuple) and not f:
         return "()"
     return format_term(f)
@@ -36,41 +36,47 @@ def _tasks(tl: TaskList) -> str:
     return f"({':ordered' if tl.ordered else ':unordered'} {inner})"
 
 
-def write_operator(op) -> str:
+def write_operator(op: Operator) -> str:
     return (
         f"(:operator {format_term(op.head)}\n    {_formula(op.precondition)}\n"
         f"    {_list(op.delete)}\n    {_list(op.add)}\n    {format_term(op.cost)})"
     )
 
 
-def write_method(m) -> str:
+def write_method(m: Method) -> str:
     parts = [f"(:method {format_term(m.head)}"]
     for br in m.branches:
         if br.name is not None:
-            parts.append(f"  {br.name}")
+            parts.append(f"  {format_term(br.name)}")
         parts.append(f"  {_formula(br.precondition)}")
-        parts.append(f"  {_tasks(br.tasks)}")
+        parts.append(f"  {_tasks(br.tasks if br.tasks is not None else TaskList(True, ()))}")
     return "\n  ".join(parts) + ")"
 
 
-def write_axiom(ax) -> str:
+def write_axiom(ax: Axiom) -> str:
     parts = [f"(:- {format_term(ax.head)}"]
     for br in ax.branches:
         if br.name is not None:
-            parts.append(br.name)
+            parts.append(format_term(br.name))
         parts.append(_formula(br.precondition))
     return " ".join(parts) + ")"
 
 
-def write_domain(domain: Domain) -> str:
+def _comment(text: str) -> str:
+    return "".join(f";;; {line}\n" for line in text.splitlines())
+
+
+def write_domain(domain: Domain, comment: str = "") -> str:
+    """``(defdomain ...)`` text, after ``comment`` written as ``;;;`` lines."""
     items = [write_operator(o) for o in domain.operators]
     items += [write_method(m) for m in domain.methods]
     items += [write_axiom(a) for a in domain.axioms]
     body = "\n\n  ".join(items)
-    return f"(defdomain {format_term(domain.name)}\n (\n  {body}\n ))\n"
+    return f"{_comment(comment)}(defdomain {format_term(domain.name)}\n (\n  {body}\n ))\n"
 
 
-def write_problem(problem: Problem) -> str:
+def write_problem(problem: Problem, comment: str = "") -> str:
+    """``(defproblem ...)`` text, after ``comment`` written as ``;;;`` lines."""
     state = "\n   ".join(format_term(a) for a in problem.state)
     dom = f" {format_term(problem.domain_name)}" if problem.domain_name else ""
-    return f"(defproblem {format_term(problem.name)}{dom}\n  ({state})\n  {_tasks(problem.tasks)})\n"
+    return f"{_comment(comment)}(defproblem {format_term(problem.name)}{dom}\n  ({state})\n  {_tasks(problem.tasks)})\n"

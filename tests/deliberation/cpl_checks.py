@@ -47,7 +47,8 @@ def sbcl_run_plan(text: str, function: str = "generated-plan") -> subprocess.Com
         plan.write_text(text)
         return _sbcl(
             f'(load "{standins}")',
-            f'(handler-bind ((warning (lambda (w) (format t "WARNING: ~A~%" w) (sb-ext:exit :code 3)))) (load "{plan}"))',
+            '(handler-bind ((warning (lambda (w) (format t "WARNING: ~A~%" w) (sb-ext:exit :code 3))))'
+            f' (load "{plan}"))',
             f"({function})",
             '(let ((*print-pretty* nil)) (dolist (s (reverse *steps*)) (format t "STEP ~S~%" s)))',
             "(sb-ext:exit :code 0)",

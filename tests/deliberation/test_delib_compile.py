@@ -1,4 +1,4 @@
-"""Semantic map + SRDL -> initial state; plan-ontology annotations -> SHOP2 domain text."""
+"""Semantic map + SRDL -> initial state; plan-ontology annotations -> the planner's SHOP2 domain."""
 
 from __future__ import annotations
 
@@ -10,10 +10,12 @@ from planner.deliberation.annotations import compile_domain
 from planner.deliberation.errors import AnnotationError
 from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.world_state import build_initial_state, name_symbol, robot_model
+from planner.shop import Operator, Problem, TaskAtom, TaskList, UnboundVariableError, prepare, write_domain
+from planner.shop.terms import Var, format_term
 
 
 def facts(kb, robot):
-    return {f.text() for f in build_initial_state(kb, URIRef(robot), URIRef(WORLD_MAP)).facts}
+    return {format_term(f) for f in build_initial_state(kb, URIRef(robot), URIRef(WORLD_MAP)).facts}
 
 
 def test_state_holds_the_topological_map_doors_and_symbolic_poses(paper_kb):
@@ -69,8 +71,8 @@ def test_names_follow_the_readme_rule():
 
 
 def test_cob_domain_has_the_tray_and_amigo_domain_has_not(paper_kb):
-    amigo = compile_domain(paper_kb, URIRef(AMIGO)).spec.text()
-    cob = compile_domain(paper_kb, URIRef(COB)).spec.text()
+    amigo = write_domain(compile_domain(paper_kb, URIRef(AMIGO)).domain)
+    cob = write_domain(compile_domain(paper_kb, URIRef(COB)).domain)
     assert "(:operator (!put-on-tray ?arm ?object ?tray)" in cob and "!put-on-tray" not in amigo
     # the platform method replaces the common one: one free-arm-for-grasping method each
     assert cob.count("(:method (free-arm-for-grasping ?robot)") == 1
@@ -96,11 +98,23 @@ def test_only_readme_operators_are_used(paper_kb):
         "!take-from-tray",
     }
     for robot in (AMIGO, COB):
-        spec = compile_domain(paper_kb, URIRef(robot)).spec
-        primitive = {o.head.name for o in spec.operators if not o.head.name.startswith("!!")}
+        domain = compile_domain(paper_kb, URIRef(robot)).domain
+        primitive = {o.name for o in domain.operators if not o.internal}
         assert primitive <= allowed
-        heads = {o.head.name: len(o.head.args) for o in spec.operators}
-        assert heads["!move-to"] == 3 and heads["!release"] == 3 and heads["!press-button"] == 2
+        arity = {o.name: len(o.head) - 1 for o in domain.operators}
+        assert arity["!move-to"] == 3 and arity["!release"] == 3 and arity["!press-button"] == 2
+
+
+def test_annotations_become_the_planners_own_model(paper_kb):
+    """Built directly as planner.shop objects: heads and atoms are tuples, variables are ?-named Vars,
+    and every element names the annotation it came from."""
+    domain = compile_domain(paper_kb, URIRef(AMIGO)).domain
+    move = domain.operator("!move-to")
+    assert isinstance(move, Operator) and move.head == ("!move-to", Var("?robot"), Var("?from"), Var("?to"))
+    assert move.precondition == (("robot-at", Var("?robot"), Var("?from")), ("passable", Var("?from"), Var("?to")))
+    assert move.delete == (("robot-at", Var("?robot"), Var("?from")),) and move.cost == 1.0
+    assert move.origin and move.origin.endswith("htn-common.owl#MoveTo")
+    assert all(m.origin for m in domain.methods) and all(a.origin for a in domain.axioms)
 
 
 ANNOTATION = """
@@ -108,7 +122,8 @@ ANNOTATION = """
 @prefix plan: <http://roboearth-deliberation.org/kb/plan.owl#> .
 :v a plan:Variable ; plan:variableName "x" .
 :M a plan:Method ; plan:hasHead [ plan:predicateName "do-it" ; plan:hasArguments ( :v ) ] ;
-   plan:hasBranches ( [ plan:branchName "only" ; plan:hasSubtasks ( [ plan:predicateName "!fly" ; plan:hasArguments ( :v ) ] ) ] ) .
+   plan:hasBranches ( [ plan:branchName "only" ;
+                        plan:hasSubtasks ( [ plan:predicateName "!fly" ; plan:hasArguments ( :v ) ] ) ] ) .
 """
 
 
@@ -150,3 +165,17 @@ def test_an_operator_cost_that_is_not_a_number_is_named(paper_sources):
     kb = Knowledge.merge(graphs)
     with pytest.raises(AnnotationError, match=r"htn-common.owl#MoveTo: plan:hasCost 'cheap' is not a number"):
         compile_domain(kb, URIRef(AMIGO))
+
+
+def test_what_the_planner_refuses_is_named_by_the_annotations_iri():
+    """The domain is never written out and read back, so there is no line to point at: the planner's
+    own checks name the annotation instead (here an add effect with a variable nothing binds)."""
+    flying = ANNOTATION + (
+        ':w a plan:Variable ; plan:variableName "where" .\n'
+        ':Fly a plan:Operator ; plan:hasHead [ plan:predicateName "!fly" ; plan:hasArguments ( :v ) ] ;\n'
+        '   plan:hasAddEffects ( [ plan:predicateName "at" ; plan:hasArguments ( :v :w ) ] ) .\n'
+    )
+    domain = compile_domain(Knowledge(Graph().parse(data=flying, format="turtle")), URIRef(AMIGO)).domain
+    problem = Problem("p", domain.name, (), TaskList(True, (TaskAtom("do-it", ("me",)),)))
+    with pytest.raises(UnboundVariableError, match=r"\?where .* in operator !fly \(http://example.org/a#Fly\)"):
+        prepare(domain, problem)

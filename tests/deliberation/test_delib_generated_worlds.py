@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import pytest
 from deliberation_data import AMIGO, COB, TASK
+from generated_worlds import generated_world, write_semantic_map
 
 from planner.deliberation import Deliberation, Source
-from planner.deliberation.semantic_map import generated_world, write_semantic_map
 
 
 @pytest.mark.parametrize("robot", [AMIGO, COB])

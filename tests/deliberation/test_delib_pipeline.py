@@ -9,8 +9,10 @@ from deliberation_data import AMIGO, COB, FIXTURES, PARAMS, PIONEER, TASK, WORLD
 from rdflib import Graph
 from rdflib.namespace import RDF
 
-from planner.deliberation import Deliberation, KnowledgeSourceError, Source, UnknownIdentifierError
-from planner.deliberation.namespaces import CORE
+from planner.deliberation import Deliberation, KnowledgeSourceError, Source, UnknownIdentifierError, as_sources
+from planner.deliberation.namespaces import CORE, expand
+from planner.deliberation.pipeline import resolve_params
+from planner.shop import find_plans, parse_domain, parse_problems
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +121,7 @@ def test_sources_can_be_name_bytes_format_triples(deliberation, paper_sources):
 def test_progress_reports_each_stage(paper_sources):
     seen = []
     Deliberation().instantiate(
-        TASK, AMIGO, WORLD_MAP, paper_sources, params=PARAMS, progress=lambda stage, info: seen.append(stage)
+        TASK, AMIGO, WORLD_MAP, paper_sources, params=PARAMS, progress=lambda stage, _info: seen.append(stage)
     )
     assert [s for s in dict.fromkeys(seen)] == ["parse", "match", "compile", "plan", "cpl"]
 
@@ -159,3 +161,57 @@ def test_the_decomposition_tree_starts_from_the_recipes_three_tasks(deliberation
         "(carry-while-moving cob3-4-robot1 coke1 bed1-top)",
         "(put-down-object cob3-4-robot1 coke1 bed1-top)",
     ]
+
+
+@pytest.mark.parametrize("robot", [AMIGO, COB])
+def test_the_shop2_text_is_an_export_the_planners_reader_reads_back_to_the_same_plans(
+    deliberation, paper_sources, robot
+):
+    """The pipeline plans with planner.shop objects built from the OWL; the SHOP2 text it hands out
+    (download, --shop-out) reads back, with planner.shop's reader, to the same domain and problem and
+    the same plans."""
+    result = deliberation.instantiate(TASK, robot, WORLD_MAP, paper_sources, params=PARAMS)
+    planning = deliberation.compile(
+        expand(TASK), expand(robot), expand(WORLD_MAP), as_sources(paper_sources), resolve_params(PARAMS), {}, _quiet
+    )[0].planning
+    assert planning is not None and result.domain_text == planning.domain_text
+    domain = parse_domain(result.domain_text, "domain.lisp")
+    (problem,) = parse_problems(result.problem_text, "problem.lisp")
+    assert domain == planning.domain.domain and problem == planning.problem
+    again = find_plans(domain, problem, which="all")
+    assert [tuple(s.call() for s in p.steps) for p in again.plans] == [p.steps for p in result.plans]
+
+
+def _quiet(stage, info):
+    return None
+
+
+def test_every_search_of_a_request_shares_one_deadline(paper_sources, monkeypatch):
+    """On no plan, the search for the failing recipe task used to run once per prefix of the task
+    list, each with the whole time limit.  Now the plan search, the explanation and the prefix
+    searches of one request get the same deadline (the request's start plus its limit), and the
+    prefixes are bisected: here 3 tasks, 2 prefix searches."""
+    import planner.deliberation.pipeline as pipeline
+
+    calls = []
+
+    def recording(domain, problem, **options):
+        calls.append((len(problem.tasks.items), options.get("deadline"), options.get("explain", True)))
+        return find_plans(domain, problem, **options)
+
+    monkeypatch.setattr(pipeline, "find_plans", recording)
+    sources = [s for s in paper_sources if not s.name.endswith("paper-world.owl")] + [_world_without_the_door_passage()]
+    result = Deliberation().instantiate(TASK, AMIGO, WORLD_MAP, sources, params=PARAMS, time_limit=60)
+    assert result.explanation["failing_task"] == "(carry-while-moving amigo-robot1 coke1 bed1-top)"
+    assert [(n, explain) for n, _, explain in calls] == [(3, True), (1, False), (2, False)]
+    deadlines = {deadline for _, deadline, _ in calls}
+    assert len(deadlines) == 1 and None not in deadlines
+
+
+def test_a_request_with_no_time_left_stops_at_the_limit_and_says_so(deliberation, paper_sources):
+    """The limit covers the whole request: with none left when the search starts, the search stops at
+    once, no failing task is searched for, and the text says that the limit, not the map, ended it."""
+    result = deliberation.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=PARAMS, time_limit=0)
+    assert result.limit == "time" and result.plans == () and result.chosen is None
+    assert "failing_task" not in result.explanation
+    assert result.explanation_text.startswith("search stopped by its time limit before a plan was found.")

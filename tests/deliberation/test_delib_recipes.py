@@ -10,7 +10,7 @@ from rdflib import Graph, URIRef
 from planner.deliberation.annotations import compile_domain
 from planner.deliberation.errors import AnnotationError, ParameterError, RecipeStructureError
 from planner.deliberation.knowledge import Knowledge
-from planner.deliberation.pipeline import resolve_params
+from planner.deliberation.pipeline import resolve_params, task_text
 from planner.deliberation.recipes import ordered_sub_actions, task_network
 from planner.deliberation.world_state import build_initial_state
 
@@ -76,7 +76,7 @@ def _network(kb, robot, params):
 
 
 def test_parameters_reach_the_tasks_through_the_variable_mappings(paper_kb):
-    tasks = [a.task.text() for a in _network(paper_kb, AMIGO, PARAMS)]
+    tasks = [task_text(a) for a in _network(paper_kb, AMIGO, PARAMS)]
     assert tasks == [
         "(pick-up-object amigo-robot1 coke1)",
         "(carry-while-moving amigo-robot1 coke1 bed1-top)",
@@ -85,7 +85,7 @@ def test_parameters_reach_the_tasks_through_the_variable_mappings(paper_kb):
 
 
 def test_the_only_drink_in_the_map_is_inferred_but_the_drop_off_must_be_given(paper_kb):
-    tasks = [a.task.text() for a in _network(paper_kb, AMIGO, {"toLocation": "world:bed1-top"})]
+    tasks = [task_text(a) for a in _network(paper_kb, AMIGO, {"toLocation": "world:bed1-top"})]
     assert tasks[0] == "(pick-up-object amigo-robot1 coke1)"
     with pytest.raises(ParameterError, match=r"--param toLocation=IRI"):
         _network(paper_kb, AMIGO, {"objectActedOn": "world:coke1"})

@@ -173,3 +173,40 @@ def test_a_command_line_usage_error_exits_3_not_the_limit_status(args):
     r = subprocess.run([sys.executable, "-m", "planner", *args], cwd=REPO, capture_output=True, text=True, timeout=60)
     assert r.returncode == 3, r.stderr
     assert "error:" in r.stderr and "usage:" in r.stderr
+
+
+@pytest.mark.parametrize("which", ["domain", "problem"])
+def test_a_file_nested_thousands_deep_exits_3_with_its_place(tmp_path, which):
+    """Issue 9: a domain (or problem) nested 2,000 parentheses deep gave a Python traceback and exit 1,
+    the status of "no plan"; it is bad input, named by file, line and column."""
+    deep = "(" * 2000 + ")" * 2000
+    dom = tmp_path / "d.lisp"
+    dom.write_text(
+        f"(defdomain d (\n(:method (m) () {deep if which == 'domain' else '()'}) (:operator (!a) () () ())))"
+    )
+    prob = tmp_path / "p.lisp"
+    prob.write_text(f"(defproblem p d\n ((fact {deep if which == 'problem' else 'x'})) ((m)))")
+    r = cli(dom, prob)
+    assert r.returncode == 3, r.stderr
+    bad = dom if which == "domain" else prob
+    assert f"{bad}:2:" in r.stderr and "nested more than 128 levels deep" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_a_time_limit_holds_on_a_state_that_grows_with_every_step(tmp_path):
+    """Issue 9: ``--timeout`` on a state that grows with every step ran 12.3 s for a 10 s limit: the
+    deadline was looked at between nodes and not while a node's precondition or effects examined
+    the whole state, and explaining the failure then took time of its own.  Here each step doubles the
+    state; the planner stops with the limit's exit status and says so (bench/planner.py measures how
+    closely the limit is kept)."""
+    dom = tmp_path / "grow.lisp"
+    dom.write_text(
+        "(defdomain grow (\n"
+        " (:operator (!double ?n) () () ((forall (?x) ((fact ?x)) ((fact (?n ?x))))))\n"
+        " (:method (grow ?n) ((setof ?x (fact ?x) ?all) (assign ?m (+ ?n 1))) ((!double ?m) (grow ?m)))))"
+    )
+    prob = tmp_path / "p.lisp"
+    prob.write_text("(defproblem p grow ((fact 0)) ((grow 0)))")
+    r = cli(dom, prob, "--timeout", "1")
+    assert r.returncode == 2, r.stderr
+    assert "p: search stopped by the time limit" in r.stderr

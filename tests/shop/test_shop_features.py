@@ -1,5 +1,8 @@
 """Language features, each pinned to the SHOP2 manual case it implements, and SHOP3's own results
-for its toy and feature examples (expected/toy-and-features.sexp)."""
+for its toy and feature examples (expected/toy-and-features.sexp).  How fast limits stop a search is
+measured by ``bench/planner.py``; here they are pinned by where the search stops."""
+
+import time
 
 import pytest
 import shop_cases
@@ -219,11 +222,11 @@ def test_limits_return_what_was_found_and_never_hang():
     """Unbounded recursion hits the depth limit; node and time limits stop the search too."""
     d, p = _modes("((forever))")
     r = find_plans(d, p, max_depth=200)
-    assert r.limit == "depth" and r.plans == () and r.stats.nodes_expanded < 1000
+    assert r.limit == "depth" and r.plans == () and r.stats.nodes_expanded == 200
     r = find_plans(d, p, max_nodes=500)
     assert r.limit == "nodes" and r.stats.nodes_expanded == 500
     r = find_plans(d, p, time_limit=0.2, max_depth=10**9)
-    assert r.limit == "time" and r.stats.seconds < 2.0
+    assert r.limit == "time" and r.plans == () and r.stats.nodes_expanded > 0
     d, p = _modes("((go))")
     r = find_plans(d, p, which="all", max_nodes=5)
     assert r.limit == "nodes" and len(r.plans) == 1  # the plan found before the limit is kept
@@ -258,7 +261,7 @@ def test_plan_tree_and_stats():
     for root in roots:
         walk(root)
     assert sorted(step_indexes) == list(range(len(plan.steps)))
-    assert r.stats.nodes_expanded > len(plan.steps) and r.stats.seconds > 0
+    assert r.stats.nodes_expanded > len(plan.steps)
     assert plan.tree.to_dict()["roots"][0]["children"][0]["task"][0] == "in-city-delivery"
 
 
@@ -351,8 +354,9 @@ def test_results_and_domains_serialise():
     assert out["plans"][0]["steps"] == [["!drop", "banjo"], ["!pickup", "kiwi"]]
     assert out["plans"][0]["tree"]["roots"][0]["task"] == ["swap", "banjo", "kiwi"]
     assert out["stats"]["plans_found"] == 1 and out["limit"] is None
+    assert d.index.planner is not None  # the planner compiled for it is kept for the next search
     again = pickle.loads(pickle.dumps(d))
-    assert again == d and "_planner" not in again.__dict__
+    assert again == d and again.index.planner is None and again.index.methods is None
     assert find_plans(again, p).plans[0].steps == result.plans[0].steps
 
 
@@ -455,7 +459,8 @@ def test_an_empty_task_list_has_the_empty_plan():
 
 
 def test_time_limit_interrupts_a_long_proof():
-    """The time limit holds inside one precondition too: an exponential axiom proof is stopped."""
+    """The time limit holds inside one precondition too: an exponential axiom proof is stopped before
+    the first node is done (the search itself looks at the clock only between nodes)."""
     d = parse_domain(
         """(defdomain slow (
       (:- (path ?x ?y) ((edge ?x ?y)) ((edge ?x ?z) (path ?z ?y) (never)))
@@ -467,7 +472,44 @@ def test_time_limit_interrupts_a_long_proof():
     edges = " ".join(f"(edge n{i} n{j})" for i in range(30) for j in range(i + 1, 30))
     (p,) = parse_problems(f"(defproblem p slow ({edges}) ((m)))")
     r = find_plans(d, p, time_limit=0.3)
-    assert r.limit == "time" and r.plans == () and r.stats.seconds < 3
+    assert r.limit == "time" and r.plans == () and r.stats.nodes_expanded == 0 and r.stats.inferences > 1000
+
+
+GROWING = """(defdomain grow (
+  (:operator (!copy-all ?to) () () ((forall (?x) ((fact ?x)) ((?to ?x)))))
+  (:method (copy) ((fact ?x) (fact ?y) (never)) ((!copy-all copy))
+                  () ((!copy-all copy)))))"""
+
+
+def _growing(n: int):
+    (p,) = parse_problems(f"(defproblem p grow ({' '.join(f'(fact f{i})' for i in range(n))}) ((copy)))")
+    return parse_domain(GROWING, "grow.lisp"), p
+
+
+def test_the_deadline_is_checked_while_facts_are_examined():
+    """Issue 9: the deadline holds inside the work of one node, where a big state makes the time go: a
+    join over 3000 facts (9 million pairs) and a forall effect over them stop before the first node is
+    done, when the deadline has already passed."""
+    d, p = _growing(3000)
+    r = find_plans(d, p, deadline=time.perf_counter())
+    assert r.limit == "time" and r.plans == () and r.stats.nodes_expanded == 0
+    # without the join, the first node is the operator whose forall effect copies every fact
+    d = parse_domain(GROWING.replace("((fact ?x) (fact ?y) (never)) ((!copy-all copy))", ""), "grow.lisp")
+    r = find_plans(d, p, deadline=time.perf_counter())
+    assert r.limit == "time" and r.stats.nodes_expanded == 1  # the method's reduction, not the operator
+    assert find_plans(*_growing(50)).plans[0].steps[0].call() == ("!copy-all", "copy")
+
+
+def test_the_explanation_shares_the_deadline_of_the_search():
+    """A search stopped by its time limit leaves no time to explain: what would need proving is
+    reported as not evaluated, instead of running past the limit to prove it."""
+    d = parse_domain(DOMAIN, "feats.lisp")
+    (p,) = parse_problems("(defproblem p feats ((item a) (ok a)) ((not-test)))")
+    assert find_plans(d, p).explanation.tasks[0].branches[0].outcome == "precondition-failed"
+    late = find_plans(d, p, deadline=time.perf_counter() - 1)
+    (branch,) = late.explanation.tasks[0].branches
+    assert branch.outcome == "not-evaluated" and "time limit ran out" in branch.failed_literal
+    assert find_plans(d, p, explain=False).explanation is None
 
 
 def test_effect_items_given_by_variables():

@@ -4,10 +4,10 @@
 import pytest
 import shop_cases
 
-from planner.shop import ShopSyntaxError, parse_domain, parse_plan, parse_problems
+from planner.shop import ShopSyntaxError, find_plans, parse_domain, parse_plan, parse_problems
 from planner.shop.model import TaskAtom, TaskList
 from planner.shop.sexpr import DottedList, read_all
-from planner.shop.terms import Var
+from planner.shop.terms import Var, format_term
 
 
 def test_symbols_are_case_insensitive_numbers_stay_numbers_and_nil_is_the_empty_list():
@@ -156,3 +156,26 @@ def test_shop3_keyword_operators():
     assert d.operator("!!assert").add == (Var("?fact"),) and d.operator("!rest").cost == 0.5
     with pytest.raises(ShopSyntaxError, match="unknown keyword ':effect'"):
         parse_domain("(defdomain x ((:op (!a) :effect ())))", "x.lisp")
+
+
+def test_nesting_thousands_deep_is_a_located_error_not_a_crash():
+    """Issue 9: a domain nested 2,000 parentheses deep exhausted Python's stack (a RecursionError).
+    The reader keeps no Python stack per level and refuses forms nested deeper than its limit, at the
+    parenthesis that goes too deep; domains, problems and plan files alike."""
+    head = "(defdomain d ((:method (m) () "  # three lists open
+    deep = head + "(" * 2000 + ")" * 2000 + ")))"
+    with pytest.raises(ShopSyntaxError, match="nested more than 128 levels") as err:
+        parse_domain(deep, "deep.lisp")
+    # the 126th '(' of the run opens the 129th level
+    assert (err.value.source, err.value.line, err.value.column) == ("deep.lisp", 1, len(head) + 126)
+    with pytest.raises(ShopSyntaxError, match="nested more than"):
+        parse_problems("(defproblem p d () (" + "'" * 5000 + "x))", "p.lisp")
+    with pytest.raises(ShopSyntaxError, match="nested more than") as err:
+        parse_plan("\n" + "(" * 3000 + "(!a)" + ")" * 3000, "plan.lisp")
+    assert err.value.line == 2
+    # within the limit, deep nesting reads and plans (SHOP's own files nest about ten levels)
+    nested = "(" * 100 + "x" + ")" * 100
+    d = parse_domain("(defdomain d ((:operator (!keep ?v) ((box ?v)) () ()) (:method (m) ((box ?v)) ((!keep ?v)))))")
+    (p,) = parse_problems(f"(defproblem p d ((box {nested})) ((m)))")
+    (step,) = find_plans(d, p).plans[0].steps
+    assert format_term(step.args[0]) == nested

@@ -1,10 +1,12 @@
-"""Writing KnowRob-style semantic maps as RDF/XML: the paper's world fixture and the generated worlds
-of the scale benchmark come from the same writer, so both look like the real KnowRob maps
+"""Generated worlds for the deliberation tests and the scale benchmark (``bench/deliberation.py`` puts
+this folder on ``sys.path``): KnowRob-style semantic maps written as RDF/XML the way the paper's world
+fixture (``fixtures/environment/paper-world.owl``) and the real KnowRob maps are written
 (``SemanticMapPerception`` individuals whose ``eventOccursAt`` is a ``RotationMatrix3D`` with
 ``m00`` .. ``m33``; sizes as ``widthOfObject``/``depthOfObject``/``heightOfObject`` in metres).
 
 `generated_world` builds a corridor of rooms separated by doors with buttons, with the drink in the
-first room and the bed in the last: the paper's problem, scaled.
+first room and the bed in the last: the paper's problem, scaled.  Not part of the library: nothing
+but tests and benchmarks writes maps.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 from xml.sax.saxutils import escape
 
-from .namespaces import CORE, KNOWROB
+from planner.deliberation.namespaces import CORE, KNOWROB
 
 ENTITIES = {
     "owl": "http://www.w3.org/2002/07/owl#",
@@ -40,7 +42,9 @@ class MapThing:
 
 
 @dataclass(frozen=True)
-class SemanticMap:
+class MapDocument:
+    """A semantic map to be written: its namespace and prefix, the map individual's name, its things."""
+
     namespace: str
     prefix: str
     map_name: str
@@ -63,7 +67,7 @@ def _literal(prop: str, value) -> str:
     return f'        <{prop} rdf:datatype="&xsd;string">{escape(str(value))}</{prop}>\n'
 
 
-def write_semantic_map(smap: SemanticMap) -> str:
+def write_semantic_map(smap: MapDocument) -> str:
     """The map as RDF/XML text, with the usual ``<!ENTITY>`` shortcuts of KnowRob files."""
     ent = dict(ENTITIES)
     ent[smap.prefix] = smap.namespace
@@ -130,7 +134,7 @@ def _pose(prefix: str, thing: MapThing) -> str:
     return "".join(rows)
 
 
-def generated_world(regions: int, *, namespace: str | None = None) -> SemanticMap:
+def generated_world(regions: int, *, namespace: str | None = None) -> MapDocument:
     """A corridor of rooms, four regions per room, consecutive rooms joined by a door that a button
     beside it opens; ``drink1`` on ``cabinet1`` in the first room, ``bed1`` in the last. ``regions``
     is the total number of regions (at least 8: two rooms)."""
@@ -221,6 +225,6 @@ def generated_world(regions: int, *, namespace: str | None = None) -> SemanticMa
         MapThing("bed1-top", ("core:SymbolicPose",), (("core:onTopOf", "bed1"),), (xl + 4.0, 1.5, 0.65), 0.0),
         MapThing("world-map", ("knowrob:SemanticEnvironmentMap",), (("core:robotStartRegion", start),)),
     ]
-    return SemanticMap(
+    return MapDocument(
         ns, "world", "world-map", tuple(things), f"generated corridor of {rooms} rooms, {rooms * 4} regions"
     )
