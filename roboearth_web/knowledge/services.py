@@ -7,7 +7,6 @@ so a parse error leaves the database untouched.
 from __future__ import annotations
 
 import hashlib
-import re
 from dataclasses import dataclass
 from pathlib import PurePath
 
