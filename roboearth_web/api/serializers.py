@@ -148,10 +148,12 @@ class DocumentCreateInputSerializer(SourceInputMixin):
 class RevisionCreateInputSerializer(SourceInputMixin):
     message = serializers.CharField(max_length=500)
     base_revision = serializers.IntegerField(
+        required=False,
         allow_null=True,
         help_text=(
             "the revision number this edit is based on; 409 if it is no longer current. "
-            "null: replace whatever is current"
+            "null: replace whatever is current. Or send If-Match with the revision's ETag instead "
+            "(one of the two is required: 428)"
         ),
     )
 
@@ -187,7 +189,11 @@ class StaleErrorSerializer(serializers.Serializer):
 
 
 class TokenSerializer(serializers.Serializer):
-    token = serializers.CharField(help_text='send it as "Authorization: Token <token>"')
+    token = serializers.CharField(help_text='send it as "Authorization: Token <token>"; it is not shown again')
+    name = serializers.CharField(help_text="the robot or device it is for")
+    key = serializers.CharField(help_text="the token's first characters, which identify it in lists")
+    created = serializers.DateTimeField()
+    expiry = serializers.DateTimeField(allow_null=True, help_text="null: valid until revoked")
 
 
 class DetailSerializer(serializers.Serializer):

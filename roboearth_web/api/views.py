@@ -10,7 +10,8 @@ from django.http import HttpResponse, JsonResponse
 from django.views.defaults import page_not_found
 from drf_spectacular.types import OpenApiTypes
 from drf_spectacular.utils import OpenApiParameter, OpenApiResponse, extend_schema
-from rest_framework import status
+from rest_framework import serializers, status
+from rest_framework.authtoken.serializers import AuthTokenSerializer
 from rest_framework.authtoken.views import ObtainAuthToken
 from rest_framework.negotiation import BaseContentNegotiation
 from rest_framework.pagination import LimitOffsetPagination
@@ -19,7 +20,11 @@ from rest_framework.permissions import IsAuthenticated, IsAuthenticatedOrReadOnl
 from rest_framework.response import Response
 from rest_framework.views import APIView
 
-from planner.owl.formats import FORMAT_NAMES, FORMATS, RdfFormat, format_for_content_type, format_named
+from planner.owl.formats import (
+    FORMAT_NAMES,
+    FORMATS,
+    negotiated_format,
+)
 from planner.owl.parsing import OwlParseError
 from roboearth_web.knowledge import selectors, services
 from roboearth_web.knowledge.exceptions import (
@@ -30,6 +35,8 @@ from roboearth_web.knowledge.exceptions import (
 )
 from roboearth_web.knowledge.models import KINDS, Document
 
+from . import services as token_services
+from .etags import PreconditionFailed, PreconditionRequired, if_match_base, revision_etag
 from .serializers import (
     DOCUMENT_LIST_VALUES,
     DetailSerializer,
@@ -47,7 +54,9 @@ from .serializers import (
     TokenSerializer,
     document_list_items,
 )
+from .services import TokenInputError
 from .throttling import AuthTokenThrottle, WriteThrottle
+from .tokens import new_token_data
 
 # Error answers, documented as they are: the knowledge base's typed errors are {"detail", ...} (a parse
 # error adds line and column, a bad value the field); input that fails validation is DRF's map from
@@ -83,6 +92,24 @@ THROTTLED = OpenApiResponse(
     ThrottledSerializer, description="too many requests (or failed logins); the Retry-After header says when to retry"
 )
 READ_ERRORS = {401: UNAUTHENTICATED, 403: FORBIDDEN, 404: NOT_FOUND}
+ETAG = OpenApiParameter(
+    "ETag",
+    str,
+    OpenApiParameter.HEADER,
+    response=[200, 201],
+    description='the revision\'s tag ("number-sha256"); send it as If-Match when you write',
+)
+IF_MATCH = OpenApiParameter(
+    "If-Match",
+    str,
+    OpenApiParameter.HEADER,
+    description="the ETag of the revision this edit is based on (412 if it is no longer current); "
+    "the edit needs it or base_revision",
+)
+STALE_ETAG = OpenApiResponse(StaleErrorSerializer, description="If-Match names a revision that is no longer current")
+PRECONDITION_REQUIRED = OpenApiResponse(
+    DetailSerializer, description="neither If-Match nor base_revision says which revision the edit is based on"
+)
 WRITE_ERRORS = {400: BAD_REQUEST, 401: UNAUTHENTICATED, 403: FORBIDDEN, 404: NOT_FOUND, 413: TOO_LARGE, 429: THROTTLED}
 
 
@@ -93,23 +120,53 @@ def not_found(request, exception=None):
     return page_not_found(request, exception)
 
 
+class TokenRequestSerializer(AuthTokenSerializer):
+    name = serializers.CharField(
+        max_length=100,
+        required=False,
+        allow_blank=True,
+        help_text="the robot or device this token is for (a new token under a name you used replaces that token)",
+    )
+    expires_in_days = serializers.IntegerField(
+        min_value=1,
+        max_value=token_services.MAX_EXPIRY_DAYS,
+        required=False,
+        allow_null=True,
+        help_text="default: never",
+    )
+
+
 class TokenApi(ObtainAuthToken):
-    """A robot trades its username and password for the token it sends as ``Authorization: Token <key>``.
+    """A robot trades its username and password for the token it sends as ``Authorization: Token <key>``:
+    a new named robot token, stored hashed (listed and revoked on the token page and at /api/tokens/).
 
     Rate limited per client address; wrong passwords count towards the login lockout (django-axes),
     which needs Django's own request (DRF's wrapper would hide the lockout from its middleware)."""
 
     throttle_classes = [AuthTokenThrottle]
+    serializer_class = TokenRequestSerializer
 
     def get_serializer_context(self):
         return {**super().get_serializer_context(), "request": self.request._request}
 
+    def handle_exception(self, exc):
+        if isinstance(exc, TokenInputError):
+            return Response({exc.field: [str(exc)]}, status=status.HTTP_400_BAD_REQUEST)
+        return super().handle_exception(exc)
+
     @extend_schema(
         operation_id="auth_token_create",
+        request=TokenRequestSerializer,
         responses={200: TokenSerializer, 400: OpenApiResponse(_FIELD_MESSAGES), 429: THROTTLED},
     )
     def post(self, request, *args, **kwargs):
-        return super().post(request, *args, **kwargs)
+        serializer = self.get_serializer(data=request.data)
+        serializer.is_valid(raise_exception=True)
+        data = serializer.validated_data
+        instance, token = token_services.robot_token_create(
+            user=data["user"], name=data.get("name"), expires_in_days=data.get("expires_in_days")
+        )
+        return Response(new_token_data(instance, token))
 
 
 class KnowledgeApi(APIView):
@@ -123,6 +180,15 @@ class KnowledgeApi(APIView):
             return Response(
                 {"detail": str(exc), "line": exc.line, "column": exc.column}, status=status.HTTP_400_BAD_REQUEST
             )
+        if isinstance(exc, PreconditionFailed):
+            headers = {"ETag": exc.etag} if exc.etag else {}
+            return Response(
+                {"detail": str(exc), "base_revision": None, "current_revision": exc.current_number},
+                status=status.HTTP_412_PRECONDITION_FAILED,
+                headers=headers,
+            )
+        if isinstance(exc, PreconditionRequired):
+            return Response({"detail": str(exc)}, status=428)
         if isinstance(exc, StaleRevisionError):
             return Response(
                 {"detail": str(exc), "base_revision": exc.base_number, "current_revision": exc.current_number},
@@ -231,7 +297,9 @@ class DocumentCreateApi(KnowledgeApi):
 
 
 class DocumentDetailApi(KnowledgeApi):
-    @extend_schema(operation_id="documents_retrieve", responses={200: DocumentDetailSerializer} | READ_ERRORS)
+    @extend_schema(
+        operation_id="documents_retrieve", parameters=[ETAG], responses={200: DocumentDetailSerializer} | READ_ERRORS
+    )
     def get(self, request, slug: str):
         document = self.visible_document(request, slug)
         imports = []
@@ -243,7 +311,8 @@ class DocumentDetailApi(KnowledgeApi):
             ]
         data = DocumentSerializer(document).data
         data["imports"] = imports
-        return Response(data)
+        headers = {"ETag": revision_etag(document.current_revision)} if document.current_revision else {}
+        return Response(data, headers=headers)
 
 
 class RevisionListApi(KnowledgeApi):
@@ -260,24 +329,46 @@ class RevisionCreateApi(KnowledgeApi):
     @extend_schema(
         operation_id="revisions_create",
         request=RevisionCreateInputSerializer,
+        parameters=[IF_MATCH, ETAG],
         responses={201: RevisionSummarySerializer}
         | WRITE_ERRORS
-        | {409: OpenApiResponse(StaleErrorSerializer, description="the base revision is stale")},
+        | {
+            409: OpenApiResponse(StaleErrorSerializer, description="the base revision is stale"),
+            412: STALE_ETAG,
+            428: PRECONDITION_REQUIRED,
+        },
     )
     def post(self, request, slug: str):
         document = self.visible_document(request, slug)
         serializer = RevisionCreateInputSerializer(data=request.data)
         serializer.is_valid(raise_exception=True)
         data = serializer.validated_data
-        revision = services.revision_create(
-            document=document,
-            author=request.user,
-            source=_source_of(data),
-            format=data.get("format"),
-            message=data["message"],
-            base_revision_number=data["base_revision"],
+        if_match = request.headers.get("If-Match")
+        if if_match is None and "base_revision" not in data:
+            raise PreconditionRequired(document)
+        base = data.get("base_revision")
+        if if_match is not None:
+            base = if_match_base(document, if_match)
+            if "base_revision" in data and data["base_revision"] != base:
+                raise StaleRevisionError(document, data["base_revision"], document.current_revision)
+        try:
+            revision = services.revision_create(
+                document=document,
+                author=request.user,
+                source=_source_of(data),
+                format=data.get("format"),
+                message=data["message"],
+                base_revision_number=base,
+            )
+        except StaleRevisionError as exc:
+            if if_match is None:
+                raise
+            raise PreconditionFailed(document, exc.current) from None  # saved between the check and the write
+        return Response(
+            RevisionSummarySerializer(revision).data,
+            status=status.HTTP_201_CREATED,
+            headers={"ETag": revision_etag(revision)},
         )
-        return Response(RevisionSummarySerializer(revision).data, status=status.HTTP_201_CREATED)
 
 
 class RevisionRevertApi(KnowledgeApi):
@@ -286,19 +377,26 @@ class RevisionRevertApi(KnowledgeApi):
     @extend_schema(
         operation_id="revisions_revert",
         request=RevisionRevertInputSerializer,
-        responses={201: RevisionSummarySerializer} | WRITE_ERRORS,
+        parameters=[IF_MATCH, ETAG],
+        responses={201: RevisionSummarySerializer} | WRITE_ERRORS | {412: STALE_ETAG},
     )
     def post(self, request, slug: str):
         document = self.visible_document(request, slug)
         serializer = RevisionRevertInputSerializer(data=request.data)
         serializer.is_valid(raise_exception=True)
+        if request.headers.get("If-Match") is not None:  # optional here: a revert names its target
+            if_match_base(document, request.headers["If-Match"])
         revision = services.revision_revert(
             document=document,
             author=request.user,
             to_number=serializer.validated_data["to_revision"],
             message=serializer.validated_data.get("message"),
         )
-        return Response(RevisionSummarySerializer(revision).data, status=status.HTTP_201_CREATED)
+        return Response(
+            RevisionSummarySerializer(revision).data,
+            status=status.HTTP_201_CREATED,
+            headers={"ETag": revision_etag(revision)},
+        )
 
 
 class RevisionDetailApi(KnowledgeApi):
@@ -318,38 +416,19 @@ class _AnyAccept(BaseContentNegotiation):
         return renderers[0], renderers[0].media_type
 
 
-def negotiated_format(accept: str, requested: str | None, default: str) -> RdfFormat:
-    """``?format=`` wins; otherwise the Accept header's best listed RDF type; else ``default``."""
-    if requested:
-        return format_named(requested)
-    choices = []
-    for position, part in enumerate(accept.split(",")):
-        media, *params = [p.strip() for p in part.split(";")]
-        quality = 1.0
-        for param in params:
-            if param.startswith("q="):
-                try:
-                    quality = float(param[2:])
-                except ValueError:
-                    quality = 0.0
-        fmt = format_for_content_type(media) if media not in ("*/*", "") else None
-        if fmt is not None and quality > 0:
-            choices.append((-quality, position, fmt))
-    return min(choices)[2] if choices else format_named(default)
-
-
 class RevisionSourceApi(KnowledgeApi):
     content_negotiation_class = _AnyAccept
 
     @extend_schema(
         operation_id="revisions_source",
         parameters=[
+            ETAG,
             OpenApiParameter(
                 "format",
                 str,
                 enum=list(FORMAT_NAMES),
                 description="overrides Accept; default: the format it was uploaded in",
-            )
+            ),
         ],
         responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {400: BAD_VALUE} | READ_ERRORS,
     )
@@ -372,6 +451,7 @@ class RevisionSourceApi(KnowledgeApi):
         response = HttpResponse(data, content_type=f"{content_type}; charset=utf-8")
         response["Content-Disposition"] = f'inline; filename="{document.slug}-r{revision.number}{fmt.extension}"'
         response["Vary"] = "Accept"
+        response["ETag"] = revision_etag(revision, fmt.name)
         return response
 
 
@@ -412,12 +492,13 @@ class DocumentSourceApi(RevisionSourceApi):
     @extend_schema(
         operation_id="documents_source",
         parameters=[
+            ETAG,
             OpenApiParameter(
                 "format",
                 str,
                 enum=list(FORMAT_NAMES),
                 description="overrides Accept; default: the format it was uploaded in",
-            )
+            ),
         ],
         responses={(200, f.content_type): OpenApiTypes.BINARY for f in FORMATS} | {400: BAD_VALUE} | READ_ERRORS,
     )

@@ -58,3 +58,39 @@ class SimulationRun(models.Model):
 
     def __str__(self) -> str:
         return f"simulation {self.pk} of plan run {self.plan_run_id} ({'success' if self.success else 'failed'})"
+
+
+class ExecutionReport(models.Model):
+    """How a robot's own execution of a plan run's plan went, as the robot reported it: per step its
+    outcome, duration and failure reason, and the facts it observed. Counted per recipe x robot on the
+    recipe page ("executed 7 times, 6 succeeded")."""
+
+    class Outcome(models.TextChoices):
+        SUCCEEDED = "succeeded", "Succeeded"
+        FAILED = "failed", "Failed"
+
+    plan_run = models.ForeignKey(PlanRun, on_delete=models.CASCADE, related_name="execution_reports")
+    plan_index = models.PositiveIntegerField(default=0)
+    # copied from the plan run: the counts per recipe x robot read this table alone
+    task_iri = models.CharField(max_length=2000)
+    robot_iri = models.CharField(max_length=2000)
+    outcome = models.CharField(max_length=16, choices=Outcome.choices)
+    # [{"step": 1-based number in the plan, "action": [...], "outcome": ..., "duration": s, "failure_reason": ...}]
+    steps = models.JSONField(default=list)
+    observed_facts = models.JSONField(default=list, blank=True)  # [[predicate, arg, ...], ...]
+    duration = models.FloatField(help_text="seconds, the sum of the steps' durations")
+    notes = models.TextField(blank=True)
+    created_by = models.ForeignKey(
+        settings.AUTH_USER_MODEL, null=True, blank=True, on_delete=models.SET_NULL, related_name="execution_reports"
+    )
+    created_at = models.DateTimeField(auto_now_add=True)
+
+    class Meta:
+        ordering = ["-created_at", "-id"]
+
+    def __str__(self) -> str:
+        return f"execution report {self.pk} of plan run {self.plan_run_id} ({self.outcome})"
+
+    @property
+    def succeeded(self) -> bool:
+        return self.outcome == self.Outcome.SUCCEEDED

@@ -104,10 +104,17 @@ def revision_sources(revisions: list[Revision]) -> tuple[Source, ...]:
 
 
 @dataclass(frozen=True)
+class ExecutionCount:
+    total: int
+    succeeded: int
+
+
+@dataclass(frozen=True)
 class RobotFeasibility:
     robot_iri: str
     robot_document: Document | None
     report: CapabilityReport
+    executed: ExecutionCount | None = None  # robots' execution reports, when the caller counted them
 
 
 def recipe_feasibility(*, document: Document, user=None) -> dict[str, list[RobotFeasibility]]:
@@ -195,3 +202,29 @@ def simulation_run_get(pk: int):
     from .models import SimulationRun
 
     return SimulationRun.objects.select_related("plan_run", "created_by").get(pk=pk)
+
+
+def execution_report_list(*, run) -> list:
+    """The robots' execution reports of plan run ``run``, newest first."""
+    return list(run.execution_reports.select_related("created_by"))
+
+
+def execution_report_counts(*, user, task_iris) -> dict[tuple[str, str], ExecutionCount]:
+    """How often each (recipe, robot) was executed by real robots, and how often it succeeded, from the
+    reports on plan runs ``user`` may see (a run made from private documents counts for its readers)."""
+    from .models import ExecutionReport, PlanRun
+
+    rows = list(
+        ExecutionReport.objects.filter(task_iri__in=list(task_iris)).values_list(
+            "plan_run_id", "task_iri", "robot_iri", "outcome"
+        )
+    )
+    runs = list(PlanRun.objects.filter(pk__in={row[0] for row in rows}).only("pk", "revisions"))
+    visible = {run.pk for run in visible_plan_runs(user, runs)}
+    totals: dict[tuple[str, str], list[int]] = {}
+    for run_id, task, robot, outcome in rows:
+        if run_id in visible:
+            count = totals.setdefault((task, robot), [0, 0])
+            count[0] += 1
+            count[1] += outcome == ExecutionReport.Outcome.SUCCEEDED
+    return {key: ExecutionCount(total, ok) for key, (total, ok) in totals.items()}

@@ -30,7 +30,7 @@ from roboearth_web.knowledge.permissions import can_view, run_document_slugs
 from roboearth_web.knowledge.services import revision_graph
 
 from . import selectors
-from .models import PlanRun, SimulationRun
+from .models import ExecutionReport, PlanRun, SimulationRun
 
 StageProgress = Callable[[str, dict], None]
 ROLES = ("task", "robot", "environment")
@@ -253,10 +253,11 @@ def plan_run_create(
     return plan_request_run(plan_request_resolve(**request), progress=progress, time_limit=time_limit)
 
 
-def plan_job_create(*, time_limit: int | None = None, **request: Any) -> Job:
+def plan_job_create(*, time_limit: int | None = None, verify: bool = False, **request: Any) -> Job:
     """Resolve and check the request now (``PlanRequestError``; ``request`` as for ``plan_run_create``),
-    then plan it in the background on the revisions resolved here. Raises ``JobServiceUnavailable``
-    when no worker can be reached."""
+    then plan it in the background on the revisions resolved here. ``verify``: the same job then
+    executes the chosen plan in the simulator (plan and verify). Raises ``JobServiceUnavailable`` when
+    no worker can be reached."""
     from .tasks import plan_task
 
     resolved = plan_request_resolve(**request)
@@ -272,6 +273,7 @@ def plan_job_create(*, time_limit: int | None = None, **request: Any) -> Job:
             "environment": resolved.environment_iri,
             "params": resolved.params,
             "read": [[r.pk, role] for r, role in resolved.revisions],
+            "verify": bool(verify),
         },
     )
 
@@ -303,7 +305,7 @@ def plan_job_work(job: Job, progress: Progress) -> dict[str, Any]:
         run = plan_request_run(request, progress=_stage_reporter(progress))
     except PlanRequestError as exc:
         raise JobError(str(exc)) from exc
-    return {
+    result: dict[str, Any] = {
         "plan_run": run.pk,
         "executable": run.executable,
         "plans": len(run.plans),
@@ -311,6 +313,27 @@ def plan_job_work(job: Job, progress: Progress) -> dict[str, Any]:
         "missing": run.missing,
         "links": [["Open the plan run", reverse("planning:run-detail", args=[run.pk])]],
     }
+    if params.get("verify") and run.plans:
+        result["verification"] = _verify(run, job, progress)
+        if "simulation_run" in result["verification"]:
+            sim_url = reverse("planning:simulation-detail", args=[result["verification"]["simulation_run"]])
+            result["links"].append(["Open the verifying simulation", sim_url])
+    return result
+
+
+def _verify(run: PlanRun, job: Job, progress: Progress) -> dict[str, Any]:
+    """Plan and verify: the chosen plan executed in the simulator within the plan job. A plan that cannot
+    be simulated (a robot without a simulator model) is reported, not a failed plan job."""
+
+    def report(k: int, n: int, step) -> None:
+        progress(0.95 + 0.05 * (k - 1) / max(n, 1), f"verifying: step {k} of {n}: ({' '.join(map(str, step))})")
+
+    try:
+        sim = simulation_run_create(plan_run=run, progress=report, user=job.created_by)
+    except PlanRequestError as exc:
+        return {"verified": False, "error": str(exc)}
+    failed = next((s for s in sim.report["steps"] if s["outcome"] == "failed"), None)
+    return {"verified": sim.success, "simulation_run": sim.pk, "failed_step": failed}
 
 
 # --------------------------------------------------------------------------------------------
@@ -421,3 +444,96 @@ def simulation_job_work(job: Job, progress: Progress) -> dict[str, Any]:
             ["Open the plan run", reverse("planning:run-detail", args=[plan_run.pk])],
         ],
     }
+
+
+# --------------------------------------------------------------------------------------------
+# execution reports (a robot's own execution of a plan)
+
+REPORT_MAX_STEPS = 1000
+REPORT_MAX_FACTS = 1000
+STEP_OUTCOMES = ("succeeded", "failed", "skipped")
+
+
+class ReportError(PlanRequestError):
+    """An execution report that cannot be stored as given; ``field`` names the part to fix."""
+
+    def __init__(self, message: str, *, field: str) -> None:
+        super().__init__(message)
+        self.field = field
+
+
+def execution_report_create(
+    *,
+    plan_run: PlanRun,
+    steps: Sequence[Mapping[str, Any]],
+    observed_facts: Sequence[Sequence[str]] = (),
+    plan_index: int | None = None,
+    outcome: str | None = None,
+    notes: str = "",
+    user=None,
+) -> ExecutionReport:
+    """Store how the robot's execution of plan ``plan_index`` (default: the chosen one) of ``plan_run``
+    went. ``steps``: ``{"step": n (1-based, in the plan), "outcome": "succeeded"|"failed"|"skipped",
+    "duration": seconds, "failure_reason": text}``, each step at most once; a failed step says why.
+    ``outcome`` when omitted: succeeded when every step of the plan is reported succeeded. Raises
+    ``ReportError`` (nothing stored) for a report that does not fit the plan; the caller checked that
+    ``user`` may see the run and validated shapes and sizes."""
+    if not plan_run.plans:
+        raise ReportError(f"plan run {plan_run.pk} has no plan, so there is no execution to report", field="plan_index")
+    index = plan_run.chosen if plan_index is None else int(plan_index)
+    if not 0 <= index < len(plan_run.plans):
+        raise ReportError(
+            f"plan run {plan_run.pk} has plans 0..{len(plan_run.plans) - 1} (0-based), not {index}", field="plan_index"
+        )
+    actions = plan_run.plans[index]["steps"]
+    if not steps:
+        raise ReportError("report at least one step", field="steps")
+    if len(steps) > min(REPORT_MAX_STEPS, len(actions)):
+        raise ReportError(f"plan {index} has {len(actions)} steps; the report has {len(steps)}", field="steps")
+    if len(observed_facts) > REPORT_MAX_FACTS:
+        raise ReportError(
+            f"at most {REPORT_MAX_FACTS} observed facts, not {len(observed_facts)}", field="observed_facts"
+        )
+    stored, seen = [], set()
+    for position, step in enumerate(steps, start=1):
+        number = int(step["step"])
+        where = f"steps[{position - 1}]"
+        if not 1 <= number <= len(actions):
+            raise ReportError(f"{where}: plan {index} has steps 1..{len(actions)}, not {number}", field="steps")
+        if number in seen:
+            raise ReportError(f"{where}: step {number} is reported twice", field="steps")
+        seen.add(number)
+        if step["outcome"] not in STEP_OUTCOMES:
+            raise ReportError(f"{where}: outcome must be one of {', '.join(STEP_OUTCOMES)}", field="steps")
+        reason = str(step.get("failure_reason") or "")
+        if step["outcome"] == "failed" and not reason.strip():
+            raise ReportError(f"{where}: step {number} failed; say why in failure_reason", field="steps")
+        stored.append(
+            {
+                "step": number,
+                "action": list(actions[number - 1]),
+                "outcome": step["outcome"],
+                "duration": float(step["duration"]),
+                "failure_reason": reason,
+            }
+        )
+    stored.sort(key=lambda s: s["step"])
+    all_succeeded = len(seen) == len(actions) and all(s["outcome"] == "succeeded" for s in stored)
+    if outcome is None:
+        outcome = ExecutionReport.Outcome.SUCCEEDED if all_succeeded else ExecutionReport.Outcome.FAILED
+    elif outcome == ExecutionReport.Outcome.SUCCEEDED and any(s["outcome"] == "failed" for s in stored):
+        raise ReportError("the report says succeeded but a step failed; say failed, or fix the step", field="outcome")
+    elif outcome not in ExecutionReport.Outcome.values:
+        raise ReportError(f"outcome must be one of {', '.join(ExecutionReport.Outcome.values)}", field="outcome")
+    return ExecutionReport.objects.create(
+        plan_run=plan_run,
+        plan_index=index,
+        task_iri=plan_run.task_iri,
+        robot_iri=plan_run.robot_iri,
+        outcome=outcome,
+        steps=stored,
+        observed_facts=[list(map(str, fact)) for fact in observed_facts],
+        duration=round(sum(s["duration"] for s in stored), 6),
+        notes=notes,
+        created_by=user if getattr(user, "pk", None) else None,
+    )

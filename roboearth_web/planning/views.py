@@ -10,6 +10,8 @@ exist (404)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from csp.decorators import csp_replace
 from django.conf import settings
 from django.contrib.auth.decorators import login_required
@@ -41,13 +43,18 @@ SIMULATION = Subject(
 @document_page(needs="view")
 def recipe_page(request: HttpRequest, document: Document) -> HttpResponse:
     feasibility = selectors.recipe_feasibility(document=document, user=request.user)
+    executed = selectors.execution_report_counts(user=request.user, task_iris=feasibility)
     form = PlanRequestForm(initial={"task": next(iter(feasibility), "")})
     return render(
         request,
         "planning/recipe.html",
         {
             "document": document,
-            "feasibility": feasibility,
+            # each robot's verdict with how often robots executed the recipe ("executed 7 times, 6 succeeded")
+            "feasibility": {
+                recipe: [replace(row, executed=executed.get((recipe, row.robot_iri))) for row in rows]
+                for recipe, rows in feasibility.items()
+            },
             "form": form,
             **selectors.plan_form_choices(user=request.user),
         },
@@ -89,7 +96,11 @@ def run_list(request: HttpRequest) -> HttpResponse:
 
 @access(PLAN_RUN)
 def run_detail(request: HttpRequest, run: PlanRun) -> HttpResponse:
-    return render(request, "planning/run_detail.html", {"run": run, "tree": run.result.get("tree")})
+    return render(
+        request,
+        "planning/run_detail.html",
+        {"run": run, "tree": run.result.get("tree"), "reports": selectors.execution_report_list(run=run)},
+    )
 
 
 _DOWNLOADS = {

@@ -30,6 +30,7 @@ INSTALLED_APPS = [
     "django.contrib.staticfiles",
     "rest_framework",
     "rest_framework.authtoken",
+    "knox",  # robot tokens, stored hashed (roboearth_web.api.models.RobotToken)
     "drf_spectacular",
     "drf_spectacular_sidecar",  # Swagger UI served from static files: /api/docs/ works offline, under the CSP
     "axes",
@@ -39,6 +40,7 @@ INSTALLED_APPS = [
     "roboearth_web.pages",
     "roboearth_web.api",
     "roboearth_web.planning",
+    "roboearth_web.sparql",
 ]
 
 MIDDLEWARE = [
@@ -126,6 +128,17 @@ LOGOUT_REDIRECT_URL = "/"
 KB_MAX_UPLOAD_BYTES = int(os.environ.get("KB_MAX_UPLOAD_BYTES", str(5 * 1024 * 1024)))
 KB_MAX_TRIPLES = int(os.environ.get("KB_MAX_TRIPLES", "500000"))
 
+# SPARQL (roboearth_web/sparql): the embedded pyoxigraph store in SPARQL_STORE_DIR, or any SPARQL 1.1 store over
+# the protocol when SPARQL_ENDPOINT names its query URL (SPARQL_UPDATE_ENDPOINT: its update URL, by default
+# .../query -> .../update as Oxigraph and Fuseki have it). Every query is bounded in time, rows and size.
+SPARQL_ENDPOINT = os.environ.get("SPARQL_ENDPOINT", "")
+SPARQL_UPDATE_ENDPOINT = os.environ.get("SPARQL_UPDATE_ENDPOINT", "")
+SPARQL_STORE_DIR = Path(os.environ.get("SPARQL_STORE_DIR", BASE_DIR / "var" / "sparql"))
+SPARQL_TIMEOUT = float(os.environ.get("SPARQL_TIMEOUT", "10"))
+SPARQL_MAX_ROWS = int(os.environ.get("SPARQL_MAX_ROWS", "10000"))
+SPARQL_MAX_RUNNING = int(os.environ.get("SPARQL_MAX_RUNNING", "2"))
+SPARQL_MAX_QUERY_BYTES = int(os.environ.get("SPARQL_MAX_QUERY_BYTES", str(64 * 1024)))
+
 # Django's cache keeps what the site derives from immutable revisions (summaries, other formats, the
 # rendered parts of document pages, recipe feasibility) and the API's throttle counters: local memory
 # per process by default; DJANGO_CACHE_URL=redis://... shares one between processes.
@@ -204,6 +217,9 @@ CELERY_RESULT_BACKEND_TRANSPORT_OPTIONS = {"retry_policy": {"max_retries": 1, "i
 
 REST_FRAMEWORK = {
     "DEFAULT_AUTHENTICATION_CLASSES": [
+        # "Authorization: Token <key>": a named robot token (django-rest-knox, stored hashed), or a key
+        # issued before those existed (DRF's authtoken table), which keeps working
+        "roboearth_web.api.authentication.RobotTokenAuthentication",
         "rest_framework.authentication.TokenAuthentication",
         "rest_framework.authentication.SessionAuthentication",
     ],
@@ -218,6 +234,11 @@ REST_FRAMEWORK = {
         "writes": os.environ.get("API_THROTTLE_WRITES", "120/minute"),
     },
 }
+# Robot tokens: one per robot or device, named, stored as a SHA-512 digest; no expiry unless asked for.
+KNOX_TOKEN_MODEL = "api.RobotToken"
+# knox's own migrations would create its (swapped-out) table anyway, which PostgreSQL then cannot truncate
+MIGRATION_MODULES = {"knox": None}
+REST_KNOX = {"TOKEN_TTL": None, "AUTH_HEADER_PREFIX": "Token"}
 SPECTACULAR_SETTINGS = {
     "TITLE": "RoboEarth deliberation API",
     "DESCRIPTION": "Robot knowledge in OWL (recipes, maps, SRDL robots, HTN annotations) and planning jobs.",
@@ -225,6 +246,7 @@ SPECTACULAR_SETTINGS = {
     "SERVE_INCLUDE_SCHEMA": False,
     "SWAGGER_UI_DIST": "SIDECAR",
     "SWAGGER_UI_FAVICON_HREF": "SIDECAR",
+    "REDOC_DIST": "SIDECAR",
 }
 
 # Content-Security-Policy (django-csp) for every page: scripts, styles and everything else from the
