@@ -16,7 +16,18 @@ BulletError: type[Exception] = bullet_client.pybullet.error
 """What PyBullet raises for every failure (``pybullet.error``: a URDF it cannot load, a lost server)."""
 
 
+class _CachingClient(bullet_client.BulletClient):  # type: ignore[misc]  # PyBullet is untyped
+    """``BulletClient`` builds a new ``functools.partial`` on every attribute access (``inspect`` included),
+    about 2 us each, millions of times in a run; this one keeps each bound function after its first use."""
+
+    def __getattr__(self, name: str) -> Any:
+        attribute = super().__getattr__(name)
+        if name != "disconnect":  # disconnect marks the client closed when it is looked up: never cache it
+            self.__dict__[name] = attribute
+        return attribute
+
+
 def direct_client() -> BulletClient:
     """A new physics server in DIRECT mode (no GUI), its start-up banners kept off stdout."""
     with native_stdout_to_stderr():
-        return bullet_client.BulletClient(connection_mode=bullet_client.pybullet.DIRECT)
+        return _CachingClient(connection_mode=bullet_client.pybullet.DIRECT)

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NotRequired, TypedDict
 
-from .errors import RobotModelError, SemanticMapError, UnknownOperatorError, UnknownSymbolError
+from .errors import SemanticMapError, UnknownOperatorError, UnknownSymbolError
 from .native_output import native_stdout_to_stderr
 from .perception import Detection, PassivePerception
 from .plan_input import Step, plan_symbol, steps_from_data
@@ -76,6 +76,7 @@ class ExecutionReport:
     detections: list[Detection] = field(default_factory=list)
     door_events: list[DoorEvent] = field(default_factory=list)
     recording: Recording | None = None
+    model: str = ""  # which robot model ran: the project's stand-in or a real URDF
 
     @property
     def success(self) -> bool:
@@ -97,6 +98,7 @@ class ExecutionReport:
         return {
             "success": self.success,
             "robot": self.robot,
+            "model": self.model,
             "environment": self.environment,
             "steps": [s.to_dict() for s in self.steps],
             "sim_time": round(self.sim_time, 3),
@@ -115,10 +117,9 @@ def resolve_platform(robot: str | Path | Platform) -> Platform:
     if text.endswith((".owl", ".rdf", ".ttl")):
         return platform_from_srdl(text)
     if text.endswith(".urdf"):
-        raise RobotModelError(
-            f"{text}: the executor runs the project's platform models (amigo, cob3-4); "
-            "convert other URDFs with `python -m simulator urdf2srdl`"
-        )
+        from .real_robots import platform_from_urdf
+
+        return platform_from_urdf(text)
     return platform_named(text)
 
 
@@ -208,6 +209,8 @@ def run_plan(
     plan = steps if isinstance(steps, list) and all(isinstance(s, tuple) for s in steps) else steps_from_data(steps)
     if symbols:
         plan = [(s[0], *(plan_symbol(symbols.get(a, a)) for a in s[1:])) for s in plan]
+    if platform.aliases:  # the project's SRDL names for the parts of a real robot's model
+        plan = [(s[0], *(platform.aliases.get(a, a) for a in s[1:])) for s in plan]
     validate(plan, platform, semantic_map)
     start_name = start_region or semantic_map.start_region
     if start_name is None or start_name not in semantic_map.regions:
@@ -297,6 +300,7 @@ def _execute(
         perception.detections,
         sorted(door_events, key=lambda e: e["time"]),
         recorder.recording if recorder else None,
+        platform.model_description,
     )
 
 

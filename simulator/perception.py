@@ -4,7 +4,7 @@ line of sight (a ray test hits the object itself first) is published as a detect
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -14,7 +14,7 @@ from .geometry import Pose
 
 if TYPE_CHECKING:
     from .robot import Robot
-    from .world import World
+    from .world import BodyInfo, World
 
 
 @dataclass(frozen=True)
@@ -53,6 +53,8 @@ class PassivePerception:
         self.max_range = max_range
         self.next_time = 0.0
         self.detections: list[Detection] = []
+        self._candidates: list[tuple[int, BodyInfo]] | None = None
+        self._fixed: dict[int, tuple[Sequence[float], Sequence[float]]] = {}
 
     def __call__(self, world: World) -> None:
         if world.time + 1e-9 < self.next_time:
@@ -61,19 +63,26 @@ class PassivePerception:
         b = world.bullet
         eye, rot = self.robot.link_pose(self.robot.platform.camera_link)
         axis = rot[:, 0]
-        candidates = [
-            (body, info)
-            for body, info in world.info.items()
-            if info.kind in ("dynamic", "static", "button", "door") and not any("wall" in t.lower() for t in info.types)
-        ]
-        visible = []
-        for body, info in candidates:
-            pos, orn = b.getBasePositionAndOrientation(body)
-            ray = np.array(pos) - eye
-            dist = float(np.linalg.norm(ray))
-            if dist < 1e-6 or dist > self.max_range or ray @ axis / dist < self.cos_half:
-                continue
-            visible.append((body, info, pos, orn))
+        if self._candidates is None:
+            self._candidates = [
+                (body, info)
+                for body in world.kinds("dynamic", "static", "button", "door")
+                for info in (world.info[body],)
+                if not any("wall" in t.lower() for t in info.types)
+            ]
+            self._fixed = {  # furniture and buttons never move: their poses are read once
+                body: b.getBasePositionAndOrientation(body)
+                for body, info in self._candidates
+                if info.kind in ("static", "button")
+            }
+        if not self._candidates:
+            return
+        poses = [self._fixed.get(body) or b.getBasePositionAndOrientation(body) for body, _ in self._candidates]
+        rays = np.array([p for p, _ in poses], dtype=float) - eye
+        dist = np.linalg.norm(rays, axis=1)
+        seen = (dist >= 1e-6) & (dist <= self.max_range)
+        seen &= rays @ axis >= self.cos_half * np.where(seen, dist, 1.0)
+        visible = [(body, info, *poses[k]) for k, (body, info) in enumerate(self._candidates) if seen[k]]
         if not visible:
             return
         hits = b.rayTestBatch([eye.tolist()] * len(visible), [list(v[2]) for v in visible])

@@ -6,7 +6,7 @@ from the SRDL runs on the model the SRDL was generated from."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .errors import RobotModelError
 from .models import MODELS_DIR
@@ -52,6 +52,20 @@ class Platform:
     acceleration: float = 0.5  # m/s^2: below mu*g for an unsecured drink on the tray
     head_posture: tuple[tuple[str, float], ...] = ()  # joint values set at start (a camera looking down)
     namespace: str = ""
+    planar_base: bool = False  # the URDF has no base joints: the loader adds planar ones above its root
+    aliases: dict[str, str] = field(default_factory=dict)  # other names plans may give its parts
+    model: str = ""  # which model runs, for a person (the report's "model")
+    min_effort: float = 50.0  # N or N m: no motor weaker (URDFs often give none, or a nominal one)
+    efforts: dict[str, float] = field(default_factory=dict)  # joint -> motor effort, over the URDF's
+    min_link_mass: float = 0.0  # kg, and min_link_inertia kg m^2 per axis, for every link (0: the URDF's)
+    min_link_inertia: float = 0.0
+    joint_tolerance: float = 0.02  # rad or m within which a joint motion counts as arrived
+    finger_speed: float = 0.2  # m/s or rad/s a gripper opens and closes at
+    inertia_from_file: bool = True  # False: PyBullet's inertia from the collision shapes (bad tensors)
+
+    @property
+    def model_description(self) -> str:
+        return self.model or f"the project's {self.name} stand-in of boxes and cylinders ({self.urdf})"
 
     def arm(self, symbol: str) -> ArmSpec:
         for arm in self.arms:

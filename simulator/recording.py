@@ -53,6 +53,9 @@ class Recording:
         return self.times[-1] if self.times else 0.0
 
 
+FIXED_KINDS = frozenset({"static", "button", "floor", "part"})
+"""Kinds of world bodies that never move (``World.info``)."""
+
 _GEOM = {2: "sphere", 3: "box", 4: "cylinder", 5: "mesh", 7: "capsule"}
 
 
@@ -113,14 +116,20 @@ class PoseSampler:
         self.sink = sink
         _, self.sources = scene_nodes(world)
         self.next_time = 0.0
+        # Floors, furniture and buttons never move: their poses are read once, not at every frame.
+        self._fixed: dict[str, NodePose] = {}
+        for name, body, link in self.sources:
+            if link < 0 and world.info[body].kind in FIXED_KINDS:
+                self._fixed[name] = _node_pose(*world.bullet.getBasePositionAndOrientation(body))
+        self._moving = [source for source in self.sources if source[0] not in self._fixed]
 
     def __call__(self, world: World) -> None:
         if world.time + 1e-9 < self.next_time:
             return
         self.next_time += 1.0 / self.rate
         b = world.bullet
-        poses: dict[str, NodePose] = {}
-        for name, body, link in self.sources:
+        poses = dict(self._fixed)
+        for name, body, link in self._moving:
             if link < 0:
                 p, q = b.getBasePositionAndOrientation(body)
             else:

@@ -79,8 +79,10 @@ def _without_missing_meshes(urdf: Path, missing: set[str]) -> str:
             name = mesh.get("filename", "")
             if name in missing:
                 link.remove(part)
-            elif not name.startswith(("package://", "file://", "/")):
-                mesh.set("filename", str((urdf.parent / name).resolve()))
+            elif not name.startswith(("file://", "/")):  # relative or package://: absolute in the copy
+                found = next((c for c in _mesh_candidates(urdf, name) if c.exists()), None)
+                if found is not None:
+                    mesh.set("filename", str(found.resolve()))
     return ET.tostring(tree.getroot(), encoding="unicode")
 
 
@@ -90,8 +92,11 @@ def load_urdf(
     *,
     base_position: tuple[float, float, float] = (0.0, 0.0, 0.0),
     fixed_base: bool = True,
+    planar_base: bool = False,
+    inertia_from_file: bool = True,
 ) -> int:
-    """Load any URDF; warns (``MeshWarning``) for each missing mesh and loads the robot without it."""
+    """Load any URDF; warns (``MeshWarning``) for each missing mesh and loads the robot without it.
+    ``planar_base`` puts the robot on planar base joints (``real_robots.planar_base_urdf``)."""
     path = Path(urdf)
     if not path.is_file():
         raise RobotModelError(f"{path}: URDF file not found")
@@ -100,14 +105,22 @@ def load_urdf(
         warnings.warn(f"{path}: mesh {name} is missing; the link loads without it", MeshWarning, stacklevel=2)
     bullet.setAdditionalSearchPath(str(path.parent))
     target, temporary = str(path), None
-    if missing:
+    if missing or planar_base:
+        text = _without_missing_meshes(path, set(missing))
+        if planar_base:
+            from .real_robots import planar_base_urdf
+
+            text = planar_base_urdf(path, text)
         with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as copy:
-            copy.write(_without_missing_meshes(path, set(missing)))
+            copy.write(text)
         target = temporary = copy.name
     try:
         with native_stdout_to_stderr():
             body: int = bullet.loadURDF(
-                target, base_position, useFixedBase=fixed_base, flags=bullet.URDF_USE_INERTIA_FROM_FILE
+                target,
+                base_position,
+                useFixedBase=fixed_base,
+                flags=bullet.URDF_USE_INERTIA_FROM_FILE if inertia_from_file else 0,
             )
         return body
     except BulletError as exc:  # "Cannot load URDF file."
@@ -123,7 +136,9 @@ class Robot:
     def __init__(self, bullet: BulletClient, platform: Platform) -> None:
         self.bullet = bullet
         self.platform = platform
-        self.body = load_urdf(bullet, platform.urdf)
+        self.body = load_urdf(
+            bullet, platform.urdf, planar_base=platform.planar_base, inertia_from_file=platform.inertia_from_file
+        )
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}
         self.movable: list[int] = []
@@ -137,6 +152,17 @@ class Robot:
                 lo, hi = info[8], info[9]
                 self.limits[i] = (lo, hi) if hi > lo else (-math.pi, math.pi)
         self.base_link = self.link_index[platform.base_link]
+        if platform.min_link_mass > 0 or platform.min_link_inertia > 0:
+            # Links of 10 g with inertias of 1e-6 kg m^2 (Amigo's fingers) under position motors make a
+            # system too stiff for Bullet's solver at 1/120 s: the hand shakes beyond its joint limits.
+            for link in range(bullet.getNumJoints(self.body)):
+                mass, _, inertia = bullet.getDynamicsInfo(self.body, link)[:3]
+                bullet.changeDynamics(
+                    self.body,
+                    link,
+                    mass=max(mass, platform.min_link_mass),
+                    localInertiaDiagonal=[max(i, platform.min_link_inertia) for i in inertia],
+                )
         self.dof_column = {j: k for k, j in enumerate(self.movable)}
         for arm in platform.arms:
             self.set_joints(dict(zip(arm.joints, arm.park)), reset=True)
@@ -144,6 +170,13 @@ class Robot:
         if platform.tray:
             self.set_joints({platform.tray.joint: platform.tray.configurations["tray-down"]}, reset=True)
         self.set_joints(dict(platform.head_posture), reset=True)
+        # A joint whose zero lies outside its limits (Amigo's finger tips: -0.6 .. -0.2) starts at the
+        # nearer limit: a motor holding it beyond the limit would fight the limit and shake the hand.
+        for j in self.movable:
+            lo, hi = self.limits[j]
+            now = float(self.bullet.getJointState(self.body, j)[0])
+            if not lo <= now <= hi:
+                self.bullet.resetJointState(self.body, j, min(max(now, lo), hi))
         # Joints with no command hold still against gravity.
         for j in self.movable:
             self.bullet.setJointMotorControl2(
@@ -157,7 +190,9 @@ class Robot:
     # --- joints -------------------------------------------------------------------------------------
 
     def _effort(self, j: int) -> float:
-        return max(float(self.bullet.getJointInfo(self.body, j)[10]), 50.0)
+        info = self.bullet.getJointInfo(self.body, j)
+        given = self.platform.efforts.get(info[1].decode())
+        return given if given is not None else max(float(info[10]), self.platform.min_effort)
 
     def joint(self, name: str) -> int:
         try:
@@ -290,8 +325,15 @@ class Robot:
         return IkResult(tuple(float(v) for v in best_q[: len(chain)]), lift_value, *best_err, clash)
 
     def collisions(self, links: set[int], bodies: Iterable[int], margin: float = 0.005) -> int | None:
-        """The first of ``bodies`` that any of ``links`` touches (within ``margin``), or None."""
-        for body in bodies:
+        """The first of ``bodies`` (ascending) that any of ``links`` touches (within ``margin``), or None.
+        Only bodies whose broad-phase boxes overlap those of the links are measured."""
+        b = self.bullet
+        boxes = np.array([b.getAABB(self.body, link) for link in links], dtype=float)
+        if not len(boxes):
+            return None
+        lo, hi = boxes[:, 0].min(axis=0) - margin, boxes[:, 1].max(axis=0) + margin
+        close = {o for o, _ in (b.getOverlappingObjects(lo.tolist(), hi.tolist()) or ())}
+        for body in sorted(int(o) for o in close.intersection(bodies)):
             for c in self.bullet.getClosestPoints(self.body, body, margin):
                 if c[3] in links:
                     return body

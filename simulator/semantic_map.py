@@ -4,8 +4,10 @@ project's safe parser) into plain data the world builder uses.
 Objects are ``knowrob:SemanticMapPerception`` events (``objectActedOn`` the object, ``eventOccursAt`` a
 ``knowrob:RotationMatrix3D`` with ``m00`` .. ``m33``); the latest perception of an object wins, as
 KnowRob's ``current_object_pose`` has it. Sizes are ``widthOfObject`` (x), ``depthOfObject`` (y) and
-``heightOfObject`` (z), the convention of ``fixtures/README.md``. Properties are matched by local name so
-that the project's ``core:`` vocabulary and KnowRob's own files (the IAS kitchen) read alike.
+``heightOfObject`` (z) in maps written with the project's ``core:`` vocabulary, the convention of
+``fixtures/README.md``; in KnowRob's own maps (no ``core:`` terms) depth is along x and width along y,
+as KnowRob has it. Properties are matched by local name so that the project's ``core:`` vocabulary and
+KnowRob's own files (the IAS kitchen) read alike.
 """
 
 from __future__ import annotations
@@ -216,6 +218,7 @@ _NOT_OBJECTS = frozenset(
 def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> SemanticMap:
     """The semantic map in ``graph``; ``source`` names it in error messages."""
     t = _Triples(graph)
+    knowrob_axes = not _in_core_vocabulary(graph)
 
     # Latest SemanticMapPerception of each object wins.
     poses: dict[Node, Pose] = {}
@@ -244,6 +247,8 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
         if w is not None and d is not None and h is not None:
             where = f"{source}: size of {local_name(s)}"
             size = (_number(w, where), _number(d, where), _number(h, where))
+            if knowrob_axes:  # KnowRob's own maps: depth along x, width along y
+                size = (size[1], size[0], size[2])
         on = t.value(s, "on-Physical")
         if s not in poses and size is None:
             continue
@@ -305,6 +310,19 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
         start = symbol(t.values(s, "robotStartRegion")[0])
 
     return SemanticMap(source, objects, regions, frozenset(adjacency), tuple(passages), doors, symbolic, start)
+
+
+CORE_NAMESPACE = "http://roboearth-deliberation.org/kb/core.owl#"
+
+
+def _in_core_vocabulary(graph: rdflib.Graph) -> bool:
+    """Whether the map is written with the project's ``core:`` vocabulary (regions, passages, doors'
+    buttons), whose contract (fixtures/README.md) puts ``widthOfObject`` along x and ``depthOfObject``
+    along y. KnowRob's own maps (the IAS kitchen) follow KnowRob: depth along x, width along y, as their
+    geometry shows (cupboard fronts flush with the walls, walls along the room's edges)."""
+    return any(str(p).startswith(CORE_NAMESPACE) for p in graph.predicates()) or any(
+        str(o).startswith(CORE_NAMESPACE) for o in graph.objects(None, RDF.type)
+    )
 
 
 def _stamp(term: Node | None) -> float:

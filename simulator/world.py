@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -15,7 +15,7 @@ from .bullet import BulletClient, BulletError, direct_client
 from .errors import SemanticMapError
 from .geometry import FloatArray, Pose, Quaternion
 from .robot import Robot
-from .semantic_map import FLOOR_TYPES, IGNORED_TYPES, Door, MapObject, SemanticMap
+from .semantic_map import FLOOR_TYPES, IGNORED_TYPES, Door, MapObject, SemanticMap, Size
 
 TIME_STEP = 1.0 / 120.0  # s: coarse but stable for boxes, a can and position-controlled arms
 DOOR_SPEED = 0.5  # m/s, a sliding door's leaf
@@ -29,6 +29,20 @@ COLOURS: dict[str, Colour] = {
     "area": (0.75, 0.75, 0.7, 1.0),
 }
 FURNITURE_COLOUR: Colour = (0.7, 0.55, 0.4, 1.0)
+PART_COLOUR: Colour = (0.35, 0.35, 0.38, 1.0)
+FLOOR_COLOUR: Colour = (0.62, 0.62, 0.6, 1.0)
+FLOOR_MARGIN = 1.0  # m of floor beyond the outermost object of the map
+MIN_THICKNESS = 0.02  # m: what a zero-thickness board (a door front, a handle) is built with
+MIN_WALL_THICKNESS = 0.1  # m: the same for a wall (KnowRob maps draw walls as planes)
+
+
+def solid_size(obj: MapObject) -> Size:
+    """The size a body is built with: the map's, each dimension at least ``MIN_THICKNESS`` (a wall's,
+    ``MIN_WALL_THICKNESS``), so that thin walls and door fronts stay in the world. Floors keep theirs."""
+    _, size = obj.placed()
+    least = MIN_WALL_THICKNESS if any("wall" in t.lower() for t in obj.types) else MIN_THICKNESS
+    w, d, h = (max(abs(s), least) for s in size)
+    return w, d, h
 
 
 @dataclass
@@ -105,6 +119,10 @@ class World:
         self.robot: Robot | None = None
         self.gripper_links: set[int] = set()  # links whose touch presses a button
         self.observers: list[Callable[[World], None]] = []
+        self.of_kind: dict[str, list[int]] = {}
+        self._solid: dict[int, list[int]] = {}
+        self._button_boxes: dict[int, tuple[list[float], list[float]]] = {}  # buttons don't move
+        self._shapes: dict[tuple[float | bool, ...], tuple[int, int]] = {}
         self._build()
 
     # --- building -------------------------------------------------------------------------------------
@@ -112,12 +130,66 @@ class World:
     def _add(self, name: str, body: int, kind: str, types: tuple[str, ...] = ()) -> int:
         self.bodies[name] = body
         self.info[body] = BodyInfo(name, kind, tuple(types))
+        self.of_kind.setdefault(kind, []).append(body)
         return body
+
+    def register(self, name: str, body: int, kind: str, types: tuple[str, ...] = ()) -> int:
+        """Make a body created outside the builder part of the world (``kind`` as in :class:`BodyInfo`)."""
+        return self._add(name, body, kind, types)
+
+    def forget(self, body: int) -> None:
+        """Undo :meth:`register` (before the body is removed from PyBullet)."""
+        info = self.info.pop(body)
+        self.bodies.pop(info.name, None)
+        self.of_kind[info.kind].remove(body)
+
+    def kinds(self, *kinds: str) -> list[int]:
+        """The bodies of the given kinds, in the order they were built (ascending body id)."""
+        return sorted(b for k in kinds for b in self.of_kind.get(k, ()))
+
+    def aabb(self, body: int, links: Iterable[int] | None = None) -> tuple[FloatArray, FloatArray]:
+        """The axis-aligned box around ``body``'s links that have a collision shape (or around the given
+        links of it: -1 is the base)."""
+        b = self.bullet
+        chosen = list(links) if links is not None else self.solid_links(body)
+        boxes = np.array([b.getAABB(body, link) for link in chosen], dtype=float)
+        return boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
+
+    def solid_links(self, body: int) -> list[int]:
+        """The links of ``body`` (-1: its base) that have a collision shape; a planar base's x and y
+        slides have none, and their frames stay at the world origin and on the x axis."""
+        if body not in self._solid:
+            b = self.bullet
+            links = [link for link in range(-1, b.getNumJoints(body)) if b.getCollisionShapeData(body, link)]
+            self._solid[body] = links or [-1]
+        return self._solid[body]
+
+    def near(self, body: int, margin: float, kinds: Iterable[str], links: Iterable[int] | None = None) -> list[int]:
+        """The bodies of ``kinds`` whose broad-phase boxes come within ``margin`` of ``body`` (or of its
+        ``links``), ascending: a superset of those within ``margin``, found by PyBullet's own broad phase,
+        so the cost follows what is nearby, not how many bodies the world has."""
+        lo, hi = self.aabb(body, links)
+        return self.in_box(lo - margin, hi + margin, kinds, exclude=body)
+
+    def in_box(self, lo: FloatArray, hi: FloatArray, kinds: Iterable[str], *, exclude: int = -1) -> list[int]:
+        """The bodies of ``kinds`` whose broad-phase boxes overlap the box ``lo`` .. ``hi``, ascending."""
+        found = self.bullet.getOverlappingObjects(lo.tolist(), hi.tolist()) or ()
+        wanted = set(kinds)
+        info = self.info
+        return sorted({o for o, _ in found if o != exclude and o in info and info[o].kind in wanted})
 
     def _build(self) -> None:
         b = self.bullet
         plane = b.createCollisionShape(b.GEOM_PLANE)
-        floor = b.createMultiBody(0, plane)
+        (x0, y0), (x1, y1) = self._footprint()
+        # The floor: an endless plane to stand on, shown as a slab under everything the map places.
+        floor_look = b.createVisualShape(
+            b.GEOM_BOX,
+            halfExtents=[(x1 - x0) / 2, (y1 - y0) / 2, 0.002],
+            rgbaColor=FLOOR_COLOUR,
+            visualFramePosition=[0, 0, -0.004],
+        )
+        floor = b.createMultiBody(0, plane, floor_look, [(x0 + x1) / 2, (y0 + y1) / 2, 0.0])
         b.changeDynamics(floor, -1, lateralFriction=0.8)
         self._add("floor", floor, "floor")
         buttons = {d.button for d in self.map.doors.values() if d.button}
@@ -128,8 +200,7 @@ class World:
                 self._floor_patch(obj)
                 continue
             if obj.is_a(*IGNORED_TYPES):
-                continue
-            if any(s <= 0 for s in obj.size):
+                self._part(obj)
                 continue
             door_spec = self.map.doors.get(obj.name)
             if door_spec is not None and door_spec.button:
@@ -156,10 +227,38 @@ class World:
                 return COLOURS["wall"]
         return FURNITURE_COLOUR
 
+    def _footprint(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The x-y box around every object the map places (its corners, as rotated), plus a margin."""
+        corners = []
+        for obj in self.map.objects.values():
+            if obj.pose is None or obj.size is None:
+                continue
+            m = obj.pose.matrix()
+            w, d, _ = solid_size(obj)
+            for sx in (-0.5, 0.5):
+                for sy in (-0.5, 0.5):
+                    corners.append((m[:3, :3] @ np.array([sx * w, sy * d, 0.0]) + m[:3, 3])[:2])
+        if not corners:
+            return (-5.0, -5.0), (5.0, 5.0)
+        points = np.array(corners)
+        lo, hi = points.min(axis=0) - FLOOR_MARGIN, points.max(axis=0) + FLOOR_MARGIN
+        return (float(lo[0]), float(lo[1])), (float(hi[0]), float(hi[1]))
+
+    def _part(self, obj: MapObject) -> None:
+        """A handle, knob or hinge: shown where the map puts it, too small to be worth a collision body."""
+        pose, _ = obj.placed()
+        _, vis = self._box_shapes(obj, PART_COLOUR, collide=False)
+        body = self.bullet.createMultiBody(0, -1, vis, pose.position, pose.orientation)
+        self._add(obj.name, body, "part", obj.types)
+
     def _box_shapes(self, obj: MapObject, colour: Colour, collide: bool = True) -> tuple[int, int]:
-        half = [s / 2 for s in obj.placed()[1]]
+        half = [s / 2 for s in solid_size(obj)]
+        key = (*half, *colour, collide)
+        if key in self._shapes:  # boxes of one size and colour share their shapes: a world builds in O(kinds)
+            return self._shapes[key]
         col = self.bullet.createCollisionShape(self.bullet.GEOM_BOX, halfExtents=half) if collide else -1
         vis = self.bullet.createVisualShape(self.bullet.GEOM_BOX, halfExtents=half, rgbaColor=colour)
+        self._shapes[key] = (col, vis)
         return col, vis
 
     def _floor_patch(self, obj: MapObject) -> None:
@@ -174,12 +273,19 @@ class World:
     def _static(self, obj: MapObject, kind: str) -> None:
         pose, _ = obj.placed()
         col, vis = self._box_shapes(obj, self._colour(obj))
-        body = self.bullet.createMultiBody(0, col, vis, pose.position, pose.orientation)
+        # A fixed body as a plain rigid body (maximal coordinates), asleep: Bullet steps a world of many
+        # static multibodies ~7x slower (800 boxes: 0.72 ms a step against 0.1 ms), and an awake static
+        # body still has its box and island recomputed at every step (0.05 ms for 800); asleep it only
+        # waits in the broad phase for something that moves, and collides with it as before.
+        b = self.bullet
+        body = b.createMultiBody(0, col, vis, pose.position, pose.orientation, useMaximalCoordinates=True)
+        b.changeDynamics(body, -1, activationState=b.ACTIVATION_STATE_SLEEP)
         self._add(obj.name, body, kind, obj.types)
 
     def _dynamic(self, obj: MapObject) -> None:
         b = self.bullet
-        pose, (w, d, h) = obj.placed()
+        pose, _ = obj.placed()
+        w, d, h = solid_size(obj)
         colour = self._colour(obj)
         if abs(w - d) < 1e-6:  # round things: cans, cups, bottles
             col = b.createCollisionShape(b.GEOM_CYLINDER, radius=w / 2, height=h)
@@ -229,13 +335,19 @@ class World:
         if start is not None:
             x, y, _ = start.position
             robot.set_joints({"base_x_joint": x, "base_y_joint": y, "base_yaw_joint": start.yaw}, reset=True)
+        # The base rides on its planar joints, 2 cm above the floor: contacts between the
+        # robot and the floor plane are never wanted, and Bullet would work out a base-plane manifold
+        # at every step (a quarter of Amigo's physics time).
+        floor = self.bodies["floor"]
+        for link in range(-1, self.bullet.getNumJoints(robot.body)):
+            self.bullet.setCollisionFilterPair(robot.body, floor, link, -1, 0)
         self.gripper_links = set()
         for arm in robot.platform.arms:
             self.gripper_links |= robot.links_of(arm.gripper_links)
 
     def step(self, n: int = 1) -> None:
         b = self.bullet
-        movers = [i for i, info in self.info.items() if info.kind in ("robot", "dynamic")]
+        movers = self.kinds("robot", "dynamic")
         for _ in range(n):
             for door in self.doors.values():
                 door.update(b, self.time, self.dt, movers)
@@ -254,7 +366,16 @@ class World:
                 observer(self)
 
     def _touched(self, robot: Robot, button: int) -> bool:
+        lo, hi = self._button_boxes.get(button) or self._button_box(button)
+        if not any(o == robot.body for o, _ in self.bullet.getOverlappingObjects(lo, hi) or ()):
+            return False  # the broad phase: nothing of the robot near the button (5x cheaper than below)
         return any(c[3] in self.gripper_links for c in self.bullet.getClosestPoints(robot.body, button, 0.004))
+
+    def _button_box(self, button: int) -> tuple[list[float], list[float]]:
+        lo, hi = self.bullet.getAABB(button)
+        box = ([c - 0.01 for c in lo], [c + 0.01 for c in hi])
+        self._button_boxes[button] = box
+        return box
 
     def object_pose(self, name: str) -> Pose:
         (x, y, z), (qx, qy, qz, qw) = self.bullet.getBasePositionAndOrientation(self.bodies[name])

@@ -19,6 +19,7 @@ from .context import ExecutionContext, StepFailure
 APPROACH_DISTANCE = 0.15  # m: pre-grasp offset back along the approach direction
 APPROACH_RISE = 0.04  # m: and up, so that the hand comes in over nothing it could knock over
 RETREAT_DISTANCE = 0.10
+PARK_LIFT = 0.15  # m: how far the hand rises before a second try at parking
 GRIP_ABOVE_CENTRE = 0.2  # of the object's height
 
 
@@ -39,7 +40,63 @@ def shoulder_position(ctx: ExecutionContext, arm: ArmSpec) -> FloatArray:
     return np.array(ctx.bullet.getLinkState(ctx.robot.body, ctx.robot.joint(arm.joints[0]))[4])
 
 
+STEP_IN = (0.1, 0.2, 0.3)  # m: how far the base may move towards a target out of reach, within its region
+
+
+def _may_step_in(failure: StepFailure) -> bool:
+    """Whether moving the base within its region might help: the target out of reach, or reachable only
+    with the arm touching something."""
+    return "out of reach" in str(failure) or "only with the arm in contact" in str(failure)
+
+
 def plan_reach(
+    ctx: ExecutionContext,
+    arm: ArmSpec,
+    target: npt.ArrayLike,
+    *,
+    what: str,
+    ignore: Iterable[str] = (),
+    approach_yaw: float | None = None,
+) -> tuple[FloatArray, IkResult, IkResult]:
+    """:func:`plan_reach_here`; when the target is out of reach from where the base stands, the base
+    first steps towards it (``STEP_IN``, staying within its region's arrival tolerance, safety field on),
+    as a robot positions itself inside a "reachable space" rather than on its centre."""
+    try:
+        return plan_reach_here(ctx, arm, target, what=what, ignore=ignore, approach_yaw=approach_yaw)
+    except StepFailure as failure:
+        if not _may_step_in(failure) or ctx.region not in ctx.world.map.regions:
+            raise
+        first = failure
+    from .navigation import ARRIVAL_TOLERANCE, drive
+
+    centre = np.array(ctx.world.map.regions[ctx.region].pose.position[:2])
+    goal = np.asarray(target, dtype=float)[:2]
+    direction = goal - centre
+    direction /= max(float(np.linalg.norm(direction)), 1e-9)
+    x, y, yaw0 = ctx.robot.base_pose()
+    # The turn that puts the arm's shoulder between the base and the target (an arm mounted at the side
+    # reaches furthest sideways).
+    offset = shoulder_position(ctx, arm)[:2] - np.array([x, y])
+    local = math.atan2(offset[1], offset[0]) - yaw0 if float(np.linalg.norm(offset)) > 0.05 else 0.0
+    facing = math.atan2(direction[1], direction[0]) - local
+    turn = math.atan2(math.sin(facing - yaw0), math.cos(facing - yaw0))
+    for step in (0.0, *STEP_IN):
+        for fraction in (0.0, 0.5, 1.0) if step else (0.5, 1.0):
+            if step >= ARRIVAL_TOLERANCE:
+                continue
+            try:
+                drive(ctx, [centre + direction * step], yaw0 + fraction * turn, target=ctx.region)
+            except StepFailure:
+                continue  # the safety field stopped the base: not this way
+            try:
+                return plan_reach_here(ctx, arm, target, what=what, ignore=ignore, approach_yaw=approach_yaw)
+            except StepFailure as failure:
+                if not _may_step_in(failure):
+                    raise
+    raise first
+
+
+def plan_reach_here(
     ctx: ExecutionContext,
     arm: ArmSpec,
     target: npt.ArrayLike,
@@ -164,6 +221,16 @@ def park_arm(ctx: ExecutionContext, arm_symbol: str) -> None:
     targets = dict(zip(arm.joints, arm.park))
     if arm.lift_joint:
         targets[arm.lift_joint] = arm.lift_range[1]
+    if ctx.move_joints(targets, speed=1.2):
+        return
+    # Blocked on the way (the hand, or what it holds, caught on the furniture it reached over): lift the
+    # hand straight up, clear of the top, and try again from there.
+    p, r = ctx.tool_frame(arm)
+    up = ctx.robot.solve_ik(
+        arm, p + np.array([0.0, 0.0, PARK_LIFT]), r, use_lift=False, seed=ctx.robot.positions(arm.joints)
+    )
+    if up.ok(0.03, 0.2):
+        ctx.move_joints(joints_of(arm, up), speed=0.5, tolerance=0.05)  # best effort: the retry decides
     if not ctx.move_joints(targets, speed=1.2):
         raise StepFailure(f"{arm.symbol} could not reach its parking configuration (blocked)")
 

@@ -93,10 +93,12 @@ class ExecutionContext:
     # --- joint motion -------------------------------------------------------------------------------
 
     def move_joints(
-        self, targets: dict[str, float], *, speed: float = 1.0, tolerance: float = 0.02, settle: float = 1.0
+        self, targets: dict[str, float], *, speed: float = 1.0, tolerance: float | None = None, settle: float = 1.0
     ) -> bool:
         """Interpolate the joint targets at ``speed`` rad/s (m/s for prismatic), then give the joints up
         to ``settle`` simulated seconds to arrive; returns False if they did not get there (blocked)."""
+        if tolerance is None:
+            tolerance = self.platform.joint_tolerance
         names = list(targets)
         start = np.array(self.robot.positions(names))
         goal = np.array([targets[n] for n in names])
@@ -120,7 +122,7 @@ class ExecutionContext:
         return bool(np.max(np.abs(np.array(self.robot.positions(names)) - goal)) <= tolerance) if names else True
 
     def set_fingers(self, arm: ArmSpec, opening: float, *, wait: float = 0.4) -> None:
-        self.robot.set_joints({f: opening for f in arm.finger_joints}, max_velocity=0.2)
+        self.robot.set_joints({f: opening for f in arm.finger_joints}, max_velocity=self.platform.finger_speed)
         self.wait(wait)
 
     def tool_frame(self, arm: ArmSpec) -> tuple[FloatArray, FloatArray]:

@@ -66,9 +66,12 @@ def attach(ctx: ExecutionContext, arm: ArmSpec, obj: str) -> None:
     rel_p, rel_o = b.multiplyTransforms(inv_p, inv_o, obj_pos, obj_orn)
     for link in [-1] + list(range(b.getNumJoints(ctx.robot.body))):
         b.setCollisionFilterPair(ctx.robot.body, body, link, -1, 0)
-    # The constraint frames are relative to the link's centre of mass; the grasp point has no offset.
+    # The constraint frames are relative to the link's centre of mass (state[0], state[1]), which a real
+    # URDF's grasp link may have away from its frame (the project's models' have it at the frame).
+    com_p, com_o = b.invertTransform(state[0], state[1])
+    pivot, frame = b.multiplyTransforms(com_p, com_o, obj_pos, obj_orn)
     constraint = b.createConstraint(
-        ctx.robot.body, tool, body, -1, b.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0], rel_o, [0, 0, 0, 1]
+        ctx.robot.body, tool, body, -1, b.JOINT_FIXED, [0, 0, 0], pivot, [0, 0, 0], frame, [0, 0, 0, 1]
     )
     b.changeConstraint(constraint, maxForce=500)
     ctx.holding[arm.symbol] = Holding(obj, constraint, (rel_p, rel_o), drop=float(state[4][2] - obj_pos[2]))

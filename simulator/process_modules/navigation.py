@@ -68,8 +68,11 @@ def move_to(ctx: ExecutionContext, robot: str, source: str, target: str) -> None
     ctx.region = target
 
 
+OBSTACLE_KINDS = ("static", "door", "button")
+
+
 def obstacles(ctx: ExecutionContext) -> list[int]:
-    return [b for b, info in ctx.world.info.items() if info.kind in ("static", "door", "button")]
+    return ctx.world.kinds(*OBSTACLE_KINDS)
 
 
 def drive(ctx: ExecutionContext, points: list[FloatArray], yaw_goal: float, *, target: str) -> None:
@@ -87,8 +90,8 @@ def drive(ctx: ExecutionContext, points: list[FloatArray], yaw_goal: float, *, t
     t_lin = _trapezoid_time(length, v, a)
     t_yaw = _trapezoid_time(abs(dyaw), p.max_yaw_rate, p.max_yaw_rate)
     duration = max(t_lin, t_yaw, ctx.world.dt)
-    bodies = obstacles(ctx)
     last: dict[int, float] = {}
+    reach = _reach(ctx)
     t = 0.0
     dt = ctx.world.dt
     check_every = 3
@@ -104,7 +107,7 @@ def drive(ctx: ExecutionContext, points: list[FloatArray], yaw_goal: float, *, t
         ctx.world.step()
         k += 1
         if k % check_every == 0:
-            _safety(ctx, bodies, last, target, s, length)
+            _safety(ctx, reach, last, target, s, length)
             ctx.check_wall_deadline()
     ctx.wait(0.3)
     x, y, _ = robot.base_pose()
@@ -113,12 +116,40 @@ def drive(ctx: ExecutionContext, points: list[FloatArray], yaw_goal: float, *, t
         raise StepFailure(f"{p.robot_symbol} stopped {math.dist((x, y), goal):.2f} m short of {target}")
 
 
+def _reach(ctx: ExecutionContext) -> tuple[float, float, float]:
+    """How far the robot, as it stands, extends from the centre of its base link's box: horizontally
+    (in any direction, so that turning stays inside), down and up; with a margin for arms that sway."""
+    world, robot = ctx.world, ctx.robot
+    lo, hi = world.aabb(robot.body)
+    blo, bhi = world.aabb(robot.body, [robot.base_link])
+    centre = (blo + bhi) / 2
+    corners = [(x, y) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
+    radius = max(math.dist(c, centre[:2]) for c in corners) + 0.05
+    return radius, float(centre[2] - lo[2]) + 0.05, float(hi[2] - centre[2]) + 0.05
+
+
 def _safety(
-    ctx: ExecutionContext, bodies: list[int], last: dict[int, float], target: str, s: float, length: float
+    ctx: ExecutionContext,
+    reach: tuple[float, float, float],
+    last: dict[int, float],
+    target: str,
+    s: float,
+    length: float,
 ) -> None:
     """Stop with a failure when the robot closes in on a static body (``last``: the distances of the
-    previous look, per body within the safety distance)."""
-    for body in bodies:
+    previous look, per body within the safety distance). Only the bodies the broad phase finds within
+    ``reach`` (``_reach``) of the base are measured, so a look costs the same in a world of ten bodies or
+    of a thousand."""
+    world, robot = ctx.world, ctx.robot
+    blo, bhi = world.aabb(robot.body, [robot.base_link])
+    centre = (blo + bhi) / 2
+    radius, below, above = reach
+    lo = centre - np.array([radius, radius, below]) - SAFETY_DISTANCE
+    hi = centre + np.array([radius, radius, above]) + SAFETY_DISTANCE
+    nearby = world.in_box(lo, hi, OBSTACLE_KINDS, exclude=robot.body)
+    for body in set(last) - set(nearby):
+        del last[body]
+    for body in nearby:
         pts = ctx.bullet.getClosestPoints(ctx.robot.body, body, SAFETY_DISTANCE)
         if not pts:
             last.pop(body, None)

@@ -11,7 +11,7 @@ from simulator.errors import SemanticMapError
 from simulator.platforms import AMIGO
 from simulator.robot import Robot
 from simulator.semantic_map import read_semantic_map
-from simulator.world import BodyInfo, World
+from simulator.world import World
 
 
 @pytest.fixture
@@ -154,12 +154,60 @@ def test_a_closing_door_waits_for_what_stands_in_the_doorway(paper_map):
         box = b.createMultiBody(
             5.0, b.createCollisionShape(b.GEOM_BOX, halfExtents=[0.2, 0.2, 0.2]), -1, [6.5, 4.0, 0.2]
         )
-        world.info[box] = BodyInfo("crate", "dynamic")
+        world.register("crate", box, "dynamic")
         world.step(int(50.0 / world.dt))
         assert door.state == "moving" and 0.0 < door.opening < 1.0
+        world.forget(box)
         b.removeBody(box)
-        del world.info[box]
         world.step(int(4.0 / world.dt))
         assert door.state == "closed"
+    finally:
+        world.close()
+
+
+def test_ias_kitchen_builds_every_object_with_a_pose_and_a_size_on_a_floor(corpus):
+    from simulator.world import MIN_THICKNESS, MIN_WALL_THICKNESS
+
+    m = read_semantic_map(corpus / "owl" / "knowrob_knowrob__ias_semantic_map_owl_ias_semantic_map.owl")
+    placed = {o.name for o in m.objects.values() if o.pose is not None and o.size is not None}
+    assert len(placed) == 74  # of the map's 89 objects; the others have no pose or no size
+    world = World(m)
+    try:
+        b = world.bullet
+        assert placed <= set(world.bodies), sorted(placed - set(world.bodies))
+        # The four room walls are planes in the map (depth 0): built with a wall's thickness.
+        walls = [n for n in placed if "WallOfAConstruction" in m.objects[n].types]
+        assert len(walls) == 4 and all(min(m.objects[n].size) == 0 for n in walls)
+        for name in walls:
+            lo, hi = b.getAABB(world.bodies[name])
+            assert min(h - lo_ for lo_, h in zip(lo, hi)) >= MIN_WALL_THICKNESS - 1e-6
+            assert world.info[world.bodies[name]].kind == "static"  # it collides
+        # KnowRob's axes (depth along x, width along y): the walls close the room, the furniture stands
+        # inside it (with width along x the wall-hung cupboards would stick 10 cm through the wall).
+        boxes = [b.getAABB(world.bodies[n]) for n in walls]
+        x0, y0 = min(lo[0] for lo, _ in boxes), min(lo[1] for lo, _ in boxes)
+        x1, y1 = max(hi[0] for _, hi in boxes), max(hi[1] for _, hi in boxes)
+        assert x1 - x0 == pytest.approx(7.42, abs=0.05) and y1 - y0 == pytest.approx(4.99, abs=0.05)
+        for name in placed - set(walls):
+            lo, hi = b.getAABB(world.bodies[name])
+            assert x0 - 0.01 <= lo[0] and hi[0] <= x1 + 0.01 and y0 - 0.01 <= lo[1] and hi[1] <= y1 + 0.01, name
+        # Door fronts (zero depth) are there and solid, handles and knobs are there to see.
+        fronts = [n for n in placed if m.objects[n].types == ("Door",)]
+        assert len(fronts) == 22
+        for name in fronts:
+            lo, hi = b.getAABB(world.bodies[name])
+            assert min(h - lo_ for lo_, h in zip(lo, hi)) >= MIN_THICKNESS - 1e-6
+        assert {world.info[world.bodies[n]].kind for n in placed if m.objects[n].is_a("Handle", "ControlKnob")} == {
+            "part"
+        }
+        # The floor slab lies under every body the map placed.
+        floor = world.bodies["floor"]
+        ((_, _, _, (fw, fd, _), _, local, _, _),) = b.getVisualShapeData(floor)
+        (fx, fy, _), _ = b.getBasePositionAndOrientation(floor)
+        assert local[2] < 0
+        for name in placed:
+            lo, hi = b.getAABB(world.bodies[name])
+            assert fx - fw / 2 <= lo[0] and hi[0] <= fx + fw / 2 and fy - fd / 2 <= lo[1] and hi[1] <= fy + fd / 2
+        world.step(10)
     finally:
         world.close()

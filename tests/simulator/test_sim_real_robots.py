@@ -1,0 +1,114 @@
+"""The real corpus URDFs as robots of the executor (``--robot PATH.urdf``): their own arm chains, finger
+joints, grasp links and tray, a planar base added above their root, the project SRDL's part names
+accepted as aliases, and the report saying which model ran. Bad robot input is refused before anything
+is simulated."""
+
+from __future__ import annotations
+
+import warnings
+
+import pytest
+
+from simulator.cli import EXIT_BAD_INPUT, main
+from simulator.errors import RobotModelError, UnknownSymbolError
+from simulator.execution import run_plan
+from simulator.real_robots import BASE_JOINTS, platform_from_urdf
+from simulator.robot import MeshWarning
+
+NO_ARM = """<robot name="cart">
+  <link name="base"><collision><geometry><box size="0.5 0.5 0.2"/></geometry></collision></link>
+  <link name="wheel"/>
+  <joint name="wheel_joint" type="continuous"><parent link="base"/><child link="wheel"/></joint>
+</robot>
+"""
+
+
+@pytest.fixture(scope="session")
+def real(corpus):
+    return {
+        "amigo": corpus / "robots" / "amigo" / "amigo.urdf",
+        "cob3-4": corpus / "robots" / "cob3-4" / "cob3-4.urdf",
+    }
+
+
+def test_the_real_amigo_is_its_own_two_arms_fingers_and_grasp_points(real):
+    p = platform_from_urdf(real["amigo"])
+    assert p.planar_base and p.robot_symbol == "amigo-robot1"
+    assert {a.symbol for a in p.arms} == {"amigo-arm-left", "amigo-arm-right"}
+    left = p.arm("amigo-arm-left")
+    assert left.joints[0] == "shoulder_yaw_joint_left" and len(left.joints) == 7
+    assert left.tool_link == "grippoint_left"
+    assert left.finger_joints == ("finger1_joint_left", "finger2_joint_left")
+    assert left.lift_joint == "torso_joint" and left.lift_range == (0.09, 0.4)
+    assert "amigo.urdf" in p.model_description and p.tray is None
+
+
+def test_the_real_care_o_bot_is_its_arm_hand_and_tray_with_the_project_names_as_aliases(real):
+    p = platform_from_urdf(real["cob3-4"])
+    (arm,) = p.arms
+    assert arm.symbol == "cob3-4-arm" and arm.joints == tuple(f"arm_{i}_joint" for i in range(1, 8))
+    assert arm.tool_link == "sdh_grasp_link" and "sdh_thumb_2_joint" in arm.finger_joints
+    assert p.tray is not None and p.tray.joint == "tray_joint" and p.tray.symbol == "cob3-4-tray"
+    assert p.aliases == {"cobarm": "cob3-4-arm", "cobtray": "cob3-4-tray"}
+
+
+@pytest.mark.parametrize("robot", ["amigo", "cob3-4"])
+def test_a_real_robot_drives_on_its_added_planar_base_and_the_report_names_its_model(real, paper_world, robot):
+    report = run_plan(
+        paper_world,
+        real[robot],
+        [("!move-to", f"{robot}-robot1", "start-region", "cabinet1-reachable-space")],
+        record=False,
+        goal=("coke1", "cabinet1-top"),
+    )
+    assert report.steps[0].outcome == "done", report.steps[0].reason
+    assert report.to_dict()["model"] == f"{robot} from {real[robot].name} (its own links and meshes)"
+
+
+def test_the_real_amigo_loads_with_its_meshes_on_planar_base_joints(real):
+    """Its three kinect meshes are commented out in the URDF, so nothing is missing (a missing mesh warns
+    and the robot loads without it: test_sim_urdf2srdl)."""
+    from simulator.bullet import direct_client
+    from simulator.robot import load_urdf
+
+    bullet = direct_client()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", MeshWarning)
+            body = load_urdf(bullet, real["amigo"], planar_base=True)
+        meshes = [v for v in bullet.getVisualShapeData(body) if v[2] == bullet.GEOM_MESH]
+        assert len(meshes) >= 10 and all(b"amigo_description/media/meshes" in v[4] for v in meshes)
+        names = {bullet.getJointInfo(body, j)[1].decode() for j in range(bullet.getNumJoints(body))}
+        assert set(BASE_JOINTS) <= names
+    finally:
+        bullet.disconnect()
+
+
+def test_a_urdf_without_an_arm_is_refused_with_exit_3(tmp_path, paper_world, capsys):
+    urdf = tmp_path / "cart.urdf"
+    urdf.write_text(NO_ARM)
+    with pytest.raises(RobotModelError, match="cart has no arm"):
+        platform_from_urdf(urdf)
+    plan = tmp_path / "plan.shop"
+    plan.write_text("((!move-to cart-robot1 start-region cabinet1-reachable-space) 1.0)")
+    code = main(["run", "--environment", str(paper_world), "--robot", str(urdf), "--plan", str(plan)])
+    _, err = capsys.readouterr()
+    assert code == EXIT_BAD_INPUT and "cart has no arm" in err
+
+
+def test_a_plan_naming_a_part_the_real_robot_lacks_is_refused(real, paper_world):
+    with pytest.raises(UnknownSymbolError, match="'amigo-arm-left' is not an arm of cob3-4"):
+        run_plan(paper_world, real["cob3-4"], [("!park-arm", "amigo-arm-left")], record=False)
+
+
+def test_the_real_amigo_executes_its_paper_plan_to_success(real, paper_world):
+    """Meshes, its own 7-joint arm chains for IK, its revolute fingers, its torso, the planar base: the
+    whole two-arm plan, the drink ending on the bed. (The real Care-O-bot does not get there yet: its
+    forearm lies on the cabinet top in every IK solution for the drink.)"""
+    from simulator.plan_input import read_plan
+    from tests.simulator.conftest import DATA
+
+    report = run_plan(paper_world, real["amigo"], read_plan(DATA / "amigo-paper-plan.json"), record=False)
+    assert report.success, [s.to_dict() for s in report.steps if s.outcome != "done"]
+    assert report.model.startswith("amigo from amigo.urdf")
+    assert report.checks["drink_at_drop_off"]["ok"] and "press-button" in " ".join(s.step[0] for s in report.steps)
