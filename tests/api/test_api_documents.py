@@ -323,7 +323,7 @@ def test_an_upload_over_the_triple_limit_is_a_400_naming_the_limit(robot_client,
     as_file = robot_client.post(
         "/api/documents/create/", {"slug": "tiago", "title": "TIAGo", "file": upload}, format="multipart"
     )
-    assert as_file.status_code == 400 and "the limit is 10 triples" in as_file.json()["detail"]
+    assert as_file.status_code == 400 and "more than 10 triples, the limit (KB_MAX_TRIPLES)" in as_file.json()["detail"]
 
 
 def test_a_source_over_the_size_limit_is_a_400_naming_the_limit(robot_client, settings):
