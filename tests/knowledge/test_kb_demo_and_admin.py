@@ -16,19 +16,32 @@ from roboearth_web.knowledge.models import (
 pytestmark = pytest.mark.django_db
 
 
-def test_load_demo_twice(monkeypatch):
-    monkeypatch.delenv("ROBOEARTH_SHARED", raising=False)
+def test_load_demo_twice_loads_corpus_and_fixtures_once(monkeypatch, tmp_path, corpus_dir):
+    """load_demo is idempotent. The whole corpus import is pinned by test_kb_corpus_import.py; here a
+    three-file corpus (one of them malformed upstream) stands in for it, through the documented override."""
+    owl = tmp_path / "corpus" / "owl"
+    owl.mkdir(parents=True)
+    for name in (
+        "knowrob_knowrob__mod_srdl_owl_PR2.owl",
+        "knowrob_knowrob__mod_srdl_owl_srdl2-cap.owl",
+        "flavoi_roboearth__re_ontology_owl_cabinet_model.owl",
+    ):
+        (owl / name).write_bytes((corpus_dir / "owl" / name).read_bytes())
+    monkeypatch.setenv("ROBOEARTH_SHARED", str(tmp_path))
     monkeypatch.setenv("DEMO_PASSWORD", "demo-pass-123")
     out = io.StringIO()
     call_command("load_demo", stdout=out)
     demo = get_user_model().objects.get(username="demo")
     assert demo.check_password("demo-pass-123")
-    assert Document.objects.filter(owner=demo).count() >= 18
+    slugs = set(Document.objects.filter(owner=demo).values_list("slug", flat=True))
+    assert {"knowrob_knowrob__mod_srdl_owl_pr2", "knowrob_knowrob__mod_srdl_owl_srdl2-cap"} <= slugs
+    assert {"amigo", "cob3-4", "transport-drink", "paper-world"} <= slugs  # the paper's fixtures
     assert Document.objects.get(slug="knowrob_knowrob__mod_srdl_owl_pr2").kind == "robot"
+    summary = out.getvalue().strip().splitlines()[-1]
+    assert summary.startswith("imported ") and ", rejected 1 (the corpus has malformed files" in summary
     revisions = Revision.objects.count()
     call_command("load_demo", stdout=io.StringIO())
     assert Revision.objects.count() == revisions
-    assert "rejected" in out.getvalue()
 
 
 def test_load_demo_with_a_wrong_corpus_override_names_the_folder(monkeypatch, tmp_path):
