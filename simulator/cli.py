@@ -115,7 +115,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_urdf2srdl(args: argparse.Namespace) -> int:
     from .kinematic_chains import robot_structure
     from .robot import missing_meshes
-    from .srdl import SrdlNames, srdl_text, urdf_to_srdl
+    from .srdl import Software, SrdlNames, srdl_text, urdf_to_srdl
     from .urdf_model import read_urdf
 
     output = None if args.output == "-" else _writable(args.output, "SRDL description")
@@ -124,7 +124,8 @@ def cmd_urdf2srdl(args: argparse.Namespace) -> int:
         sys.stderr.write(f"warning: {args.urdf}: mesh {mesh} is missing (the SRDL does not need it)\n")
     structure = robot_structure(model, args.groups)
     names = SrdlNames.for_robot(args.name or model.name, args.namespace)
-    text = srdl_text(urdf_to_srdl(model, structure, names))
+    software = Software(object_recognition=args.object_recognition)
+    text = srdl_text(urdf_to_srdl(model, structure, names, software))
     if output is None:
         sys.stdout.write(text)
     else:
@@ -162,6 +163,11 @@ def build_parser() -> ArgumentParser:
     conv.add_argument("-o", "--output", required=True, help="output .owl file, or - for stdout")
     conv.add_argument("--name", help="robot name for the IRIs (default: the URDF's robot name)")
     conv.add_argument("--namespace", help="ontology namespace (default http://roboearth-deliberation.org/kb/NAME.owl#)")
+    conv.add_argument(
+        "--object-recognition",
+        action="store_true",
+        help="the robot runs object recognition (an SRDL component a URDF cannot show)",
+    )
     conv.set_defaults(func=cmd_urdf2srdl)
     return parser
 

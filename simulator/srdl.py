@@ -14,6 +14,8 @@ from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, Namespace, URIRef
 from rdflib.collection import Collection
 from rdflib.term import Node
 
+from planner.owl.names import local_name
+
 from .kinematic_chains import RobotStructure
 from .urdf_model import UrdfModel
 
@@ -59,7 +61,24 @@ def capabilities(structure: RobotStructure) -> list[str]:
     return caps
 
 
-def urdf_to_srdl(model: UrdfModel, structure: RobotStructure, names: SrdlNames | None = None) -> Graph:
+@dataclass(frozen=True)
+class Software:
+    """The software components a robot runs, which its URDF cannot show but real SRDL lists (KnowRob's
+    PR2.owl and amigo.owl): a motion controller per arm, navigation and localization on a mobile base,
+    and object recognition when the robot has it (``urdf2srdl --object-recognition``). KnowRob's
+    capability rules (``cap_available_on_robot``) find capabilities through these components."""
+
+    arm_controllers: bool = True
+    base_navigation: bool = True
+    object_recognition: bool = False
+
+
+def urdf_to_srdl(
+    model: UrdfModel,
+    structure: RobotStructure,
+    names: SrdlNames | None = None,
+    software: Software | None = None,
+) -> Graph:
     names = names or SrdlNames.for_robot(model.name)
     ns = Namespace(names.namespace)
     slug = _slug(model.name)
@@ -174,6 +193,22 @@ def urdf_to_srdl(model: UrdfModel, structure: RobotStructure, names: SrdlNames |
         g.add((t, COMP.baseLinkOfComposition, link_iri(tray.parent_link)))
         g.add((t, COMP.endLinkOfComposition, link_iri(tray.link)))
         g.add((robot, COMP.subComponent, t))
+    software = software or Software()
+    parts: list[tuple[str, URIRef]] = []
+    if software.arm_controllers:
+        for arm_iri in list(g.subjects(RDF.type, COMP.ArmComponent)):
+            parts.append((f"{local_name(arm_iri)}-controller", COMP.ArmMotionController))
+    if software.base_navigation and structure.mobile_base:
+        parts += [(f"{slug}-navigation-component", COMP.NavigationComponent)]
+        parts += [(f"{slug}-localization-component", COMP.LocalizationComponent)]
+    if software.object_recognition:
+        parts += [(f"{slug}-object-recognition-model", KNOWROB.ObjectRecognitionModel)]
+        parts += [(f"{slug}-object-recognition-component", COMP.ObjectRecognitionComponent)]
+    for name, cls in parts:
+        part = ns[name]
+        g.add((part, RDF.type, OWL.NamedIndividual))
+        g.add((part, RDF.type, cls))
+        g.add((robot, COMP.subComponent, part))
     return g
 
 

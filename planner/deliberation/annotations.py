@@ -20,7 +20,7 @@ from rdflib import Literal, URIRef
 from rdflib.namespace import RDF
 from rdflib.term import Node
 
-from planner.owl.names import symbol
+from planner.owl.names import local_name, symbol
 from planner.shop.model import EMPTY_TASKS, Atom, Axiom, Branch, Domain, Method, Operator, TaskAtom, TaskList
 from planner.shop.terms import Term, Var
 
@@ -187,6 +187,12 @@ class AnnotationReader:
             v = self.term(var, str(node))
             if not isinstance(v, Var):
                 raise AnnotationError(f"{node}: variable mapping {m} maps to {var}, which is not a plan:Variable")
+            if v not in method.head[1:]:
+                shown = "(" + " ".join(str(a) for a in method.head) + ")"
+                raise AnnotationError(
+                    f"{node}: variable mapping {local_name(m)} binds {v.name} (from {local_name(prop)}), which is "
+                    f"not in the method's head {shown}; map {local_name(prop)} to one of the head's variables"
+                )
             mappings.append((str(prop), v.name))
         concepts = tuple(sorted(str(c) for c in g.objects(node, PLAN.decomposes)))
         return MethodLink(str(node), method.head, concepts, tuple(mappings), specific)

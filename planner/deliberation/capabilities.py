@@ -1,22 +1,30 @@
-"""Capability matching, as KnowRob's ``action_feasible_on_robot`` (srdl2.pl) does it.
+"""Capability matching ported from KnowRob's ``mod_srdl/prolog/srdl2.pl`` (knowrob/knowrob), predicate
+by predicate; each function names the predicate it mirrors.
 
-Required: the ``dependsOnCapability some C`` and ``dependsOnComponent some K`` restrictions of the
-action, of its superclasses and of its sub-actions (transitively, through ``subAction some X``), and
-the capabilities and components those capabilities depend on.
+What KnowRob does, and therefore what this module does:
 
-Available, a capability C is when
-1. the robot individual asserts ``hasCapability x`` with x an instance of a subclass of C, or
-2. a class of the robot has ``hasCapability some C'`` (directly, inside an ``intersectionOf``, or
-   inherited) with C' a subclass of C (never scaling up to ``srdl2-cap:Capability`` itself), or
-3. C depends on components and capabilities, and all of them are available. (KnowRob also counts a
-   capability with no dependencies as available; that would grant any robot any undescribed
-   capability, so here a capability needs at least one dependency for this rule.)
+- ``required_cap_for_action``: the ``dependsOnCapability`` values of the action's restrictions (its own
+  and its superclasses', KnowRob's ``class_properties``) and of every sub-action reached through
+  ``knowrob:subAction`` restrictions, recursively. A required capability's own ``dependsOnCapability``
+  values are *not* required: they only matter when the capability is not asserted (rule 3 below).
+- ``required_comp_for_action``: the ``dependsOnComponent`` values of the action and its sub-actions,
+  and those of every required capability (one level, with inheritance).
+- ``cap_available_on_robot``: a capability C is available when (1) the robot, an instance of
+  ``knowrob:Robot``, has a ``hasCapability`` value that is C or a subclass of C; or (2) a class of the
+  robot that is a subclass of ``knowrob:Robot`` has a ``hasCapability some C'`` restriction (own or
+  inherited) with C' a subclass of C, C below ``srdl2-cap:Capability`` and not ``Capability`` itself;
+  or (3) C is below ``Capability`` (not itself) and every component it depends on is available and every
+  capability it depends on is available (recursively). Rule 3 is vacuously true for a capability with no
+  dependencies at all: KnowRob grants such a capability to every robot, and so does this port.
+- ``comp_type_available``: the robot has a ``sub_component`` that is an instance of the type.
+- ``sub_component``: KnowRob's ``owl_has(Super, subComponent, Sub)``: one ``subComponent`` step, or a
+  chain of the transitive ``successorInKinematicChain`` and its sub-properties (``succeedingLink``,
+  ``succeedingJoint``, ``endLinkOfComposition``); ``subComponent`` itself is not transitive.
+- ``action_feasible_on_robot``: no missing capability and no missing component.
 
-A component type K is available when one of the robot's components (``subComponent``, the link and
-joint tree, and the compositions built on it) is an instance of K.
-
-Rules 1 and 2 are exactly what an OWL-RL closure entails (see knowledge.py); the tests compare them
-with owlrl on a small case.
+Where KnowRob would loop (a cycle of ``dependsOnCapability`` or ``subAction``), this port stops: a
+capability whose availability depends on itself is not available through rule 3, and a sub-action met
+twice is read once.
 """
 
 from __future__ import annotations
@@ -24,8 +32,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from rdflib import BNode, URIRef
-from rdflib.namespace import OWL
+from rdflib import URIRef
+from rdflib.namespace import OWL, RDF, RDFS
 from rdflib.term import Node
 
 from planner.owl.names import local_name
@@ -34,7 +42,7 @@ from .knowledge import Knowledge
 from .namespaces import KNOWROB, SRDL_CAP, SRDL_COMP
 
 SUB_ACTION = KNOWROB.subAction
-COMPONENT_LINKS = (SRDL_COMP.subComponent, SRDL_COMP.succeedingLink, SRDL_COMP.succeedingJoint, SRDL_COMP.hasComponent)
+_KINEMATIC_CHAIN = SRDL_COMP.successorInKinematicChain
 
 
 @dataclass(frozen=True)
@@ -45,6 +53,7 @@ class CapabilityReport:
     required_components: tuple[str, ...]
     missing_capabilities: tuple[str, ...]
     missing_components: tuple[str, ...]
+    note: str = ""  # why nothing of the robot was recognised, when that is the case (see vocabulary_problem)
 
     @property
     def executable(self) -> bool:
@@ -63,15 +72,22 @@ class CapabilityReport:
             "required_components": list(self.required_components),
             "missing_capabilities": list(self.missing_capabilities),
             "missing_components": list(self.missing_components),
+            "note": self.note,
         }
 
     def explain(self) -> str:
         if self.executable:
             return f"{local_name(self.robot)} can execute {local_name(self.action)}"
-        names = ", ".join(local_name(m) for m in self.missing)
-        return (
-            f"{local_name(self.robot)} cannot execute {local_name(self.action)}: it lacks {names} "
-            f"(required by the recipe or its sub-actions; add them to the robot's SRDL if it has them)"
+        parts = []
+        if self.missing_capabilities:
+            parts.append("the capabilities " + ", ".join(local_name(m) for m in self.missing_capabilities))
+        if self.missing_components:
+            parts.append("components of type " + ", ".join(local_name(m) for m in self.missing_components))
+        return (self.note + "; " if self.note else "") + (
+            f"{local_name(self.robot)} cannot execute {local_name(self.action)}: it lacks {' and '.join(parts)} "
+            f"(required by the recipe, its sub-actions or their capabilities, as KnowRob's srdl2 reads them; "
+            f"a capability is available when the robot's SRDL asserts it with srdl2-cap:hasCapability or "
+            f"when the components it depends on are srdl2-comp:subComponent of the robot)"
         )
 
 
@@ -83,123 +99,217 @@ def named_members(kb: Knowledge, cls: Node) -> list[Node]:
     return [m for m in kb.rdf_list(lst) if isinstance(m, URIRef)] if lst is not None else []
 
 
+def sub_properties(kb: Knowledge, prop: Node) -> frozenset[Node]:
+    """``rdfs_subproperty_of(Sub, Prop)``: ``prop`` and every property below it."""
+    seen = {prop}
+    stack = [prop]
+    while stack:
+        for s in kb.graph.subjects(RDFS.subPropertyOf, stack.pop()):
+            if s not in seen:
+                seen.add(s)
+                stack.append(s)
+    return frozenset(seen)
+
+
+def class_properties(kb: Knowledge, cls: Node, prop: Node) -> list[Node]:
+    """KnowRob's ``class_properties(Class, Prop, Val)`` (knowrob_owl.pl): the values of the
+    ``someValuesFrom`` and ``hasValue`` restrictions on ``prop`` or a sub-property of it that ``cls`` or
+    one of its superclasses (through ``subClassOf``, ``equivalentClass`` and intersections) is below."""
+    props = sub_properties(kb, prop)
+    out: list[Node] = []
+    for r in kb.restrictions(cls):
+        if r.on_property in props and r.kind in ("some", "value") and r.filler not in out:
+            out.append(r.filler)
+    return out
+
+
 def sub_actions(kb: Knowledge, action: Node) -> list[Node]:
+    """The named classes of the action's ``subAction some X`` restrictions (the recipe's steps)."""
     out: list[Node] = []
     for r in kb.restrictions(action, SUB_ACTION, "some"):
         out += named_members(kb, r.filler)
     return out
 
 
-def _fillers(kb: Knowledge, cls: Node, prop: URIRef) -> list[Node]:
-    return [r.filler for r in kb.restrictions(cls, prop, "some") if isinstance(r.filler, URIRef)]
-
-
-def required(kb: Knowledge, action: Node) -> tuple[set[Node], set[Node]]:
-    """(capabilities, component types) the action and all its sub-actions depend on."""
-    caps: set[Node] = set()
-    comps: set[Node] = set()
-    seen: set[Node] = set()
-    stack = [action]
+def plan_subevents_recursive(kb: Knowledge, plan: Node) -> list[Node]:
+    """srdl2.pl's ``plan_subevents_recursive(Plan, SubAction)``: every ``subAction`` value of the plan,
+    and theirs, recursively (each read once)."""
+    out: list[Node] = []
+    seen = {plan}
+    stack = [plan]
     while stack:
-        a = stack.pop()
-        if a in seen:
-            continue
-        seen.add(a)
-        caps.update(_fillers(kb, a, SRDL_CAP.dependsOnCapability))
-        comps.update(_fillers(kb, a, SRDL_COMP.dependsOnComponent))
-        stack.extend(sub_actions(kb, a))
-    # capabilities required by required capabilities (KnowRob: one level; transitively is the same
-    # answer whenever the capability hierarchy is acyclic, and never loops here)
-    frontier = list(caps)
-    while frontier:
-        c = frontier.pop()
-        for sub in _fillers(kb, c, SRDL_CAP.dependsOnCapability):
-            if sub not in caps:
-                caps.add(sub)
-                frontier.append(sub)
-        comps.update(_fillers(kb, c, SRDL_COMP.dependsOnComponent))
-    return caps, comps
+        for sub in class_properties(kb, stack.pop(), SUB_ACTION):
+            if sub not in seen:
+                seen.add(sub)
+                out.append(sub)
+                stack.append(sub)
+    return out
+
+
+def required_cap_for_action(kb: Knowledge, action: Node) -> list[Node]:
+    """srdl2.pl's ``required_cap_for_action(Action, Cap)``."""
+    out: list[Node] = []
+    for a in [action, *plan_subevents_recursive(kb, action)]:
+        for c in class_properties(kb, a, SRDL_CAP.dependsOnCapability):
+            if c not in out:
+                out.append(c)
+    return out
+
+
+def required_comp_for_action(kb: Knowledge, action: Node, caps: list[Node] | None = None) -> list[Node]:
+    """srdl2.pl's ``required_comp_for_action(Action, Comp)``: the action's and its sub-actions' component
+    dependencies, and those of each required capability (one level)."""
+    out: list[Node] = []
+    for a in [action, *plan_subevents_recursive(kb, action)]:
+        for c in class_properties(kb, a, SRDL_COMP.dependsOnComponent):
+            if c not in out:
+                out.append(c)
+    for cap in required_cap_for_action(kb, action) if caps is None else caps:
+        for c in class_properties(kb, cap, SRDL_COMP.dependsOnComponent):
+            if c not in out:
+                out.append(c)
+    return out
+
+
+def kinematic_successors(kb: Knowledge, start: Node) -> set[Node]:
+    """``owl_has(Start, successorInKinematicChain, X)``: chains of the transitive
+    ``successorInKinematicChain`` and its sub-properties (``succeedingLink``, ``succeedingJoint``,
+    ``endLinkOfComposition``), ``start`` left out."""
+    g = kb.graph
+    chain = sub_properties(kb, _KINEMATIC_CHAIN)
+    seen = {start}
+    stack = [start]
+    while stack:
+        x = stack.pop()
+        for p in chain:
+            for y in g.objects(x, p):
+                if y not in seen:
+                    seen.add(y)
+                    stack.append(y)
+    return seen - {start}
+
+
+def sub_components(kb: Knowledge, robot: Node) -> set[Node]:
+    """srdl2.pl's ``sub_component(Robot, Sub)`` = ``owl_has(Robot, subComponent, Sub)``: the values of
+    ``subComponent`` and of its non-chain sub-properties (one step: ``subComponent`` is not transitive),
+    and the kinematic chain from the robot (:func:`kinematic_successors`)."""
+    found: set[Node] = set()
+    for p in sub_properties(kb, SRDL_COMP.subComponent) - sub_properties(kb, _KINEMATIC_CHAIN):
+        found.update(kb.graph.objects(robot, p))
+    return found | kinematic_successors(kb, robot)
 
 
 class RobotCapabilities:
-    """What one robot has, computed once per knowledge set and robot."""
+    """What one robot has (srdl2.pl's ``cap_available_on_robot`` and ``comp_type_available``), computed
+    once per knowledge set and robot."""
 
     def __init__(self, kb: Knowledge, robot: Node) -> None:
         self.kb = kb
         self.robot = robot
+        self.is_robot = kb.is_instance(robot, KNOWROB.Robot)
         self.asserted = self._asserted()
-        self.components = self._components()
+        self.components = self.sub_components()
         self._component_types: set[Node] = set()
         for c in self.components:
             self._component_types |= kb.types(c)
         self._memo: dict[Node, bool] = {}
 
     def _asserted(self) -> set[Node]:
+        """Capabilities available by rules 1 and 2 of ``cap_available_on_robot``: every superclass of an
+        asserted capability (``Capability`` itself left out, as KnowRob's rule 2 does)."""
         kb = self.kb
         out: set[Node] = set()
-        for x in kb.graph.objects(self.robot, SRDL_CAP.hasCapability):  # rule 1
-            for t in kb.types(x) | ({x} if isinstance(x, URIRef) else set()):
-                out |= kb.superclasses(t)
-        for t in kb.types(self.robot):  # rule 2, through the robot's classes
-            for r in kb.restrictions(t, SRDL_CAP.hasCapability, "some"):
-                out |= kb.superclasses(r.filler)
+        if self.is_robot:  # rule 1: owl_has(Robot, hasCapability, SubCap), owl_subclass_of(SubCap, Cap)
+            for p in sub_properties(kb, SRDL_CAP.hasCapability):
+                for x in kb.graph.objects(self.robot, p):
+                    out |= kb.superclasses(x)
+        # rule 2: a robot class below knowrob:Robot with class_properties(RobotClass, hasCapability, SubCap)
+        for t in kb.types(self.robot):
+            if t != KNOWROB.Robot and kb.is_subclass(t, KNOWROB.Robot):
+                for sub in class_properties(kb, t, SRDL_CAP.hasCapability):
+                    out |= {c for c in kb.superclasses(sub) if kb.is_subclass(c, SRDL_CAP.Capability)}
         out.discard(SRDL_CAP.Capability)
-        return {c for c in out if not isinstance(c, BNode)}
+        return {c for c in out if isinstance(c, URIRef)}
 
-    def _components(self) -> set[Node]:
-        g = self.kb.graph
-        seen, stack = {self.robot}, [self.robot]
-        while stack:
-            x = stack.pop()
-            for p in COMPONENT_LINKS:
-                for y in g.objects(x, p):
-                    if y not in seen:
-                        seen.add(y)
-                        stack.append(y)
-        # compositions (arms, grippers) are built on links of the tree
-        for comp in list(g.subjects(SRDL_COMP.baseLinkOfComposition, None)):
-            if comp not in seen and any(b in seen for b in g.objects(comp, SRDL_COMP.baseLinkOfComposition)):
-                seen.add(comp)
-        seen.discard(self.robot)
-        return seen
+    def sub_components(self) -> set[Node]:
+        """srdl2.pl's ``sub_component(Robot, Sub)`` (see :func:`sub_components`)."""
+        return sub_components(self.kb, self.robot)
 
     def has_component(self, comp_type: Node) -> bool:
+        """srdl2.pl's ``comp_type_available(Robot, CompT)``."""
         return comp_type in self._component_types
 
     def has(self, cap: Node) -> bool:
+        """srdl2.pl's ``cap_available_on_robot(Cap, Robot)``."""
         if cap in self.asserted:
             return True
         known = self._memo.get(cap)
         if known is not None:
             return known
-        self._memo[cap] = False  # guards cycles in dependsOnCapability
+        self._memo[cap] = False  # a capability that depends on itself is not available through rule 3
         kb = self.kb
-        comps = _fillers(kb, cap, SRDL_COMP.dependsOnComponent)
-        subcaps = _fillers(kb, cap, SRDL_CAP.dependsOnCapability)
         ok = (
-            cap != SRDL_CAP.Capability
+            self.is_robot
+            and cap != SRDL_CAP.Capability
             and kb.is_subclass(cap, SRDL_CAP.Capability)
-            and bool(comps or subcaps)
-            and all(self.has_component(c) for c in comps)
-            and all(self.has(s) for s in subcaps)
+            and all(self.has_component(c) for c in class_properties(kb, cap, SRDL_COMP.dependsOnComponent))
+            and all(self.has(s) for s in class_properties(kb, cap, SRDL_CAP.dependsOnCapability))
         )
         self._memo[cap] = ok
         return ok
 
 
+KNOWN_SRDL = (
+    "http://ias.cs.tum.edu/kb/srdl2-cap.owl#",
+    "http://ias.cs.tum.edu/kb/srdl2-comp.owl#",
+    "http://knowrob.org/kb/srdl2-cap.owl#",
+    "http://knowrob.org/kb/srdl2-comp.owl#",
+)
+
+
+def _namespace(iri: Node) -> str:
+    text = str(iri)
+    cut = max(text.rfind("#"), text.rfind("/"))
+    return text[: cut + 1]
+
+
+def vocabulary_problem(kb: Knowledge, rc: RobotCapabilities) -> str:
+    """A message naming the vocabulary found, when the robot has neither a capability nor a component that
+    KnowRob's SRDL vocabulary describes (so every requirement is "missing" for a reason the person must see
+    first); "" otherwise."""
+    if rc.asserted or rc.components:
+        return ""
+    g = kb.graph
+    found: set[str] = set()
+    for p, o in g.predicate_objects(rc.robot):
+        if not str(p).startswith(("http://www.w3.org/",)):
+            found.add(_namespace(p))
+        if p == RDF.type and isinstance(o, URIRef):
+            for r in kb.restrictions(o):
+                found.add(_namespace(r.on_property))
+    found -= {""}
+    shown = ", ".join(sorted(found)) or "none (the robot individual has no properties)"
+    return (
+        f"the SRDL of {local_name(rc.robot)} uses no term of KnowRob's SRDL vocabulary: its properties are in "
+        f"{shown}; expected srdl2-cap:hasCapability and srdl2-comp:subComponent / succeedingLink in "
+        f"{' or '.join(KNOWN_SRDL[:2])} (or the later {' or '.join(KNOWN_SRDL[2:])})"
+    )
+
+
 def match(kb: Knowledge, action: Node, robot: Node, robot_caps: RobotCapabilities | None = None) -> CapabilityReport:
-    """Whether ``robot`` can execute ``action``, and what it misses."""
+    """srdl2.pl's ``action_feasible_on_robot(Action, Robot)``, with ``missing_cap_for_action`` and
+    ``missing_comp_for_action`` as the lists of what is missing."""
     rc = robot_caps or RobotCapabilities(kb, robot)
-    caps, comps = required(kb, action)
-    missing_caps = sorted(str(c) for c in caps if not rc.has(c))
-    missing_comps = sorted(str(c) for c in comps if not rc.has_component(c))
+    caps = required_cap_for_action(kb, action)
+    comps = required_comp_for_action(kb, action, caps)
     return CapabilityReport(
         str(action),
         str(robot),
         tuple(sorted(map(str, caps))),
         tuple(sorted(map(str, comps))),
-        tuple(missing_caps),
-        tuple(missing_comps),
+        tuple(sorted(str(c) for c in caps if not rc.has(c))),
+        tuple(sorted(str(c) for c in comps if not rc.has_component(c))),
+        vocabulary_problem(kb, rc),
     )
 
 

@@ -23,7 +23,7 @@ from .sources import sources_from_paths
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", required=True, help="IRI of the recipe (action class), e.g. recipe:TransportADrink")
     parser.add_argument("--robot", required=True, help="IRI of the robot individual in its SRDL")
-    parser.add_argument("--environment", required=True, help="IRI of the semantic map individual")
+    parser.add_argument("--environment", help="IRI of the semantic map individual (required unless --check-only)")
     parser.add_argument(
         "--kb",
         required=True,
@@ -41,10 +41,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shop-out", metavar="DIR", help="write the compiled domain.lisp and problem.lisp here")
     parser.add_argument("--cpl-out", metavar="FILE", help="write the chosen plan's CPL program here")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument(
+        "--check-only",
+        action="store_true",
+        help="print only the capability verdict (KnowRob's action_feasible_on_robot): exit 0 can, 1 cannot",
+    )
     parser.add_argument("--timeout", type=float, default=30.0, metavar="S", help="planning time limit in seconds")
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.check_only:
+        return _check_only(args)
+    if not args.environment:
+        print("error: --environment is required (the IRI of the semantic map), unless --check-only", file=sys.stderr)
+        return 3
     try:
         sources = sources_from_paths(args.kb)
         result = DEFAULT.instantiate(
@@ -56,6 +66,8 @@ def run(args: argparse.Namespace) -> int:
             time_limit=args.timeout,
         )
     except DeliberationError as exc:
+        if exc.report is not None:  # the verdict was reached before the refusal: it comes first
+            print(json.dumps(exc.report.to_dict(), indent=2) if args.json else exc.report.explain())
         print(f"error: {exc}", file=sys.stderr)
         return 3
     try:
@@ -77,6 +89,16 @@ def run(args: argparse.Namespace) -> int:
     if result.chosen is not None:
         return 0
     return 2 if result.limit else 1
+
+
+def _check_only(args: argparse.Namespace) -> int:
+    try:
+        report = DEFAULT.check(args.task, args.robot, sources_from_paths(args.kb))
+    except DeliberationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3
+    print(json.dumps(report.to_dict(), indent=2) if args.json else report.explain())
+    return 0 if report.executable else 1
 
 
 def _print_text(result: InstantiationResult) -> None:

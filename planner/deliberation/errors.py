@@ -3,9 +3,15 @@ act on: what is wrong, where (document, IRI), and what to do about it."""
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class DeliberationError(Exception):
-    """Base class: anything the deliberation layer refuses because of its input."""
+    """Base class: anything the deliberation layer refuses because of its input. ``report`` is the
+    capability verdict (a ``CapabilityReport``) when it was computed before the refusal, so that a caller
+    can show it first either way."""
+
+    report: Any = None
 
 
 class KnowledgeSourceError(DeliberationError):
@@ -28,3 +34,17 @@ class AnnotationError(DeliberationError):
 
 class ParameterError(DeliberationError):
     """A task parameter the annotations need is not given and cannot be inferred from the map."""
+
+
+class UnannotatedActionsError(AnnotationError):
+    """Recipe actions with no HTN method and no sub-actions: all of them, named in one message."""
+
+    def __init__(self, recipe: str, actions: list[str]) -> None:
+        self.recipe = recipe
+        self.actions = tuple(actions)
+        names = ", ".join(a.rsplit("#", 1)[-1] for a in actions)
+        super().__init__(
+            f"recipe {recipe}: {len(actions)} action class(es) have no HTN method (no plan:Method decomposes them "
+            f"or a superclass) and no sub-actions of their own: {names}; annotate each, e.g. 'plan:decomposes "
+            f"{actions[0].rsplit('#', 1)[-1]}' on a method, or a KnowRob superclass the shipped annotations decompose"
+        )

@@ -21,12 +21,23 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
 
-from rdflib import BNode, Graph, Literal
+from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.collection import Collection
 from rdflib.namespace import OWL, RDF, RDFS
 from rdflib.term import Node
 
 from .errors import UnknownIdentifierError
+
+KNOWROB_ORG = "http://knowrob.org/kb/"
+IAS_KB = "http://ias.cs.tum.edu/kb/"
+
+
+def normalize_term(term: Node) -> Node:
+    """An IRI of KnowRob's ``http://knowrob.org/kb/`` generation as the same name under
+    ``http://ias.cs.tum.edu/kb/`` (``knowrob.owl#``, ``srdl2-comp.owl#``, ``srdl2-cap.owl#`` ... kept)."""
+    if isinstance(term, URIRef) and term.startswith(KNOWROB_ORG):
+        return URIRef(IAS_KB + term[len(KNOWROB_ORG) :])
+    return term
 
 
 @dataclass(frozen=True)
@@ -60,10 +71,13 @@ class Knowledge:
 
     @classmethod
     def merge(cls, graphs: Iterable[Graph], names: Iterable[str] = ()) -> Knowledge:
+        """One graph of all ``graphs``; KnowRob's later namespaces (``http://knowrob.org/kb/...``) are read
+        as the earlier ones (``http://ias.cs.tum.edu/kb/...``) the corpus and the fixtures use, so files of
+        both generations combine (see :func:`normalize_term`)."""
         merged = Graph()
         for g in graphs:
-            for triple in g:
-                merged.add(triple)
+            for s, p, o in g:
+                merged.add((normalize_term(s), normalize_term(p), normalize_term(o)))
         return cls(merged, tuple(names))
 
     # -- lists -----------------------------------------------------------------------------------

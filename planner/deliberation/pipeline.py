@@ -32,7 +32,7 @@ from planner.shop.writer import write_domain, write_problem
 from .annotations import CompiledDomain, compile_domain
 from .capabilities import CapabilityReport, RobotCapabilities, match
 from .cpl import write_cpl
-from .errors import AnnotationError, UnknownIdentifierError
+from .errors import AnnotationError, DeliberationError, UnknownIdentifierError
 from .knowledge import Knowledge
 from .namespaces import KNOWROB, expand
 from .recipes import PlannedAction, task_network
@@ -213,11 +213,25 @@ class Deliberation:
         planning = None
         if report.executable:
             progress("compile", {})
-            planning = _planning(kb, task, robot, environment, params)
+            try:
+                planning = _planning(kb, task, robot, environment, params)
+            except DeliberationError as exc:  # the verdict stays with the refusal: shown first either way
+                exc.report = report
+                raise
             timings["compile"] = time.perf_counter() - t2
         compiled = Compiled(kb, report, planning)
         self._remember(self._compiled, key, compiled)
         return compiled, False
+
+    def check(
+        self, task_iri: str, robot_iri: str, sources: Iterable[Source | tuple[str, bytes | str, str | None]]
+    ) -> CapabilityReport:
+        """The capability verdict alone (KnowRob's ``action_feasible_on_robot``), without a map or planning."""
+        kb = self.knowledge(as_sources(sources))
+        task, robot = expand(str(task_iri)), expand(str(robot_iri))
+        kb.require(task, "task")
+        kb.require(robot, "robot")
+        return match(kb, task, robot, RobotCapabilities(kb, robot))
 
     def instantiate(
         self,

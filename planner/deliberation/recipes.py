@@ -19,7 +19,7 @@ from planner.shop.terms import Term, Var
 
 from .annotations import MethodLink
 from .capabilities import named_members
-from .errors import AnnotationError, ParameterError, RecipeStructureError
+from .errors import AnnotationError, ParameterError, RecipeStructureError, UnannotatedActionsError
 from .knowledge import Knowledge
 from .namespaces import CORE, KNOWROB
 
@@ -119,38 +119,51 @@ def task_network(
     robot: URIRef,
     params: dict[str, URIRef],
     environment_members: Sequence[URIRef] = (),
-    _depth: int = 0,
 ) -> list[PlannedAction]:
-    """The ordered tasks for ``recipe``. ``params`` maps property IRIs to individuals."""
-    if _depth > 32:
+    """The ordered tasks for ``recipe``. ``params`` maps property IRIs to individuals. Every action
+    without an HTN method is collected first and refused in one :class:`UnannotatedActionsError`."""
+    unannotated: list[str] = []
+    _network(kb, recipe, links, robot, params, environment_members, 0, unannotated, bind=False)
+    if unannotated:
+        raise UnannotatedActionsError(str(recipe), list(dict.fromkeys(unannotated)))
+    return _network(kb, recipe, links, robot, params, environment_members, 0, unannotated, bind=True)
+
+
+def _network(
+    kb: Knowledge,
+    recipe: Node,
+    links: tuple[MethodLink, ...],
+    robot: URIRef,
+    params: dict[str, URIRef],
+    members: Sequence[URIRef],
+    depth: int,
+    unannotated: list[str],
+    *,
+    bind: bool,
+) -> list[PlannedAction]:
+    """The first pass (``bind=False``) only collects the actions without a method; the second binds."""
+    if depth > 32:
         raise RecipeStructureError(
             f"recipe {recipe}: sub-recipes nest deeper than 32 levels (a recipe containing itself?)"
         )
-    own = _method_for(kb, recipe, links) if _depth > 0 else None
+    own = _method_for(kb, recipe, links) if depth > 0 else None
     subs = [] if own else ordered_sub_actions(kb, recipe)
     if not subs:
         link = own or _method_for(kb, recipe, links)
         if link is None:
-            raise AnnotationError(
-                f"no HTN method decomposes {recipe} or any of its superclasses; add a plan:Method with "
-                f"'plan:decomposes' one of them, or give {local_name(recipe)} sub-actions"
-            )
-        return [_bind(kb, recipe, link, robot, params, environment_members)]
+            unannotated.append(str(recipe))
+            return []
+        return [_bind(kb, recipe, link, robot, params, members)] if bind else []
     out: list[PlannedAction] = []
     for sub in subs:
         link = _method_for(kb, sub, links)
         if link is not None:
-            out.append(_bind(kb, sub, link, robot, params, environment_members))
+            if bind:
+                out.append(_bind(kb, sub, link, robot, params, members))
         elif ordered_sub_actions(kb, sub):
-            out += task_network(
-                kb, sub, links, robot=robot, params=params, environment_members=environment_members, _depth=_depth + 1
-            )
+            out += _network(kb, sub, links, robot, params, members, depth + 1, unannotated, bind=bind)
         else:
-            raise AnnotationError(
-                f"sub-action {sub} of recipe {recipe} has no HTN method (no plan:Method decomposes it or a "
-                f"superclass) and no sub-actions of its own; annotate it, e.g. 'plan:decomposes "
-                f"{local_name(sub)}' on a method"
-            )
+            unannotated.append(str(sub))
     return out
 
 

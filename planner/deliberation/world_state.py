@@ -21,6 +21,7 @@ from planner.owl.names import local_name, symbol
 from planner.shop.model import Atom
 from planner.shop.terms import Term
 
+from .capabilities import kinematic_successors, sub_components
 from .errors import UnknownIdentifierError
 from .knowledge import Knowledge
 from .namespaces import CORE, KNOWROB, SRDL_COMP
@@ -63,17 +64,12 @@ class InitialState:
 
 
 def robot_model(kb: Knowledge, robot: URIRef) -> RobotModel:
-    """The robot's arms, grippers and tray: its components typed core:Arm/Gripper/Tray, found
-    through ``srdl2-comp:subComponent`` (or, for SRDL that does not link them, by namespace)."""
-    g = kb.graph
-    comps: set[Node] = set()
-    stack: list[Node] = [robot]
-    while stack:
-        x = stack.pop()
-        for y in g.objects(x, SRDL_COMP.subComponent):
-            if y not in comps:
-                comps.add(y)
-                stack.append(y)
+    """The robot's arms, grippers and tray the way KnowRob finds a robot's parts: its ``sub_component``s
+    (srdl2.pl; ``subComponent`` and the kinematic chain) that are instances of ``core:Arm``, ``core:Gripper``
+    and ``core:Tray``. ``core:Arm`` and ``core:Gripper`` are equivalent to ``srdl2-comp:ArmComponent`` and
+    ``srdl2-comp:GripperComponent`` (fixtures/ontology/core.owl), so a real SRDL (``Pr2Arm``) needs no
+    project vocabulary. An SRDL that links no part falls back to the instances in the robot's namespace."""
+    comps = sub_components(kb, robot)
     ns = str(robot).rsplit("#", 1)[0]
 
     def parts(cls: URIRef) -> tuple[Node, ...]:
@@ -83,6 +79,26 @@ def robot_model(kb: Knowledge, robot: URIRef) -> RobotModel:
         return tuple(sorted(linked, key=str))
 
     return RobotModel(robot, parts(CORE.Arm), parts(CORE.Gripper), parts(CORE.Tray))
+
+
+def grippers_of_arm(kb: Knowledge, gripper: Node, arms: tuple[Node, ...]) -> list[Node]:
+    """The arms a gripper belongs to: ``core:gripperOfArm`` when stated; else, as the compositions of
+    SRDL say it, the arms whose kinematic chain (from their ``baseLinkOfComposition``) reaches the
+    gripper's base link, or that share an ``endLinkOfComposition`` with it."""
+    g = kb.graph
+    stated = list(g.objects(gripper, CORE.gripperOfArm))
+    if stated:
+        return stated
+    g_base = set(g.objects(gripper, SRDL_COMP.baseLinkOfComposition))
+    g_end = set(g.objects(gripper, SRDL_COMP.endLinkOfComposition))
+    out = []
+    for arm in arms:
+        reach: set[Node] = set()
+        for b in g.objects(arm, SRDL_COMP.baseLinkOfComposition):
+            reach |= {b} | kinematic_successors(kb, b)
+        if g_base & reach or g_end & set(g.objects(arm, SRDL_COMP.endLinkOfComposition)):
+            out.append(arm)
+    return out
 
 
 def _type_facts(kb: Knowledge, ind: Node) -> list[Atom]:
@@ -163,7 +179,7 @@ def build_initial_state(kb: Knowledge, robot: URIRef, environment: URIRef) -> In
         symbols[a] = SymbolInfo(a, str(arm), "robot-part", "arm")
     for grip in model.grippers:
         facts += _type_facts(kb, grip)
-        facts += [("gripper-of-arm", symbol(grip), symbol(a)) for a in g.objects(grip, CORE.gripperOfArm)]
+        facts += [("gripper-of-arm", symbol(grip), symbol(a)) for a in grippers_of_arm(kb, grip, model.arms)]
         symbols[symbol(grip)] = SymbolInfo(symbol(grip), str(grip), "robot-part", "gripper")
     for tray in model.trays:
         t = symbol(tray)

@@ -85,7 +85,7 @@ def test_a_robot_that_cannot_is_exit_1_with_the_missing_capabilities():
     proc = instantiate(PIONEER, "--json")
     assert proc.returncode == 1
     data = json.loads(proc.stdout)
-    assert data["executable"] is False and len(data["missing"]) == 3
+    assert data["executable"] is False and len(data["missing"]) == 6  # 3 capabilities, 3 component types
 
 
 def test_bad_input_is_exit_3_with_a_message():
@@ -118,3 +118,41 @@ def test_an_output_path_that_cannot_be_written_is_exit_3_with_a_message(tmp_path
     proc = instantiate(COB, "--shop-out", str(taken))
     assert proc.returncode == 3 and "Traceback" not in proc.stderr
     assert f"error: cannot write {taken}" in proc.stderr
+
+
+CORPUS_RECIPES = [
+    REPO / "fixtures" / "corpus" / "owl" / f"flavoi_roboearth__re_ontology_owl_{n}.owl"
+    for n in ("roboearth", "serve_drink_new")
+]
+ROBOEARTH_SERVE = "http://www.roboearth.org/kb/roboearth.owl#ServeADrink"
+
+
+def test_a_real_recipe_with_unannotated_actions_prints_the_verdict_then_one_error_naming_them_all():
+    proc = planner(
+        "instantiate",
+        *("--task", ROBOEARTH_SERVE, "--robot", AMIGO, "--environment", WORLD_MAP),
+        *("--kb", *map(str, knowledge_paths()), *map(str, CORPUS_RECIPES)),
+    )
+    assert proc.returncode == 3
+    assert proc.stdout.strip() == "amigo-robot1 can execute ServeADrink"
+    assert proc.stderr.count("error:") == 1
+    assert "OpenGripperForHandover, ReachToHandoverPose" in proc.stderr and "no HTN method" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    ("task", "robot", "code", "text"),
+    [(ROBOEARTH_SERVE, AMIGO, 0, "can execute"), (TASK, PIONEER, 1, "cannot execute TransportADrink: it lacks")],
+)
+def test_check_only_prints_the_verdict_alone_without_a_map(task, robot, code, text):
+    proc = planner(
+        "instantiate",
+        *("--task", task, "--robot", robot, "--check-only"),
+        *("--kb", *map(str, knowledge_paths()), *map(str, CORPUS_RECIPES)),
+    )
+    assert proc.returncode == code, proc.stderr
+    assert len(proc.stdout.strip().splitlines()) == 1 and text in proc.stdout and proc.stderr == ""
+
+
+def test_without_check_only_the_environment_is_required():
+    proc = planner("instantiate", "--task", TASK, "--robot", AMIGO, "--kb", *map(str, knowledge_paths()))
+    assert proc.returncode == 3 and "--environment is required" in proc.stderr

@@ -72,8 +72,15 @@ def test_an_armless_robot_is_refused_with_the_missing_capabilities(deliberation,
     result = deliberation.instantiate(TASK, PIONEER, WORLD_MAP, paper_sources, params=PARAMS)
     out = result.to_dict()
     assert out["executable"] is False and out["plans"] == [] and out["chosen"] is None and out["cpl"] == ""
-    assert sorted(m.rsplit("#")[1] for m in out["missing"]) == ["GraspingCapability", "gripper_action", "move_arm"]
-    assert "lacks GraspingCapability" in result.explanation_text
+    assert sorted(m.rsplit("#")[1] for m in out["missing"]) == [
+        "ArmComponent",
+        "ArmMotionController",
+        "GraspingCapability",
+        "ManipulationEntity",
+        "gripper_action",
+        "move_arm",
+    ]
+    assert "lacks the capabilities GraspingCapability, gripper_action, move_arm" in result.explanation_text
 
 
 def _world_without_the_door_passage() -> Source:

@@ -8,7 +8,7 @@ from deliberation_data import AMIGO, COB, PARAMS, TASK, WORLD_MAP
 from rdflib import Graph, URIRef
 
 from planner.deliberation.annotations import compile_domain
-from planner.deliberation.errors import AnnotationError, ParameterError, RecipeStructureError
+from planner.deliberation.errors import AnnotationError, ParameterError, RecipeStructureError, UnannotatedActionsError
 from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.pipeline import resolve_params, task_text
 from planner.deliberation.recipes import ordered_sub_actions, task_network
@@ -99,13 +99,18 @@ def test_platform_methods_replace_common_ones_but_the_recipe_stays(paper_kb):
     assert cob[2].method.endswith("htn-cob3-4.owl#PutDownMethod")
 
 
-def test_a_sub_action_nobody_annotated_is_named(paper_kb):
+def test_every_sub_action_nobody_annotated_is_named_in_one_error(paper_kb):
     text = (
         HEADER
         + """
-:R rdfs:subClassOf [ a owl:Restriction ; owl:onProperty knowrob:subAction ; owl:someValuesFrom :Juggling ] .
+:R rdfs:subClassOf [ a owl:Restriction ; owl:onProperty knowrob:subAction ; owl:someValuesFrom :Juggling ] ,
+    [ a owl:Restriction ; owl:onProperty knowrob:subAction ; owl:someValuesFrom :Inner ] .
+:Inner rdfs:subClassOf [ a owl:Restriction ; owl:onProperty knowrob:subAction ; owl:someValuesFrom :Whistling ] .
 """
     )
     kb = Knowledge(Graph().parse(data=text, format="turtle"))
-    with pytest.raises(AnnotationError, match=r"Juggling .* has no HTN method"):
+    with pytest.raises(UnannotatedActionsError, match=r"2 action class\(es\) have no HTN method") as err:
         task_network(kb, URIRef("http://example.org/r#R"), (), robot=URIRef(AMIGO), params={})
+    assert sorted(a.rsplit("#")[1] for a in err.value.actions) == ["Juggling", "Whistling"]  # the nested one too
+    assert "Juggling" in str(err.value) and "Whistling" in str(err.value)
+    assert isinstance(err.value, AnnotationError)

@@ -16,7 +16,7 @@ from simulator.errors import RobotModelError
 from simulator.kinematic_chains import robot_structure
 from simulator.native_output import native_stdout_to_stderr
 from simulator.robot import MeshWarning, load_urdf
-from simulator.srdl import COMP, CORE, SrdlNames, capabilities, srdl_text, urdf_to_srdl
+from simulator.srdl import COMP, CORE, Software, SrdlNames, capabilities, srdl_text, urdf_to_srdl
 from simulator.urdf_model import read_urdf
 
 CAP_HAS = rdflib.URIRef("http://ias.cs.tum.edu/kb/srdl2-cap.owl#hasCapability")
@@ -152,12 +152,32 @@ def test_real_care_o_bot_converts_to_one_arm_and_the_tray(corpus):
 def test_committed_srdl_fixtures_are_the_converters_output(robot, repo):
     models = repo / "simulator" / "models"
     model = read_urdf(models / f"{robot}.urdf")
-    text = srdl_text(urdf_to_srdl(model, robot_structure(model, models / f"{robot}.srdf"), SrdlNames.for_robot(robot)))
+    structure = robot_structure(model, models / f"{robot}.srdf")
+    software = Software(object_recognition=True)  # both paper robots recognise objects
+    text = srdl_text(urdf_to_srdl(model, structure, SrdlNames.for_robot(robot), software))
     committed = (repo / "fixtures" / "robots" / f"{robot}.owl").read_text()
     assert text == committed, (
         f"regenerate: python -m simulator urdf2srdl simulator/models/{robot}.urdf "
-        f"--groups simulator/models/{robot}.srdf -o fixtures/robots/{robot}.owl"
+        f"--groups simulator/models/{robot}.srdf --object-recognition -o fixtures/robots/{robot}.owl"
     )
+
+
+def test_software_components_a_urdf_cannot_show_follow_the_structure_and_the_flag(corpus):
+    model = read_urdf(corpus / "robots" / "cob3-4" / "cob3-4.urdf")
+    structure = robot_structure(model, None)
+    plain = urdf_to_srdl(model, structure, SrdlNames.for_robot("cob3-4"))
+    controllers = set(plain.subjects(RDF.type, COMP.ArmMotionController))
+    assert len(controllers) == len(set(plain.subjects(RDF.type, COMP.ArmComponent))) >= 1
+    assert set(plain.subjects(RDF.type, COMP.NavigationComponent)) and not set(
+        plain.subjects(RDF.type, COMP.ObjectRecognitionComponent)
+    )
+    names = SrdlNames.for_robot("cob3-4")
+    seeing = urdf_to_srdl(model, structure, names, Software(object_recognition=True))
+    robot = rdflib.URIRef(names.namespace + names.robot_individual)
+    recognition = set(seeing.subjects(RDF.type, COMP.ObjectRecognitionComponent))
+    assert len(recognition) == 1
+    assert set(seeing.subjects(COMP.subComponent, next(iter(recognition)))) == {robot}
+    assert set(plain.objects(robot, COMP.subComponent)) < set(seeing.objects(robot, COMP.subComponent))
 
 
 def test_fixture_names_follow_the_contract(repo):
