@@ -5,12 +5,11 @@ every designator is bound before it is used."""
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 import tempfile
 from pathlib import Path
 
-SBCL = shutil.which("sbcl")
+from tests.tools import required_tool
 
 STANDINS = """
 (defmacro def-cram-function (name args &body body) `(defun ,name ,args ,@body))
@@ -23,7 +22,7 @@ STANDINS = """
 
 
 def _sbcl(*evals: str) -> subprocess.CompletedProcess:
-    args = [SBCL, "--noinform", "--non-interactive", "--no-sysinit", "--no-userinit"]
+    args = [required_tool("sbcl"), "--noinform", "--non-interactive", "--no-sysinit", "--no-userinit"]
     for e in evals:
         args += ["--eval", e]
     return subprocess.run(args, capture_output=True, text=True, timeout=60)

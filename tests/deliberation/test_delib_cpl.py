@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 import pytest
-from cpl_checks import SBCL, defined_before_use, sbcl_read_forms, sbcl_run_plan
+from cpl_checks import defined_before_use, sbcl_read_forms, sbcl_run_plan
 from deliberation_data import COB, WORLD_MAP
 from rdflib import URIRef
 
@@ -68,7 +68,6 @@ def test_cpl_has_figure_8_forms(cob_state):
     assert defined_before_use(text) == []
 
 
-@pytest.mark.skipif(SBCL is None, reason="sbcl is not installed (apt-get install -y sbcl)")
 def test_sbcl_reads_the_plan_and_runs_it_with_every_designator_bound(cob_state):
     text = write_cpl(STEPS, cob_state.facts, cob_state.symbols)
     read = sbcl_read_forms(text)
@@ -81,7 +80,6 @@ def test_sbcl_reads_the_plan_and_runs_it_with_every_designator_bound(cob_state):
     assert "(:LOCATION ((IN-CENTER-OF (:OBJECT ((NAME COKE1) (TYPE DRINK))))))" in steps[2]
 
 
-@pytest.mark.skipif(SBCL is None, reason="sbcl is not installed (apt-get install -y sbcl)")
 def test_the_checks_catch_a_designator_used_before_its_definition(cob_state):
     text = write_cpl(STEPS, cob_state.facts, cob_state.symbols)
     # move coke1's definition below coke1-pose's: exactly the mistake the topological sort prevents
@@ -97,7 +95,6 @@ def test_the_checks_catch_a_designator_used_before_its_definition(cob_state):
     assert sbcl_read_forms(text.replace("(location `(", "(location '(", 1)).returncode != 0
 
 
-@pytest.mark.skipif(SBCL is None, reason="sbcl is not installed (apt-get install -y sbcl)")
 def test_a_step_argument_without_a_designator_stays_data_and_binds_nothing(cob_state):
     # an annotation's operator may pass a constant that names no individual of the map or robot
     # (here a tray configuration the fixtures do not define) or a number; splicing it with a comma

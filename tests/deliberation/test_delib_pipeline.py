@@ -4,7 +4,7 @@ domain and problem -> all plans -> the shortest chosen -> CPL."""
 from __future__ import annotations
 
 import pytest
-from cpl_checks import SBCL, defined_before_use, sbcl_run_plan
+from cpl_checks import defined_before_use, sbcl_run_plan
 from deliberation_data import AMIGO, COB, FIXTURES, PARAMS, PIONEER, TASK, WORLD_MAP
 from rdflib import Graph
 from rdflib.namespace import RDF
@@ -148,7 +148,6 @@ def test_malformed_owl_is_refused_with_its_line(deliberation, paper_sources, cor
         )
 
 
-@pytest.mark.skipif(SBCL is None, reason="sbcl is not installed (apt-get install -y sbcl)")
 @pytest.mark.parametrize("robot", [AMIGO, COB])
 def test_the_cpl_of_both_robots_runs_in_sbcl_with_every_designator_bound(deliberation, paper_sources, robot):
     result = deliberation.instantiate(TASK, robot, WORLD_MAP, paper_sources, params=PARAMS)

@@ -5,6 +5,7 @@ import pytest
 import shop_cases
 
 from planner.shop import find_plans, parse_domain, parse_problems, write_domain, write_problem
+from tests.tools import required_tool
 
 FILES = [
     "blocks/block2.lisp",
@@ -57,11 +58,9 @@ def test_written_domain_plans_the_same():
 
 def test_written_text_is_read_by_common_lisp(tmp_path):
     """SHOP3 reads the writer's output: at least SBCL's reader must accept every form of it."""
-    import shutil
     import subprocess
 
-    sbcl = shutil.which("sbcl")
-    assert sbcl, "this test needs SBCL (apt-get install -y sbcl), the Lisp SHOP3 runs on"
+    sbcl = required_tool("sbcl")  # the Lisp SHOP3 runs on
     parts = [write_domain(shop_cases.domain(rel)) for rel in FILES]
     parts += [
         write_problem(p)
