@@ -9,12 +9,7 @@ REPO = Path(__file__).resolve().parents[2]
 FIXTURES = REPO / "fixtures"
 DATA = Path(__file__).resolve().parent / "data"
 
-AMIGO = "http://roboearth-deliberation.org/kb/amigo.owl#amigo-robot1"
-COB = "http://roboearth-deliberation.org/kb/cob3-4.owl#cob3-4-robot1"
 PIONEER = "http://roboearth-deliberation.org/kb/pioneer.owl#pioneer-robot1"
-TASK = "http://roboearth-deliberation.org/kb/transport-drink.owl#TransportADrink"
-WORLD_MAP = "http://roboearth-deliberation.org/kb/paper-world.owl#paper-world-map"
-PARAMS = {"knowrob:objectActedOn": "world:coke1", "knowrob:toLocation": "world:bed1-top"}
 
 
 def robot_files() -> list[Path]:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import owlrl
 import pytest
-from deliberation_data import AMIGO, COB, FIXTURES, PIONEER, TASK, knowledge_paths
+from deliberation_data import FIXTURES, PIONEER, knowledge_paths
 from rdflib import Graph, URIRef
 from rdflib.namespace import OWL, RDF, RDFS
 
@@ -22,6 +22,7 @@ from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.namespaces import KNOWROB, SRDL_CAP, SRDL_COMP
 from planner.deliberation.sources import GraphCache, sources_from_paths
 from planner.owl.names import local_name
+from tests.paper import AMIGO, COB, TASK
 
 CAP4 = {str(SRDL_CAP[c]) for c in ("GraspingCapability", "gripper_action", "move_arm", "move_base")}
 _GRAPHS = GraphCache()

@@ -8,7 +8,10 @@ import subprocess
 import sys
 
 import pytest
-from deliberation_data import AMIGO, COB, PIONEER, REPO, TASK, WORLD_MAP, knowledge_paths
+from deliberation_data import PIONEER, REPO, knowledge_paths
+
+from tests.paper import AMIGO, COB, TASK
+from tests.paper import WORLD as WORLD_MAP
 
 
 def planner(*args, cwd=REPO) -> subprocess.CompletedProcess:

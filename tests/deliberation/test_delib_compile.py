@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pytest
-from deliberation_data import AMIGO, COB, WORLD_MAP
 from rdflib import Graph, URIRef
 
 from planner.deliberation.annotations import compile_domain
@@ -12,6 +11,8 @@ from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.world_state import build_initial_state, name_symbol, robot_model
 from planner.shop import Operator, Problem, TaskAtom, TaskList, UnboundVariableError, prepare, write_domain
 from planner.shop.terms import Var, format_term
+from tests.paper import AMIGO, COB
+from tests.paper import WORLD as WORLD_MAP
 
 
 def facts(kb, robot):

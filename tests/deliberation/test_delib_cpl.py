@@ -7,11 +7,12 @@ from collections import namedtuple
 
 import pytest
 from cpl_checks import defined_before_use, sbcl_read_forms, sbcl_run_plan
-from deliberation_data import COB, WORLD_MAP
 from rdflib import URIRef
 
 from planner.deliberation.cpl import designators_for, write_cpl
 from planner.deliberation.world_state import build_initial_state
+from tests.paper import COB
+from tests.paper import WORLD as WORLD_MAP
 
 Step = namedtuple("Step", "name args")
 

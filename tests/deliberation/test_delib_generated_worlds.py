@@ -4,10 +4,10 @@ a robot must pass every door on the way, pressing each button."""
 from __future__ import annotations
 
 import pytest
-from deliberation_data import AMIGO, COB, TASK
 from generated_worlds import generated_world, write_semantic_map
 
 from planner.deliberation import Deliberation, Source
+from tests.paper import AMIGO, COB, TASK
 
 
 @pytest.mark.parametrize("robot", [AMIGO, COB])

@@ -5,11 +5,13 @@ a variable the head does not have is refused when the annotations are read."""
 from __future__ import annotations
 
 import pytest
-from deliberation_data import AMIGO, COB, FIXTURES, WORLD_MAP
+from deliberation_data import FIXTURES
 from rdflib import Graph, Namespace
 
 from planner.deliberation import AnnotationError, Deliberation, Source
 from planner.deliberation.namespaces import PLAN
+from tests.paper import AMIGO, COB
+from tests.paper import WORLD as WORLD_MAP
 
 FETCH_AND_GO = "http://roboearth-deliberation.org/kb/fetch-and-go.owl#FetchADrinkAndGo"
 PARAMS = {"knowrob:objectActedOn": "world:coke1", "knowrob:toLocation": "world:bed1-reachable-space"}

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 from cpl_checks import defined_before_use, sbcl_run_plan
-from deliberation_data import AMIGO, COB, FIXTURES, PARAMS, PIONEER, TASK, WORLD_MAP
+from deliberation_data import FIXTURES, PIONEER
 from rdflib import Graph
 from rdflib.namespace import RDF
 
@@ -13,6 +13,8 @@ from planner.deliberation import Deliberation, KnowledgeSourceError, Source, Unk
 from planner.deliberation.namespaces import CORE, expand
 from planner.deliberation.pipeline import resolve_params
 from planner.shop import find_plans, parse_domain, parse_problems
+from tests.paper import AMIGO, COB, PARAMS, TASK
+from tests.paper import WORLD as WORLD_MAP
 
 
 @pytest.fixture(scope="module")

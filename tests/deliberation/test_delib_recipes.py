@@ -4,7 +4,6 @@ errors for cycles and dangling references, parameters bound through the variable
 from __future__ import annotations
 
 import pytest
-from deliberation_data import AMIGO, COB, PARAMS, TASK, WORLD_MAP
 from rdflib import Graph, URIRef
 
 from planner.deliberation.annotations import compile_domain
@@ -13,6 +12,8 @@ from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.pipeline import resolve_params, task_text
 from planner.deliberation.recipes import ordered_sub_actions, task_network
 from planner.deliberation.world_state import build_initial_state
+from tests.paper import AMIGO, COB, PARAMS, TASK
+from tests.paper import WORLD as WORLD_MAP
 
 HEADER = """
 @prefix : <http://example.org/r#> .

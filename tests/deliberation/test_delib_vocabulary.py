@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from deliberation_data import AMIGO, DATA, FIXTURES, TASK, WORLD_MAP, knowledge_paths
+from deliberation_data import DATA, FIXTURES, knowledge_paths
 from rdflib import URIRef
 
 from planner.deliberation.capabilities import RobotCapabilities, match, robots_in
@@ -16,6 +16,8 @@ from planner.deliberation.knowledge import Knowledge
 from planner.deliberation.sources import GraphCache, Source, sources_from_paths
 from planner.deliberation.world_state import build_initial_state, robot_model
 from planner.owl.names import local_name
+from tests.paper import AMIGO, TASK
+from tests.paper import WORLD as WORLD_MAP
 
 _GRAPHS = GraphCache()
 CORPUS = FIXTURES / "corpus" / "owl"

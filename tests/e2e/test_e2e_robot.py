@@ -10,12 +10,9 @@ import os
 import pytest
 
 from roboearth_web.robot_client import ApiError, RobotClient
+from tests.paper import COB, KB, TASK, WORLD
 
 pytestmark = [pytest.mark.worker, pytest.mark.django_db(transaction=True)]
-KB = "http://roboearth-deliberation.org/kb/"
-TASK = KB + "transport-drink.owl#TransportADrink"
-COB = KB + "cob3-4.owl#cob3-4-robot1"
-WORLD = KB + "paper-world.owl#paper-world-map"
 
 
 def test_the_care_o_bot_plans_simulates_and_reports_over_the_api(celery_worker, live_server, paper_documents, client):

@@ -9,9 +9,9 @@ from pages_sources import TEST_BOT_TTL
 
 from roboearth_web.knowledge import services
 from roboearth_web.knowledge.corpus import fixture_files, fixture_kind
+from tests.paper import KB
 
 pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
-KB = "http://roboearth-deliberation.org/kb/"
 
 WATCH_CSP = """
 window.__cspViolations = [];

@@ -16,13 +16,9 @@ from roboearth_web.knowledge.services import document_update
 from roboearth_web.planning.models import ExecutionReport, PlanRun, SimulationRun
 from tests.factories import UserFactory
 from tests.jobs.broker import dead_broker
+from tests.paper import AMIGO, COB, KB, TASK, WORLD
 
 pytestmark = pytest.mark.django_db(transaction=True)  # on_commit runs at once, as in a request
-KB = "http://roboearth-deliberation.org/kb/"
-TASK = KB + "transport-drink.owl#TransportADrink"
-COB = KB + "cob3-4.owl#cob3-4-robot1"
-AMIGO = KB + "amigo.owl#amigo-robot1"
-WORLD = KB + "paper-world.owl#paper-world-map"
 REQUEST = {"task": TASK, "robot": COB, "environment": WORLD, "params": {"toLocation": KB + "paper-world.owl#bed1-top"}}
 
 

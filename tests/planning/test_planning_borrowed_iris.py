@@ -13,12 +13,9 @@ from roboearth_web.knowledge.corpus import fixture_files
 from roboearth_web.knowledge.services import document_import
 from roboearth_web.planning.models import PlanRun
 from roboearth_web.planning.services import PlanRequestError, plan_run_create
+from tests.paper import AMIGO, KB, TASK, WORLD
 
 pytestmark = pytest.mark.django_db
-KB = "http://roboearth-deliberation.org/kb/"
-TASK = KB + "transport-drink.owl#TransportADrink"
-AMIGO = KB + "amigo.owl#amigo-robot1"
-WORLD = KB + "paper-world.owl#paper-world-map"
 DROP_OFF = {"toLocation": KB + "paper-world.owl#bed1-top"}
 
 

@@ -10,9 +10,9 @@ from django.urls import reverse
 from roboearth_web.jobs.models import Job
 from roboearth_web.planning.models import PlanRun
 from tests.jobs.broker import dead_broker
+from tests.paper import KB
 
 pytestmark = pytest.mark.django_db(transaction=True)  # on_commit runs at once, as in a request
-KB = "http://roboearth-deliberation.org/kb/"
 FORM = {
     "task": KB + "transport-drink.owl#TransportADrink",
     "robot": KB + "amigo.owl#amigo-robot1",

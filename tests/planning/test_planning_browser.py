@@ -4,8 +4,9 @@ and watch the replay."""
 
 import pytest
 
+from tests.paper import KB
+
 pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
-KB = "http://roboearth-deliberation.org/kb/"
 
 
 def test_plan_simulate_and_replay_in_the_browser(chromium, live_server, django_user_model, paper_documents):

@@ -12,14 +12,10 @@ from roboearth_web.jobs.models import Job
 from roboearth_web.knowledge.services import document_import, revision_create
 from roboearth_web.planning.models import PlanRun
 from roboearth_web.planning.services import PlanRequestError, plan_job_create, plan_run_create
+from tests.paper import AMIGO, COB, KB, TASK, WORLD
 
 REPO = Path(__file__).resolve().parents[2]
-KB = "http://roboearth-deliberation.org/kb/"
-TASK = KB + "transport-drink.owl#TransportADrink"
-AMIGO = KB + "amigo.owl#amigo-robot1"
-COB = KB + "cob3-4.owl#cob3-4-robot1"
 PIONEER = KB + "pioneer.owl#pioneer-robot1"
-WORLD = KB + "paper-world.owl#paper-world-map"
 DROP_OFF = {"toLocation": KB + "paper-world.owl#bed1-top"}  # the recipe leaves the destination open
 
 pytestmark = pytest.mark.django_db

@@ -13,12 +13,8 @@ from roboearth_web.knowledge.models import DocumentRole
 from roboearth_web.knowledge.services import document_import
 from roboearth_web.planning.models import PlanRun, SimulationRun
 from roboearth_web.planning.services import PlanRequestError, plan_run_create
+from tests.paper import AMIGO, COB, KB, TASK, WORLD
 
-KB = "http://roboearth-deliberation.org/kb/"
-TASK = KB + "transport-drink.owl#TransportADrink"
-AMIGO = KB + "amigo.owl#amigo-robot1"
-COB = KB + "cob3-4.owl#cob3-4-robot1"
-WORLD = KB + "paper-world.owl#paper-world-map"
 DROP_OFF = f"toLocation={KB}paper-world.owl#bed1-top"
 
 pytestmark = pytest.mark.django_db

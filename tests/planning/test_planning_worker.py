@@ -8,13 +8,9 @@ import pytest
 from roboearth_web.jobs.models import Job
 from roboearth_web.planning.models import PlanRun, SimulationRun
 from roboearth_web.planning.services import plan_job_create, plan_run_create, simulation_job_create
+from tests.paper import AMIGO, COB, KB, TASK, WORLD
 
 pytestmark = [pytest.mark.worker, pytest.mark.django_db(transaction=True)]
-KB = "http://roboearth-deliberation.org/kb/"
-TASK = KB + "transport-drink.owl#TransportADrink"
-AMIGO = KB + "amigo.owl#amigo-robot1"
-COB = KB + "cob3-4.owl#cob3-4-robot1"
-WORLD = KB + "paper-world.owl#paper-world-map"
 DROP_OFF = {"toLocation": KB + "paper-world.owl#bed1-top"}
 
 

@@ -10,9 +10,8 @@ import sys
 import pytest
 
 from simulator.execution import run_plan
-
-TASK = "http://roboearth-deliberation.org/kb/transport-drink.owl#TransportADrink"
-MAP = "http://roboearth-deliberation.org/kb/paper-world.owl#paper-world-map"
+from tests.paper import TASK
+from tests.paper import WORLD as MAP
 
 
 def instantiate(repo, robot: str) -> dict:
