@@ -21,3 +21,9 @@ if os.environ.get("ROBOEARTH_TEST_PHASE") != "worker":
     CELERY_TASK_ALWAYS_EAGER = True
     CELERY_TASK_STORE_EAGER_RESULT = True
     CELERY_TASK_EAGER_PROPAGATES = True
+
+# The embedded SPARQL store (RocksDB) admits one process: each test process gets its own scratch copy
+# (tests/sparql gives each of its tests a fresh one).
+import tempfile  # noqa: E402
+
+SPARQL_STORE_DIR = Path(tempfile.mkdtemp(prefix="roboearth-sparql-")) / "store"  # noqa: F405
