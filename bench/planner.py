@@ -31,9 +31,16 @@ from machine import describe  # bench/machine.py, beside this script
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from planner.shop import find_plans, parse_domain, parse_plan, parse_problems  # noqa: E402
+from planner.shop.loader import parse_domains  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "shop"))
-from shop_cases import benchmark_cases, shop3_figures  # noqa: E402  (tests/shop/shop_cases.py)
+from shop_cases import (  # noqa: E402  (tests/shop/shop_cases.py)
+    SHOP3_EXAMPLES,
+    benchmark_cases,
+    example_sets,
+    shop3_figures,
+    shop3_runs,
+)
 
 from planner.shop.validate import validate_plan  # noqa: E402
 
@@ -147,10 +154,63 @@ def main(argv=None) -> int:
         )
     print(f"median ratio (ours / SHOP3), all {len(rows)} problems: {statistics.median(ratios):.2f}")
     print()
+    examples_ok = shop3_examples_table(args.repeat, args.quick, args.markdown)
+    print()
     limits_in_process()
     limits_on_the_command_line(args.timeout or (2.0 if args.quick else 10.0))
     print(f"machine: {describe(platform.python_implementation(), platform.machine())}")
-    return 0 if all(r[8] for r in rows) else 1
+    return 0 if all(r[8] for r in rows) and examples_ok else 1
+
+
+def shop3_examples_table(repeat: int, quick: bool, markdown: bool) -> bool:
+    """SHOP3's other examples (fixtures/corpus/shop3-examples): per domain, how many problems plan,
+    how many plans equal SHOP3's step for step, and the median of our CPU time over SHOP3's (SHOP3's
+    first problem of a set also pays for compiling its domain; ours is planned once before timing, so
+    the median, not the sum, is the figure to read).  ``quick``: openstacks up to 20 orders."""
+    head = ("domain", "problems", "planned", "identical", "ours_cpu_s", "shop3_cpu_s", "median_ratio")
+    out = []
+    for ex in example_sets():
+        domains = parse_domains((SHOP3_EXAMPLES / ex.domain_file).read_text(), str(SHOP3_EXAMPLES / ex.domain_file))
+        runs: dict[str, list] = {}
+        for r in shop3_runs(ex.name):
+            runs.setdefault(r.file, []).append(r)
+        n = planned = identical = 0
+        ours_total = shop3_total = 0.0
+        ratios = []
+        for pf in ex.problem_files:
+            problems = parse_problems((SHOP3_EXAMPLES / pf).read_text(), str(SHOP3_EXAMPLES / pf))
+            for problem, run in zip(problems, runs.get(pf, [])):
+                if quick and any(f"p{k}_" in problem.name for k in (30, 40, 50)):
+                    continue
+                domain = next((d for d in domains if d.name == problem.domain_name), domains[0])
+                cpu = []
+                for _ in range(repeat):
+                    c0 = time.process_time()
+                    result = find_plans(domain, problem)
+                    cpu.append(time.process_time() - c0)
+                n += 1
+                ours = statistics.median(cpu)
+                expected = list(run.plans[0]) if run.plans else None
+                got = [s.call() for s in result.plans[0].steps] if result.plans else None
+                ok = got == expected and (got is None or validate_plan(domain, problem, result.plans[0].steps).ok)
+                planned += bool(result.plans) or (expected is None and not result.limit)
+                identical += ok
+                ours_total += ours
+                shop3_total += run.cpu_seconds
+                if run.cpu_seconds > 0:
+                    ratios.append(ours / run.cpu_seconds)
+        out.append((ex.name, n, planned, identical, ours_total, shop3_total, statistics.median(ratios)))
+    if markdown:
+        print("| " + " | ".join(head) + " |")
+        print("|" + "---|" * len(head))
+        for r in out:
+            print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.3f} | {r[5]:.3f} | {r[6]:.2f} |")
+    else:
+        cols = f"{'probs':>5s} {'planned':>7s} {'identical':>9s} {'ours_cpu':>9s} {'shop3':>8s} ratio"
+        print(f"{'SHOP3 examples':18s} {cols}")
+        for r in out:
+            print(f"{r[0]:18s} {r[1]:5d} {r[2]:7d} {r[3]:9d} {r[4]:9.3f} {r[5]:8.3f} {r[6]:5.2f}")
+    return all(r[1] == r[2] == r[3] for r in out)
 
 
 FOREVER = "(defdomain loop ((:operator (!tick) () () ()) (:method (spin) () ((!tick) (spin)))))"

@@ -14,7 +14,7 @@ from .errors import (
     UnknownTaskError,
     UnsupportedFunctionError,
 )
-from .loader import parse_domain, parse_problems
+from .loader import parse_domain, parse_domains, parse_problems
 from .model import Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
 from .planfile import parse_plan
@@ -24,6 +24,7 @@ from .writer import write_domain, write_problem
 
 __all__ = [
     "parse_domain",
+    "parse_domains",
     "parse_problems",
     "find_plans",
     "prepare",

@@ -32,7 +32,7 @@ def compile_atom(goal: tuple[Term, ...], scope: Scope, mode: Mode, ctx: Context)
 
     def from_axioms(env: Env, k: Continuation) -> bool:
         for proc in ctx.axiom_procs(pred, n):  # noqa: SIM110 - any() over a generator is slower here
-            if proc.call(env, pats, mode, k):
+            if proc.call(env, pats, mode, k, goal):
                 return True
         return False
 

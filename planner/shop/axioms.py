@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 from .errors import ShopError
 from .lisp import UNBOUND
-from .patterns import Env, Pattern, Scope, build, compile_pattern, match, strip_pattern, undo
+from .patterns import Env, Pattern, Scope, build, compile_pattern, match, undo
 from .solutions import Continuation, Mode, Solver
 from .terms import format_term
 
@@ -40,12 +40,16 @@ class AxiomProc:
             self._branches[mode] = br
         return br
 
-    def call(self, env: Env, cpats: list[Pattern], mode: Mode, k: Continuation) -> bool:
-        """Prove the axiom for the caller's argument patterns ``cpats`` (over the caller's ``env``)."""
+    def call(self, env: Env, cpats: list[Pattern], mode: Mode, k: Continuation, goal: Any = None) -> bool:
+        """Prove the axiom for the caller's argument patterns ``cpats`` (over the caller's ``env``).
+
+        A caller argument that is a structure with unbound variables, such as ``(?o . ?os1)`` in
+        ``(= ?os (?o . ?os1))``, is unified with the value the head gives it: at once when the head
+        term is a constant or an already bound variable, else after each solution of the branch."""
         branches = self.branches(mode)
         axenv: Env = [UNBOUND] * len(self.scope)
         ctrail: list[int] = []
-        links: list[tuple[int, Pattern]] = []  # caller slot <- the head term that will give its value
+        links: list[tuple[Pattern, Pattern]] = []  # caller pattern <- the head term that will give its value
         for hp, cp in zip(self.head, cpats):
             if cp[0] == "v" and env[cp[1]] is UNBOUND:
                 cs = cp[1]
@@ -56,14 +60,25 @@ class AxiomProc:
                     env[cs] = axenv[hp[1]]
                     ctrail.append(cs)
                 else:
-                    links.append((cs, hp))
+                    links.append((cp, hp))
                 continue
             value = build(cp, env)
-            if value is UNBOUND:
+            if value is UNBOUND:  # a structure with unbound variables
+                known = build(hp, axenv)
+                if known is not UNBOUND:
+                    if not match(cp, known, env, ctrail):
+                        undo(env, ctrail)
+                        return False
+                    continue
+                if hp[0] == "v":
+                    links.append((cp, hp))
+                    continue
                 undo(env, ctrail)
+                shown = format_term(goal) if goal is not None else f"({self.axiom.name} ...)"
                 raise ShopError(
-                    f"axiom {self.axiom.name} called with a partly bound structured argument "
-                    f"{format_term(strip_pattern(cp))}; bind its variables first{self.where}"
+                    f"the call {shown} gives axiom {self.axiom.name} a partly bound structure where its head "
+                    f"{format_term(self.axiom.head)} has a structure too; the planner unifies these only when "
+                    f"one of them is ground: bind the structure's variables before the call{self.where}"
                 )
             if not match(hp, value, axenv, []):
                 undo(env, ctrail)
@@ -74,15 +89,11 @@ class AxiomProc:
             nonlocal committed
             committed = True
             bound: list[int] = []
-            for cs, hp in links:
+            for cp, hp in links:
                 v: Any = build(hp, axenv)
                 if v is UNBOUND:
                     continue
-                cur = env[cs]
-                if cur is UNBOUND:
-                    env[cs] = v
-                    bound.append(cs)
-                elif cur != v:
+                if not match(cp, v, env, bound):
                     undo(env, bound)
                     return False
             r = k()

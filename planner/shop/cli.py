@@ -12,7 +12,8 @@ import sys
 from typing import NoReturn, TextIO
 
 from .errors import ShopError
-from .loader import parse_domain, parse_problems
+from .loader import parse_domains, parse_problems
+from .plan import Plan
 from .search import WHICH, find_plans
 
 EXIT_PLANS, EXIT_NO_PLAN, EXIT_LIMIT, EXIT_BAD_INPUT = 0, 1, 2, 3
@@ -41,11 +42,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--which",
         choices=WHICH,
         default="first",
-        help="first plan, all plans, the shortest (fewest actions) or the cheapest",
+        help="first plan, all plans, the shortest (fewest actions), every shortest one, the cheapest, the "
+        "first in a random order (--seed), or by iterative deepening (the first, or all at the least depth)",
+    )
+    parser.add_argument("--max-plans", type=int, metavar="N", help="--which all: stop after N plans")
+    parser.add_argument("--seed", type=int, help="--which random: the random seed (default: unseeded)")
+    parser.add_argument(
+        "--jsonl",
+        action="store_true",
+        help="print each plan as one JSON line as soon as it is found (memory stays bounded with --which all)",
     )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--tree", action="store_true", help="also print each plan's decomposition tree")
-    parser.add_argument("--timeout", type=float, metavar="S", help="stop after S seconds (exit 2)")
+    parser.add_argument("--timeout", type=float, metavar="S", help="stop after S seconds of wall time (exit 2)")
+    parser.add_argument(
+        "--cpu-timeout",
+        type=float,
+        metavar="S",
+        help="stop after S seconds of CPU time, as SHOP3's :time-limit (exit 2)",
+    )
     parser.add_argument("--max-nodes", type=int, metavar="N", help="stop after N expanded nodes (exit 2)")
     parser.add_argument("--max-depth", type=int, metavar="D", help="fail branches deeper than D (exit 2)")
 
@@ -64,7 +79,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None 
     out = out or sys.stdout
     err = err or sys.stderr
     try:
-        domain = parse_domain(_read(args.domain), source=args.domain)
+        domains = parse_domains(_read(args.domain), source=args.domain)
         problems = parse_problems(_read(args.problem), source=args.problem)
         if args.problem_name:
             wanted = args.problem_name.lower()
@@ -77,26 +92,51 @@ def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None 
             problem = chosen[0]
         else:
             problem = problems[0]
+        # a file may define several domains (SHOP3's openstacks): plan with the one the problem names
+        domain = next((d for d in domains if d.name == problem.domain_name), domains[0])
         if problem.domain_name and problem.domain_name != domain.name:
             print(
                 f"note: problem {problem.name} names domain {problem.domain_name}; planning with "
                 f"{domain.name} from {args.domain}",
                 file=err,
             )
+        streamed = 0
+
+        def emit(plan: Plan) -> None:
+            nonlocal streamed
+            streamed += 1
+            record: dict[str, object] = {"steps": [s.to_list() for s in plan.steps], "cost": plan.cost}
+            if args.tree and plan.tree is not None:
+                record["tree"] = plan.tree.to_dict()
+            print(json.dumps(record), file=out, flush=True)
+
         result = find_plans(
             domain,
             problem,
             which=args.which,
             time_limit=args.timeout,
+            cpu_limit=args.cpu_timeout,
             max_nodes=args.max_nodes,
             max_depth=args.max_depth,
+            max_plans=args.max_plans,
+            seed=args.seed,
+            trees=bool(args.tree),
+            on_plan=emit if args.jsonl else None,
         )
+        if args.jsonl:
+            for plan in result.plans:  # the modes other than "all" keep their plans
+                emit(plan)
     except ShopError as exc:
         if getattr(args, "json", False):
             print(json.dumps(exc.to_dict()), file=out)
         print(f"{exc}", file=err)
         return EXIT_BAD_INPUT
-    if args.json:
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=err)
+    if args.jsonl:
+        s = result.stats
+        print(json.dumps({"stats": s.to_dict(), "limit": result.limit}), file=out)
+    elif args.json:
         print(json.dumps(result.to_dict(tree=args.tree)), file=out)
     else:
         for i, plan in enumerate(result.plans, 1):
@@ -122,7 +162,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None 
             file=err,
         )
         return EXIT_LIMIT
-    if not result.plans:
+    if not result.plans and not result.stats.plans_found:
         print(f"{problem.name}: no plan exists", file=err)
         if result.explanation is not None:
             print(result.explanation.to_text(), file=err)

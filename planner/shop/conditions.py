@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 from .atoms import compile_atom
 from .axioms import AxiomProc
-from .connectives import CONNECTIVES, Goal, SortBy, sort_by
+from .connectives import CONNECTIVES, Goal, SortBy, goal_list, sort_by
 from .errors import ShopError, UnboundVariableError
 from .lisp import UNBOUND
 from .lisp_goals import LISP_GOALS
@@ -86,9 +86,9 @@ def normalize(pre: Term) -> Term:
     if not isinstance(pre, tuple):
         raise ShopError(f"a precondition must be a list, got {format_term(pre)}")
     if not pre:
-        return ("and",)
+        return goal_list(())
     if isinstance(pre[0], (tuple, Var)):
-        return ("and",) + tuple(pre)
+        return goal_list(pre)
     return pre
 
 
@@ -100,7 +100,9 @@ def compile_goal(goal: Term, scope: Scope, mode: Mode, ctx: Context, where: str 
         raise ShopError(f"not a goal: {goal!r}{where}")
     head = goal[0]
     if isinstance(head, (tuple, Var)):
-        return compile_goal(("and",) + tuple(goal), scope, mode, ctx, where)
+        # a list of goals in a goal's place: SHOP3 reads it as (and goals...), or as its one goal
+        inner = goal[0] if len(goal) == 1 else ("and", *goal)
+        return compile_goal(inner, scope, mode, ctx, where)
     if not isinstance(head, str):
         raise ShopError(f"a goal must start with a predicate or a connective, got {format_term(goal)}{where}")
     handler = CONNECTIVES.get(head) or LISP_GOALS.get(head)

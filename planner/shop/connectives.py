@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeAlias
 
 from .errors import ShopError, UnboundVariableError
-from .lisp import UNBOUND, LispCompiler, LispFunction, strip, truthy
+from .lisp import UNBOUND, LispCompiler, LispFunction, format_message, strip, truthy
 from .patterns import Env, Scope, build, compile_pattern
 from .solutions import (
     ALL,
@@ -29,7 +29,7 @@ from .solutions import (
     restore_each,
     true_k,
 )
-from .terms import Term, Var, format_term
+from .terms import LispString, Term, Var, format_term
 
 if TYPE_CHECKING:
     from .conditions import Context
@@ -38,7 +38,34 @@ Goal: TypeAlias = tuple[Term, ...]
 Compile: TypeAlias = Callable[[Goal, Scope, Mode, "Context", str], Solver]
 
 
+class GoalList(tuple[Any, ...]):
+    """``("and", goals...)`` for a list of goals written without a connective, ``((p ?x) (q ?y))``, which
+    SHOP3 proves goal by goal; a plain ``("and", ...)`` tuple is an ``and`` as written (see
+    :func:`compile_and`)."""
+
+    __slots__ = ()
+
+
+def goal_list(goals: Any) -> GoalList:
+    return GoalList(("and", *goals))
+
+
 def compile_and(goal: Goal, scope: Scope, mode: Mode, ctx: Context, where: str) -> Solver:
+    """A list of goals is proved goal by goal, depth first.  An ``(and ...)`` as written is, in SHOP3,
+    a query of its own (``standard-satisfiers-for-and``): every answer of its conjuncts is gathered in
+    SHOP's all-answers order and the goals after it are tried with each in turn, in either mode -- so
+    ``(and (p ?x))`` gives its answers in the reverse of ``((p ?x))``'s order."""
+    if not isinstance(goal, GoalList):
+        if len(goal) == 1:
+            return lambda _env, k: k()
+        body = ctx.compile_goal(goal_list(goal[1:]), scope, ALL, where)
+        budget = ctx.budget
+
+        def explicit(env: Env, k: Continuation) -> bool:
+            snaps = collect_all(body, env, budget)
+            return bool(snaps) and restore_each(snaps, env, k)
+
+        return explicit
     parts = [ctx.compile_goal(g, scope, mode, where) for g in goal[1:]]
     if not parts:
         return lambda _env, k: k()
@@ -99,11 +126,23 @@ def compile_imply(goal: Goal, scope: Scope, mode: Mode, ctx: Context, where: str
 
 
 def compile_enforce(goal: Goal, scope: Scope, mode: Mode, ctx: Context, where: str) -> Solver:
-    """SHOP3's ``(enforce clause message args...)``: the clause must hold, else planning stops."""
+    """SHOP3's ``(enforce clause message args...)``: the clause must hold, else planning stops with
+    the message, formatted as Lisp's ``format`` would with the arguments' values."""
     if len(goal) < 2:
         raise ShopError(f"(enforce clause [message args...]) needs a clause{where}")
     inner = ctx.compile_goal(goal[1], scope, mode, where)
-    message = " ".join(str(a) if isinstance(a, str) else format_term(a) for a in goal[2:])
+    lisp = LispCompiler(scope.slot, where)
+    control = goal[2] if len(goal) > 2 and isinstance(goal[2], LispString) else None
+    arg_forms = goal[3:] if control is not None else goal[2:]
+    templates = [
+        lisp.template(a[1] if isinstance(a, tuple) and len(a) == 2 and a[0] == "quote" else a) for a in arg_forms
+    ]
+
+    def message(env: Env) -> str:
+        values = [t(env) for t in templates]
+        if control is None:
+            return " ".join(format_term(v) for v in values)
+        return format_message(str(control), values)
 
     def solve(env: Env, k: Continuation) -> bool:
         held = False
@@ -116,17 +155,25 @@ def compile_enforce(goal: Goal, scope: Scope, mode: Mode, ctx: Context, where: s
         if inner(env, k1):
             return True
         if not held:
+            text = message(env)
+            clause = lisp.template(strip(goal[1]))(env)
             raise ShopError(
-                f"enforce failed: {format_term(strip(goal[1]))} does not hold"
-                + (f" ({message})" if message else "")
-                + where
+                f"enforce failed: {format_term(clause)} does not hold" + (f": {text}" if text else "") + where
             )
         return False
 
     return solve
 
 
+def _one_var(goal: Goal) -> Goal:
+    """SHOP3 also reads ``(forall ?x bounds conditions)``: a single variable without its list."""
+    if len(goal) == 4 and isinstance(goal[1], Var):
+        return (goal[0], (goal[1],), goal[2], goal[3])
+    return goal
+
+
 def compile_forall(goal: Goal, scope: Scope, _mode: Mode, ctx: Context, where: str) -> Solver:
+    goal = _one_var(goal)
     if len(goal) != 4 or not isinstance(goal[1], tuple):
         raise ShopError(f"(forall (?vars) bounds conditions) expected, got {format_term(goal)}{where}")
     bounds = ctx.compile_precondition(goal[2], scope, FIRST, where)
@@ -149,6 +196,7 @@ def compile_forall(goal: Goal, scope: Scope, _mode: Mode, ctx: Context, where: s
 
 
 def compile_exists(goal: Goal, scope: Scope, _mode: Mode, ctx: Context, where: str) -> Solver:
+    goal = _one_var(goal)
     if len(goal) != 4 or not isinstance(goal[1], tuple):
         raise ShopError(f"(exists (?vars) bounds condition) expected, got {format_term(goal)}{where}")
     bounds = ctx.compile_precondition(goal[2], scope, FIRST, where)

@@ -11,6 +11,7 @@ Expressions are compiled once into closures over an environment (a list of varia
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Sequence
 from fractions import Fraction
 from typing import Any, TypeAlias
@@ -244,6 +245,31 @@ FUNCTIONS: dict[str, LispFunction] = {
 }
 
 
+_DIRECTIVE = re.compile(r"~(?:[0-9,]*)([aAsSdD%&~])")
+
+
+def format_message(control: str, values: Sequence[Any]) -> str:
+    """Common Lisp's ``format`` for the directives messages use: ``~a ~s ~d`` take the next value,
+    ``~% ~&`` are line breaks, ``~~`` is a tilde; values left over are appended."""
+    rest = list(values)
+
+    def one(m: re.Match[str]) -> str:
+        d = m.group(1).lower()
+        if d in "%&":
+            return "\n"
+        if d == "~":
+            return "~"
+        if not rest:
+            return m.group(0)
+        v = rest.pop(0)
+        if d == "s" and isinstance(v, LispString):
+            return '"' + str(v) + '"'
+        return str(v) if isinstance(v, LispString) else format_term(v)
+
+    text = _DIRECTIVE.sub(one, control)
+    return text + "".join(" " + (str(v) if isinstance(v, LispString) else format_term(v)) for v in rest)
+
+
 class LispCompiler:
     """Compiles expressions whose variables live in slots given by ``slot_of(var) -> int``."""
 
@@ -337,6 +363,14 @@ class LispCompiler:
                 return NIL
 
             return guarded
+        if head in ("call", "funcall") and args:
+            # SHOP3's (call f args...) is a macro for (funcall #'f args...): f is a function name,
+            # written bare, quoted or as #'f
+            fn_name = args[0]
+            if isinstance(fn_name, tuple) and len(fn_name) == 2 and fn_name[0] in ("function", "quote"):
+                fn_name = fn_name[1]
+            if isinstance(fn_name, str) and not isinstance(fn_name, LispString):
+                return self.compile((fn_name, *args[1:]))
         if not isinstance(head, str):
             raise LispEvaluationError(
                 f"cannot call {format_term(head) if not isinstance(head, Var) else head}"

@@ -27,7 +27,7 @@ def compile_eval(goal: Goal, scope: Scope, _mode: Mode, _ctx: Context, where: st
 def compile_call(goal: Goal, scope: Scope, _mode: Mode, _ctx: Context, where: str) -> Solver:
     if len(goal) < 2:
         raise ShopError(f"(call function args...) needs a function{where}")
-    return _holds_when_true(LispCompiler(scope.slot, where).compile(tuple(goal[1:])))
+    return _holds_when_true(LispCompiler(scope.slot, where).compile(tuple(goal)))
 
 
 def _holds_when_true(fn: Evaluator) -> Solver:

@@ -4,14 +4,16 @@ forms).  Shape errors name the form, its line and what a correct form looks like
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from typing import Any
 
+from . import pddl
 from .errors import ShopSyntaxError
 from .lisp import strip
 from .model import EMPTY_TASKS, Atom, Axiom, Branch, Domain, Method, Operator, Problem, TaskAtom, TaskList
 from .sexpr import read_all
-from .terms import DottedList, Term, Var
+from .terms import DottedList, LispString, Term, Var
 
 _ARITHMETIC_HEADS = {
     "+",
@@ -53,16 +55,34 @@ def _walk(forms: Any, heads: tuple[str, ...]) -> Iterator[tuple[Any, ...]]:
                 yield from _walk(form, heads)
 
 
-def parse_domain(text: str, source: str = "<domain>") -> Domain:
-    """The first ``defdomain`` in ``text`` (wrappers, comments and other forms are tolerated)."""
+def parse_domains(text: str, source: str = "<domain>") -> tuple[Domain, ...]:
+    """Every ``defdomain`` in ``text``, in order (wrappers, comments and other forms are tolerated)."""
     forms = read_all(text, source)
-    for form in _walk(forms, ("defdomain",)):
-        return domain_from_form(form, source)
-    raise ShopSyntaxError("no (defdomain name (...)) form found; a SHOP domain file must contain one", source=source)
+    classes = _domain_classes(forms)
+    domains = tuple(domain_from_form(form, source, classes) for form in _walk(forms, ("defdomain",)))
+    if not domains:
+        raise ShopSyntaxError(
+            "no (defdomain name (...)) form found; a SHOP domain file must contain one", source=source
+        )
+    return domains
+
+
+def parse_domain(text: str, source: str = "<domain>", name: str | None = None) -> Domain:
+    """The ``defdomain`` called ``name`` in ``text`` (default: the first one)."""
+    domains = parse_domains(text, source)
+    if name is None:
+        return domains[0]
+    for domain in domains:
+        if domain.name == name.lower():
+            return domain
+    raise ShopSyntaxError(
+        f"no domain named {name.lower()} in the file; it defines: " + ", ".join(d.name for d in domains),
+        source=source,
+    )
 
 
 def parse_problems(text: str, source: str = "<problem>") -> tuple[Problem, ...]:
-    """Every ``defproblem`` / ``make-problem`` form in ``text``, in order."""
+    """Every ``defproblem`` / ``make-problem`` form in ``text`` (also under ``#.``), in order."""
     forms = read_all(text, source)
     problems = tuple(problem_from_form(f, source) for f in _walk(forms, ("defproblem", "make-problem")))
     if not problems:
@@ -70,22 +90,66 @@ def parse_problems(text: str, source: str = "<problem>") -> tuple[Problem, ...]:
     return problems
 
 
-def domain_from_form(form: Any, source: str) -> Domain:
+def _domain_classes(forms: Any) -> dict[str, tuple[str, ...]]:
+    """``(defclass name (superclasses...) ...)`` forms of the file: a domain's ``:type`` may name one."""
+    out: dict[str, tuple[str, ...]] = {}
+    for form in _walk(forms, ("defclass",)):
+        if len(form) >= 3 and isinstance(form[1], str) and isinstance(form[2], tuple):
+            out[form[1]] = tuple(s for s in form[2] if isinstance(s, str))
+    return out
+
+
+def _is_pddl_class(name: Any, classes: dict[str, tuple[str, ...]], seen: frozenset[str] = frozenset()) -> bool:
+    if not isinstance(name, str) or name in seen:
+        return False
+    if name in pddl.PDDL_CLASSES:
+        return True
+    return any(_is_pddl_class(s, classes, seen | {name}) for s in classes.get(name, ()))
+
+
+def _options(form: Any) -> dict[str, Any]:
+    name = form[1]
+    if not isinstance(name, tuple):
+        return {}
+    rest = name[1:]
+    return {k: v for k, v in zip(rest[::2], rest[1::2]) if isinstance(k, str)}
+
+
+def domain_from_form(form: Any, source: str, classes: dict[str, tuple[str, ...]] | None = None) -> Domain:
     if len(form) < 3:
         raise ShopSyntaxError(
             "defdomain needs a name and a list of items: (defdomain name (items...))", **_pos(form, source)
         )
     name = form[1]
-    if isinstance(name, tuple):  # (defdomain (name :redefine-ok t) ...)
+    if isinstance(name, tuple):  # (defdomain (name :type pddl-domain ...) ...)
         name = name[0] if name else None
     if not isinstance(name, str):
         raise ShopSyntaxError("the domain name must be a symbol", **_pos(form, source))
     items = _unquote(form[2])
     if not isinstance(items, tuple):
         raise ShopSyntaxError("defdomain's second argument must be a list of items", **_pos(form, source))
+    is_pddl = _is_pddl_class(_unquote(_options(form).get(":type")), classes or {})
     operators: list[Operator] = []
     methods: list[Method] = []
     axioms: list[Axiom] = []
+    if is_pddl:  # SHOP3 puts its equality axiom in front of a PDDL domain's items
+        axioms.append(axiom_from_form(pddl.EQUALITY_AXIOM, source))
+    _domain_items(items, form, source, operators, methods, axioms, 0)
+    return Domain(name=name, operators=tuple(operators), methods=tuple(methods), axioms=tuple(axioms), source=source)
+
+
+_MAX_INCLUDES = 8
+
+
+def _domain_items(
+    items: tuple[Any, ...],
+    form: Any,
+    source: str,
+    operators: list[Operator],
+    methods: list[Method],
+    axioms: list[Axiom],
+    depth: int,
+) -> None:
     for item in items:
         if not isinstance(item, tuple) or not item:
             raise ShopSyntaxError(
@@ -100,12 +164,65 @@ def domain_from_form(form: Any, source: str) -> Domain:
             methods.append(method_from_form(item, source))
         elif kind == ":-":
             axioms.append(axiom_from_form(item, source))
+        elif kind == ":action":
+            operators.append(Operator(**pddl.action_parts(item, source), line=getattr(item, "line", None)))
+        elif kind == ":pddl-method":
+            head, bname, pre, tasks = pddl.pddl_method_parts(item, source)
+            mhead = _check_head(head, item, source, "a method", False)
+            branch = Branch(bname, pre, task_list_from_form(tasks, item, source))
+            methods.append(Method(head=mhead, branches=(branch,), line=getattr(item, "line", None)))
+        elif kind == ":types":
+            axioms.extend(axiom_from_form(a, source) for a in pddl.type_axioms(item, source))
+        elif kind in pddl.DECLARATIONS:
+            continue
+        elif kind == ":include":
+            if depth >= _MAX_INCLUDES:
+                raise ShopSyntaxError(f"(:include ...) nested more than {_MAX_INCLUDES} deep", **_pos(item, source))
+            path, included = _include(item, source)
+            _domain_items(included, item, path, operators, methods, axioms, depth + 1)
         else:
             raise ShopSyntaxError(
-                f"unsupported domain item {kind!r}: the planner reads :operator, :op, :method and :- items",
+                f"unsupported domain item {kind!r}: the planner reads :operator, :op, :method, :-, :action, "
+                ":pddl-method, :types, :include, :requirements, :predicates, :static and :constants items",
                 **_pos(item, source),
             )
-    return Domain(name=name, operators=tuple(operators), methods=tuple(methods), axioms=tuple(axioms), source=source)
+
+
+def _first_string(form: Any) -> str | None:
+    if isinstance(form, LispString):
+        return str(form)
+    if isinstance(form, tuple):
+        for x in form:
+            found = _first_string(x)
+            if found is not None:
+                return found
+    return None
+
+
+def _include(item: Any, source: str) -> tuple[str, tuple[Any, ...]]:
+    """``(:include domain-name path)``: the items of ``(define (domain domain-name) ...)`` in the PDDL
+    file ``path`` (a string, or ``#.(merge-pathnames "file" ...)``: the file next to this one)."""
+    if len(item) != 3 or not isinstance(item[1], str):
+        raise ShopSyntaxError('(:include domain-name "file.pddl") expected', **_pos(item, source))
+    wanted = item[1]
+    rel = _first_string(item[2])
+    if rel is None:
+        raise ShopSyntaxError(
+            f'(:include {wanted} ...): the file must be a string or (merge-pathnames "file" ...)',
+            **_pos(item, source),
+        )
+    path = os.path.join(os.path.dirname(source), rel) if not os.path.isabs(rel) else rel
+    try:
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ShopSyntaxError(f"(:include {wanted} {rel!r}): cannot read {path}: {exc}", **_pos(item, source)) from None
+    for form in _walk(read_all(text, path), ("define",)):
+        if len(form) >= 2 and isinstance(form[1], tuple) and tuple(form[1][:2]) == ("domain", wanted):
+            return path, tuple(form[2:])
+    raise ShopSyntaxError(
+        f"(:include {wanted} ...): {path} has no (define (domain {wanted}) ...)", **_pos(item, source)
+    )
 
 
 def _check_head(head: Any, item: Any, source: str, what: str, bang: bool | None) -> Atom:

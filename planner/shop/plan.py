@@ -157,6 +157,7 @@ class SearchResult:
     stats: Stats
     limit: str | None = None
     explanation: Explanation | None = None
+    warnings: tuple[str, ...] = ()  # e.g. a task a method names that the domain does not define
 
     @property
     def found(self) -> bool:
@@ -170,6 +171,8 @@ class SearchResult:
                 d["tree"] = p.tree.to_dict()
             plans.append(d)
         out: dict[str, Any] = {"plans": plans, "stats": self.stats.to_dict(), "limit": self.limit}
+        if self.warnings:
+            out["warnings"] = list(self.warnings)
         if self.explanation is not None:
             out["explanation"] = self.explanation.to_dict()
         return out

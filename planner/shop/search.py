@@ -14,10 +14,11 @@ reductions are forced immediate (SHOP's ``force-immediate-reduction``).
 
 from __future__ import annotations
 
+import random
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any, Literal, TypeAlias
 
@@ -34,8 +35,9 @@ from .clauses import (
     unify_head,
 )
 from .conditions import Context
-from .errors import ShopError, UnknownTaskError, located
+from .errors import ShopError, UnknownTaskError, UnsupportedFunctionError, located
 from .lisp import UNBOUND
+from .lisp_scan import check_lisp, combined_error, unsupported_calls
 from .model import Domain, Problem, TaskAtom
 from .network import Leaf, Net, Top, complete, force_immediate, leaves, reduce, resolve, top_tasks
 from .plan import Plan, PlanTree, SearchResult, Stats, Step, TreeNode
@@ -44,8 +46,9 @@ from .state import Literal as StateLiteral
 from .state import State
 from .terms import Term, Var, format_term
 
-Which: TypeAlias = Literal["first", "all", "shortest", "cheapest"]
-WHICH: tuple[Which, ...] = ("first", "all", "shortest", "cheapest")
+Which: TypeAlias = Literal["first", "all", "shortest", "all-shortest", "cheapest", "random", "id-first", "id-all"]
+WHICH: tuple[Which, ...] = ("first", "all", "shortest", "all-shortest", "cheapest", "random", "id-first", "id-all")
+OnPlan: TypeAlias = Callable[[Plan], None]
 DEFAULT_MAX_DEPTH = 100_000
 EXPLANATION_BUDGET = 2.0  # seconds an explanation may take when the search had no time limit
 Progress: TypeAlias = Callable[[int], None]
@@ -114,6 +117,8 @@ class Planner:
         self._methods: dict[str, list[CompiledMethod]] = {}
         self._checkers: dict[StateLiteral, Callable[[], bool]] = {}
         self.busy = False
+        self._unknown: dict[str, tuple[str, str | None, int | None]] = {}
+        self._rng: random.Random | None = None
 
     def operator(self, name: str) -> CompiledOperator | None:
         cop = self._ops.get(name)
@@ -135,31 +140,69 @@ class Planner:
             self._methods[name] = cms
         return cms
 
-    def check(self, problem: Problem) -> None:
-        """Every task the problem or a method names must be an operator or a method."""
+    def check(self, problem: Problem, strict: bool = False) -> tuple[str, ...]:
+        """Every task the problem names must be an operator or a method (else UnknownTaskError).  A task
+        only a method names is, as in SHOP3, an error when the search reaches it and a warning before
+        (UMT2 names ``!!do-nothing``, which it never defines, in branches SHOP3 never takes); with
+        ``strict`` it is an error now.  Returns the warnings, one per unknown task."""
+        found: dict[str, tuple[str, str | None, int | None]] = {}
 
         def check_atom(atom: TaskAtom, where: str, source: str | None, line: int | None) -> None:
             if atom.primitive:
-                if self.domain.operator(atom.name) is None:
-                    raise UnknownTaskError(
+                if self.domain.operator(atom.name) is None and atom.name not in found:
+                    found[atom.name] = (
                         f"unknown operator {atom.name}{where}: the domain defines no (:operator ({atom.name} ...) ...)",
-                        source=source,
-                        line=line,
+                        source,
+                        line,
                     )
-            elif not self.domain.methods_for(atom.name):
-                raise UnknownTaskError(
+            elif not self.domain.methods_for(atom.name) and atom.name not in found:
+                found[atom.name] = (
                     f"unknown task {atom.name}{where}: the domain defines no (:method ({atom.name} ...) ...)",
-                    source=source,
-                    line=line,
+                    source,
+                    line,
                 )
 
         for atom in problem.tasks.atoms():
             check_atom(atom, f" in problem {problem.name}", problem.source, problem.line)
+            if found:
+                message, source, line = next(iter(found.values()))
+                raise UnknownTaskError(message, source=source, line=line)
         for m in self.domain.methods:
             where = f" in method {m.name}" + (f" ({m.origin})" if m.origin else "")
             for br in m.branches:
                 for atom in br.tasks.atoms() if br.tasks is not None else ():
                     check_atom(atom, where, self.domain.source, m.line)
+        if strict and found:
+            message, source, line = next(iter(found.values()))
+            raise UnknownTaskError(message, source=source, line=line)
+        if strict:
+            check_lisp(self.domain)  # every unsupported Lisp call of the domain, in one error
+        self._unknown = found
+        warnings = [
+            UnknownTaskError(message, source=source, line=line).__str__() for message, source, line in found.values()
+        ]
+        # SHOP3 evaluates Lisp only when a search reaches it: an unsupported function is a warning
+        # now and an error (listing every one of the domain) if the search reaches it
+        for ln, name, where in unsupported_calls(self.domain):
+            place = f"{self.domain.source or '<domain>'}:{ln}" if ln is not None else (self.domain.source or "<domain>")
+            warnings.append(
+                f"{place}: Lisp function {name!r} is not in the planner's safe set (in {where}); "
+                "a search that reaches it stops with an error"
+            )
+        return tuple(warnings)
+
+    def _unknown_task(self, name: str, primitive: bool) -> UnknownTaskError:
+        known = self._unknown.get(name)
+        if known is not None:
+            message, source, line = known
+            return UnknownTaskError(
+                message.replace("unknown", "the search reached the unknown", 1), source=source, line=line
+            )
+        what = "operator" if primitive else "task"
+        return UnknownTaskError(
+            f"unknown {what} {name}: the domain defines no " + ("operator" if primitive else "method") + " for it",
+            source=self.domain.source,
+        )
 
     # -- protections -----------------------------------------------------------------------------
     def _holds(self, literal: StateLiteral) -> bool:
@@ -312,11 +355,35 @@ class Planner:
         cost_bound: float | None = None,
         deadline: float | None = None,
         explain: bool = True,
+        max_plans: int | None = None,
+        trees: bool = True,
+        on_plan: OnPlan | None = None,
+        cpu_limit: float | None = None,
+        seed: int | None = None,
     ) -> SearchResult:
         """See :func:`find_plans`."""
         if which not in WHICH:
             raise ValueError(f"which must be one of {', '.join(WHICH)}, not {which!r}")
-        self.check(problem)
+        if which in ("id-first", "id-all"):
+            return self._deepening(
+                problem,
+                which,
+                time_limit,
+                max_nodes,
+                max_depth,
+                progress,
+                cost_bound,
+                deadline,
+                explain,
+                max_plans,
+                trees,
+                on_plan,
+                cpu_limit,
+            )
+        warnings = self.check(problem)
+        cpu_deadline = time.process_time() + cpu_limit if cpu_limit is not None else None
+        self._rng = random.Random(seed) if which == "random" else None
+        kept = 0  # plans handed to on_plan (not kept in memory)
         if max_depth is None:
             max_depth = DEFAULT_MAX_DEPTH
         started = time.perf_counter()
@@ -326,7 +393,7 @@ class Planner:
         sys.setrecursionlimit(max(old_limit, 200_000))
         state = State(problem.state)
         self.ctx.state = state
-        self.ctx.budget.start(deadline)
+        self.ctx.budget.start(deadline, cpu_deadline)
         self.ctx.inferences = 0
         net = network_of(problem.tasks)
         root = SearchNode(net, tuple(top_tasks(net)), None, 0.0, 0, 0, {}, None)
@@ -360,20 +427,36 @@ class Planner:
                     if deadline is not None and time.perf_counter() > deadline:
                         limit = "time"
                         break
+                    if cpu_deadline is not None and time.process_time() > cpu_deadline:
+                        limit = "cpu time"
+                        break
                     if progress is not None and nodes & 1023 == 0:
                         progress(nodes)
                 if which == "shortest" and best_len is not None and child.actions >= best_len:
+                    continue
+                if which == "all-shortest" and best_len is not None and child.actions > best_len:
                     continue
                 if which == "cheapest" and best_cost is not None and child.cost >= best_cost:
                     continue
                 if cost_bound is not None and child.cost > cost_bound:
                     continue
                 if not child.top:
-                    plan = self._plan(child, net)
-                    if which == "first":
+                    plan = self._plan(child, net, trees)
+                    if which in ("first", "random"):
                         plans.append(plan)
                         break
                     if which == "all":
+                        if on_plan is not None:
+                            on_plan(plan)  # streamed, not kept: memory stays bounded
+                            kept += 1
+                        else:
+                            plans.append(plan)
+                        if max_plans is not None and kept + len(plans) >= max_plans:
+                            break
+                    elif which == "all-shortest":
+                        if best_len is None or child.actions < best_len:
+                            plans[:] = []
+                            best_len = child.actions
                         plans.append(plan)
                     elif which == "shortest":
                         plans[:] = [plan]
@@ -388,8 +471,8 @@ class Planner:
                 if max_nodes is not None and nodes >= max_nodes and stack:
                     limit = "nodes"
                     break
-        except TimeUp:
-            limit = "time"
+        except TimeUp as up:
+            limit = up.kind
         except RecursionError:
             raise ShopError(
                 "a precondition recurses without end (more than 200000 nested proofs): a "
@@ -409,11 +492,11 @@ class Planner:
             nodes_expanded=nodes,
             backtracks=backtracks,
             seconds=seconds,
-            plans_found=len(plans),
+            plans_found=len(plans) + kept,
             inferences=self.ctx.inferences,
         )
         explanation = None
-        if not plans and explain:
+        if not plans and not kept and explain:
             from .explain import explain_failure
 
             # explaining re-proves preconditions, which can be as slow as the search: it shares the
@@ -423,26 +506,76 @@ class Planner:
                 explanation = explain_failure(self, problem, dead_end)
             finally:
                 self.ctx.budget.start(None)
-        return SearchResult(plans=tuple(plans), stats=stats, limit=limit, explanation=explanation)
+        return SearchResult(plans=tuple(plans), stats=stats, limit=limit, explanation=explanation, warnings=warnings)
+
+    def _deepening(
+        self,
+        problem: Problem,
+        which: Which,
+        time_limit: float | None,
+        max_nodes: int | None,
+        max_depth: int | None,
+        progress: Progress | None,
+        cost_bound: float | None,
+        deadline: float | None,
+        explain: bool,
+        max_plans: int | None,
+        trees: bool,
+        on_plan: OnPlan | None,
+        cpu_limit: float | None,
+    ) -> SearchResult:
+        """SHOP3's iterative deepening (``:id-first``, ``:id-all``): depth-first searches with the depth
+        bound 1, 2, 3... (a depth is one task done or reduced) until one finds plans -- the first of
+        them, or all plans within that bound -- or no branch was cut by the bound (then there is no
+        plan).  The limits hold for the whole sequence of searches."""
+        start = time.perf_counter()
+        if time_limit is not None:
+            deadline = start + time_limit if deadline is None else min(deadline, start + time_limit)
+        cpu_end = time.process_time() + cpu_limit if cpu_limit is not None else None
+        ceiling = max_depth if max_depth is not None else DEFAULT_MAX_DEPTH
+        bound = 1
+        nodes = 0
+        while True:
+            result = self.search(
+                problem,
+                which="first" if which == "id-first" else "all",
+                max_nodes=None if max_nodes is None else max(1, max_nodes - nodes),
+                max_depth=bound,
+                progress=progress,
+                cost_bound=cost_bound,
+                deadline=deadline,
+                explain=False,
+                max_plans=max_plans,
+                trees=trees,
+                on_plan=on_plan,
+                cpu_limit=None if cpu_end is None else max(0.0, cpu_end - time.process_time()),
+            )
+            nodes += result.stats.nodes_expanded
+            if result.plans or result.stats.plans_found or result.limit != "depth" or bound >= ceiling:
+                if not result.plans and not result.stats.plans_found and explain and result.limit is None:
+                    return self.search(problem, which="first", max_depth=bound, deadline=deadline, explain=True)
+                return result
+            bound = min(ceiling, bound * 2 if bound < 8 else bound + max(1, bound // 2))
 
     def _expand(self, node: SearchNode, state: State) -> Iterator[SearchNode]:
         """The successors of a search node, one at a time (SHOP's seek-plans for one node): the
-        first :immediate top task if there is one, otherwise every top task in order."""
+        first :immediate top task if there is one, otherwise every top task in order; with
+        ``which="random"`` the top tasks and each method's reductions in a random order."""
         net, top, bindings = node.network, node.top, node.bindings
         chosen = top
         for leaf in top:
             if leaf.immediate:
                 chosen = (leaf,)
                 break
+        rng = self._rng
+        if rng is not None and len(chosen) > 1:
+            chosen = tuple(rng.sample(chosen, len(chosen)))
         for leaf in chosen:
             args = leaf.args if leaf.ground else resolve(leaf.args, bindings)
             if leaf.primitive:
                 cop = self._ops.get(leaf.name) or self.operator(leaf.name)
                 if cop is None:
-                    raise UnknownTaskError(
-                        f"unknown operator {leaf.name}: the domain defines no (:operator ({leaf.name} ...) ...)",
-                        source=self.domain.source,
-                    )
+                    raise self._unknown_task(leaf.name, True)
                 res = self.apply(cop, args, bindings, state)
                 if res is None:
                     continue
@@ -461,11 +594,16 @@ class Planner:
                 continue
             cms = self._methods.get(leaf.name) or self.methods(leaf.name)
             if not cms:
-                raise UnknownTaskError(
-                    f"unknown task {leaf.name}: the domain defines no method for it", source=self.domain.source
+                raise self._unknown_task(leaf.name, False)
+            for cm in cms if rng is None else rng.sample(cms, len(cms)):
+                reds: Iterable[tuple[str, Net | None, dict[Var, Term]]] = self.reductions(
+                    cm, args, bindings, leaf.ground
                 )
-            for cm in cms:
-                for name, alt, nb in self.reductions(cm, args, bindings, leaf.ground):
+                if rng is not None:
+                    listed = list(reds)
+                    rng.shuffle(listed)
+                    reds = listed
+                for name, alt, nb in reds:
                     if alt is None:
                         new_net, new_top = complete(net, top, leaf)
                     else:
@@ -491,8 +629,10 @@ class Planner:
         steps.reverse()
         return steps
 
-    def _plan(self, node: SearchNode, root_net: Net | None) -> Plan:
+    def _plan(self, node: SearchNode, root_net: Net | None, tree: bool = True) -> Plan:
         steps = self.steps_of(node)
+        if not tree:
+            return Plan(steps=tuple(steps), cost=float(node.cost))
         bindings = node.bindings
         events: list[Applied | Reduced] = []
         link = node.events
@@ -572,12 +712,23 @@ def find_plans(
     cost_bound: float | None = None,
     deadline: float | None = None,
     explain: bool = True,
+    max_plans: int | None = None,
+    trees: bool = True,
+    on_plan: OnPlan | None = None,
+    cpu_limit: float | None = None,
+    seed: int | None = None,
 ) -> SearchResult:
     """Search for plans of ``problem`` in ``domain`` (SHOP2 semantics).
 
-    ``which``: "first", "all", "shortest" (fewest actions, ties: first found) or "cheapest"
-    (lowest cost, branch and bound, ties: first found).  ``cost_bound`` prunes partial plans costing
-    more (SHOP's ``:optimize-cost N``).  ``time_limit`` (seconds from now) and ``deadline`` (a
+    ``which``: "first", "all", "shortest" (fewest actions, ties: first found), "all-shortest" (every
+    plan of the fewest actions, SHOP3's ``:all-shallowest``), "cheapest" (lowest cost, branch and
+    bound, ties: first found), "random" (the first plan with alternatives tried in a random order,
+    from ``seed``), "id-first"/"id-all" (iterative deepening, SHOP3's ``:id-first``/``:id-all``).
+    ``cost_bound`` prunes partial plans costing more (SHOP's ``:optimize-cost N``).  ``max_plans``
+    stops "all" after that many plans (SHOP3's ``:plan-num-limit``).  ``trees=False`` skips building
+    decomposition trees; ``on_plan`` receives each plan of "all" as it is found instead of keeping it
+    (memory stays bounded; ``stats.plans_found`` counts them).  ``time_limit`` (wall seconds from now),
+    ``cpu_limit`` (CPU seconds of this process from now, SHOP3's ``:time-limit``) and ``deadline`` (a
     ``time.perf_counter()`` value, for a caller whose several searches share one deadline) bound the
     search and the explanation of a failure together; the earlier one holds.  Limits never hang: the
     result says which one was hit and carries the plans found so far.  With ``explain`` (the default)
@@ -594,7 +745,14 @@ def find_plans(
             cost_bound=cost_bound,
             deadline=deadline,
             explain=explain,
+            max_plans=max_plans,
+            trees=trees,
+            on_plan=on_plan,
+            cpu_limit=cpu_limit,
+            seed=seed,
         )
+    except UnsupportedFunctionError as exc:
+        raise combined_error(domain, exc) from None
     finally:
         planner.busy = False
 
@@ -605,7 +763,7 @@ def prepare(domain: Domain, problem: Problem) -> None:
     binds...) is raised here, located, rather than during a search; later searches reuse the work."""
     planner = planner_for(domain)
     try:
-        planner.check(problem)
+        planner.check(problem, strict=True)
         for op in domain.operators:
             planner.operator(op.name)
         for m in domain.methods:

@@ -45,6 +45,7 @@ _TOKEN = re.compile(
   | (?P<close>\))
   | (?P<string>"(?:[^"\\]|\\.)*")
   | (?P<function>\#')
+  | (?P<readeval>\#\.)
   | (?P<feature>\#[+-])
   | (?P<char>\#\\(?:[A-Za-z]+|.))
   | (?P<quote>')
@@ -63,6 +64,7 @@ _FLOAT = re.compile(r"^[+-]?(\d+\.\d*|\.\d+|\d+)([eEdDfFsSlL][+-]?\d+)?$")
 _PREFIX_FORMS = {
     "quote": "quote",
     "function": "function",
+    "readeval": "#.",
     "backquote": "quasiquote",
     "comma": "unquote",
     "splice": "unquote-splicing",
@@ -265,6 +267,8 @@ class _Reader:
         if kind == "char":
             return LispString(text[2:])
         if kind == "atom":
+            if text.startswith("#:") and len(text) > 2:  # an uninterned symbol, as in (defpackage #:name)
+                return _atom(text[2:])
             if text.startswith("#"):
                 raise self.error(f"unsupported reader macro {text!r}", start)
             return _atom(text)

@@ -36,7 +36,12 @@ _NEVER = sys.maxsize
 
 
 class TimeUp(Exception):
-    """Raised inside a long proof when the search's deadline has passed (caught by the search)."""
+    """Raised inside a long proof when the search's deadline has passed (caught by the search);
+    ``kind`` is the limit: "time" (wall clock) or "cpu time"."""
+
+    def __init__(self, kind: str = "time") -> None:
+        super().__init__(kind)
+        self.kind = kind
 
 
 class Budget:
@@ -45,18 +50,21 @@ class Budget:
     Hot loops add their work to ``work`` and call :meth:`check` when it reaches ``next_check``; with no
     deadline ``next_check`` is never reached, so an unlimited search pays one addition per loop."""
 
-    __slots__ = ("deadline", "work", "next_check")
+    __slots__ = ("deadline", "cpu_deadline", "work", "next_check")
 
     def __init__(self) -> None:
         self.deadline: float | None = None
+        self.cpu_deadline: float | None = None
         self.work = 0
         self.next_check = _NEVER
 
-    def start(self, deadline: float | None) -> None:
-        """Measure from now on against ``deadline`` (a ``time.perf_counter()`` value, or None)."""
+    def start(self, deadline: float | None, cpu_deadline: float | None = None) -> None:
+        """Measure from now on against ``deadline`` (a ``time.perf_counter()`` value, or None) and
+        ``cpu_deadline`` (a ``time.process_time()`` value, or None)."""
         self.deadline = deadline
+        self.cpu_deadline = cpu_deadline
         self.work = 0
-        self.next_check = CHECK_EVERY if deadline is not None else _NEVER
+        self.next_check = CHECK_EVERY if deadline is not None or cpu_deadline is not None else _NEVER
 
     def charge(self, units: int) -> None:
         self.work += units
@@ -65,11 +73,16 @@ class Budget:
 
     def check(self) -> None:
         """Raise :class:`TimeUp` if the deadline has passed; otherwise look again later."""
-        self.next_check = self.work + CHECK_EVERY if self.deadline is not None else _NEVER
+        limited = self.deadline is not None or self.cpu_deadline is not None
+        self.next_check = self.work + CHECK_EVERY if limited else _NEVER
         if self.deadline is not None and time.perf_counter() > self.deadline:
-            raise TimeUp()
+            raise TimeUp("time")
+        if self.cpu_deadline is not None and time.process_time() > self.cpu_deadline:
+            raise TimeUp("cpu time")
 
     def expired(self) -> bool:
+        if self.cpu_deadline is not None and time.process_time() > self.cpu_deadline:
+            return True
         return self.deadline is not None and time.perf_counter() > self.deadline
 
 

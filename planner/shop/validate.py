@@ -1,10 +1,12 @@
 """An independent plan checker: replays a plan on the initial state, operator by operator.
 
 It shares nothing with the search (no compiled conditions, no undo log): a plain set of atoms, a
-naive unifier and a small prover for conjunctions, ``not``, ``or`` and ground equality tests.  Each
-step must name an operator of the domain, its precondition must hold, its delete and add lists are
-applied (deletes first, as SHOP does), and no protected condition may be violated afterwards.  What
-it cannot check (Lisp calls, quantifiers) it refuses, rather than passing silently.  Axioms are proved
+naive unifier and a small prover for conjunctions, ``not``, ``or``, ``imply``, ``forall``/``exists``,
+``enforce`` and the Lisp goals ``eval``/``call``/``assign`` (by the safe evaluator of
+:mod:`planner.shop.lisp`).  Each step must name an operator of the domain, its precondition must hold,
+its delete and add lists (``forall`` effects expanded in the state before the step) are applied
+(deletes first, as SHOP does), and no protected condition may be violated afterwards.  What it cannot
+check (``setof``, ``:sort-by``, ``assign*``) it refuses, rather than passing silently.  Axioms are proved
 naively, first branch that holds (SHOP's if-then-else).
 """
 
@@ -14,7 +16,8 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any, TypeAlias
 
-from .lisp import strip
+from .errors import ShopError
+from .lisp import eval_value, strip
 from .model import Axiom, Domain, Operator, Problem
 from .plan import Step
 from .terms import DottedList, Term, Var, format_term
@@ -100,19 +103,41 @@ def _prove(goals: tuple[Term, ...], state: frozenset[Term], b: Bindings, axioms:
             for b2 in _prove((sub,), state, b, axioms):
                 yield from _prove(rest, state, b2, axioms)
         return
-    if head in (
-        "eval",
-        "call",
-        "assign",
-        "assign*",
-        "forall",
-        "exists",
-        "imply",
-        ":first",
-        ":sort-by",
-        "setof",
-        "bagof",
-    ):
+    if head in ("forall", "exists") and len(g) == 4:
+        qvars = g[1] if isinstance(g[1], tuple) else (g[1],)
+        local = {v: b[v] for v in b if v not in qvars}
+        found = None
+        for b2 in _prove(_conj(g[2]), state, local, axioms):
+            ok = next(_prove(_conj(g[3]), state, b2, axioms), None) is not None
+            if ok != (head == "forall"):
+                found = b2
+                break
+        if (found is None) == (head == "forall"):
+            yield from _prove(rest, state, b, axioms)
+        return
+    if head == "imply" and len(g) == 3:
+        if next(_prove((g[1],), state, b, axioms), None) is None:
+            yield from _prove(rest, state, b, axioms)
+        else:
+            for b2 in _prove((g[2],), state, b, axioms):
+                yield from _prove(rest, state, b2, axioms)
+        return
+    if head == "enforce" and len(g) >= 2:
+        for b2 in _prove((g[1],), state, b, axioms):
+            yield from _prove(rest, state, b2, axioms)
+        return
+    if head in ("eval", "call", "assign"):
+        value = _lisp(g, b)
+        if head == "assign":
+            target = _subst(g[1], b)
+            if isinstance(target, Var):
+                yield from _prove(rest, state, {**b, target: value}, axioms)
+            elif target == value:
+                yield from _prove(rest, state, b, axioms)
+        elif value != () and value is not None:
+            yield from _prove(rest, state, b, axioms)
+        return
+    if head in ("assign*", ":first", ":sort-by", "setof", "bagof"):
         raise NotValidatable(f"the checker does not evaluate ({head} ...)")
     for atom in state:
         if atom[0] == head and len(atom) == len(g):
@@ -179,14 +204,32 @@ def _conj(pre: Term) -> tuple[Term, ...]:
     return (pre,)
 
 
-def _effects(eff: Term, b: Bindings, what: str, step_text: str) -> list[Term]:
+def _lisp(goal: Term, b: Bindings) -> Any:
+    """The value of an ``eval``/``call``/``assign`` goal's expression, by the safe Lisp evaluator."""
+    expr = goal[2] if goal[0] == "assign" else (goal[1] if goal[0] == "eval" and len(goal) == 2 else goal)
+    if goal[0] == "eval" and len(goal) > 2:
+        expr = tuple(goal[1:])
+    value = _subst(strip(expr), b)
+    if any(isinstance(x, Var) for x in _flatten(value)):
+        raise NotValidatable(f"the checker cannot evaluate {format_term(value)}: it has unbound variables")
+    try:
+        return eval_value(value)
+    except ShopError as exc:
+        raise NotValidatable(f"the checker cannot evaluate {format_term(value)}: {exc.message}") from None
+
+
+def _effects(eff: Term, b: Bindings, what: str, step_text: str, state: frozenset[Term], axioms: Axioms) -> list[Term]:
     value = _subst(strip(eff), b)
     if isinstance(value, Var):
         raise ValueError(f"{step_text}: the {what} list variable is unbound")
     out = []
     for e in value:
-        if isinstance(e, tuple) and e and e[0] == "forall":
-            raise NotValidatable("the checker does not expand forall effects")
+        if isinstance(e, tuple) and e and e[0] == "forall" and len(e) == 4:
+            # (forall (?vars) bounds effects): the effects for every answer of bounds in the state before
+            body = e[3] if isinstance(e[3], tuple) and e[3] and isinstance(e[3][0], tuple) else (e[3],)
+            for b2 in _prove(_conj(e[2]), state, {}, axioms):
+                out.extend(_effects(body, b2, what, step_text, state, axioms))
+            continue
         if any(isinstance(x, Var) for x in _flatten(e)):
             raise ValueError(f"{step_text}: {what} effect {format_term(e)} is not ground")
         out.append(e)
@@ -231,8 +274,9 @@ def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step | tuple
         if sat is None:
             return Validation(False, i, f"{text}: precondition does not hold", frozenset(state))
         try:
-            dels = _effects(op.delete, sat, "delete", text)
-            adds = _effects(op.add, sat, "add", text)
+            before = frozenset(state)
+            dels = _effects(op.delete, sat, "delete", text, before, axioms)
+            adds = _effects(op.add, sat, "add", text, before, axioms)
         except ValueError as exc:
             return Validation(False, i, str(exc), frozenset(state))
         for d in dels:

@@ -135,3 +135,64 @@ def benchmark_cases() -> list[BenchmarkCase]:
                 )
             )
     return cases
+
+
+# -- SHOP3's examples/ beyond the benchmarks (fixtures/corpus/shop3-examples) ---------------------------
+
+SHOP3_EXAMPLES = Path(__file__).resolve().parents[2] / "fixtures" / "corpus" / "shop3-examples"
+
+
+@dataclass(frozen=True)
+class ExampleSet:
+    """One domain file of SHOP3's examples, its problem files (in SHOP3's load order) and SHOP3's first
+    plans for them (``expected/<name>.sexp``, made by running SHOP3 4.3.1, see the README there)."""
+
+    name: str
+    domain_file: str
+    problem_files: tuple[str, ...]
+
+
+def _problems_in(folder: str, pattern: str) -> tuple[str, ...]:
+    return tuple(sorted(str(p.relative_to(SHOP3_EXAMPLES)) for p in (SHOP3_EXAMPLES / folder).glob(pattern)))
+
+
+def example_sets() -> list[ExampleSet]:
+    openstacks = ("openstacks-adl/p01-manual.lisp",) + tuple(
+        p for p in _problems_in("openstacks-adl", "p[0-9]*.lisp") if "manual" not in p
+    )
+    return [
+        ExampleSet("rovers", "rovers/strips/domain.lisp", _problems_in("rovers/strips", "p[0-9]*.lisp")),
+        ExampleSet(
+            "satellite-cleaned",
+            "satellite/strips/adlSat-cleaned.lisp",
+            _problems_in("satellite/strips", "p[0-9]*.lisp"),
+        ),
+        ExampleSet(
+            "satellite-pure", "satellite/strips/adlSat-pure.lisp", _problems_in("satellite/strips", "p[0-9]*.lisp")
+        ),
+        ExampleSet("openstacks", "openstacks-adl/domain.lisp", openstacks),
+        ExampleSet("umt2", "UMT2/UMT2.lisp", ("UMT2/pfile1.lisp", "UMT2/pfile2.lisp", "UMT2/pfile3.lisp")),
+    ]
+
+
+@dataclass(frozen=True)
+class Shop3Run:
+    file: str
+    problem: str
+    plans: tuple[tuple[tuple[object, ...], ...], ...] | None  # each plan's steps; None if SHOP3 failed
+    cpu_seconds: float
+    error: str | None
+
+
+def shop3_runs(name: str) -> list[Shop3Run]:
+    """SHOP3's results for an example set, in the order SHOP3 planned them."""
+    out = []
+    for form in read_all((SHOP3_EXAMPLES / "expected" / f"{name}.sexp").read_text()):
+        rec = {form[i]: form[i + 1] for i in range(0, len(form) - 1, 2)}
+        plans = None
+        if ":plans" in rec:
+            plans = tuple(tuple(tuple(s) for s in p[::2]) for p in rec[":plans"])
+        out.append(
+            Shop3Run(str(rec[":file"]), str(rec[":problem"]).lower(), plans, float(rec[":cpu"]), rec.get(":error"))
+        )
+    return out

@@ -62,7 +62,7 @@ def test_unquoted_symbol_value_is_an_unbound_lisp_variable():
 
 @pytest.mark.parametrize(
     "text, name",
-    [('(run-program "ls")', "run-program"), ("(funcall #'eval 1)", "funcall"), ("(sort '(3 1) #'my-less)", "sort")],
+    [('(run-program "ls")', "run-program"), ("(funcall #'eval 1)", "eval"), ("(sort '(3 1) #'my-less)", "sort")],
 )
 def test_anything_else_is_refused_by_name(text, name):
     """Issue 3: any function outside the safe set is a clear error naming it, never a Python eval."""
