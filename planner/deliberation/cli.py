@@ -46,6 +46,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="print only the capability verdict (KnowRob's action_feasible_on_robot): exit 0 can, 1 cannot",
     )
+    parser.add_argument(
+        "--list-params",
+        action="store_true",
+        help="print the recipe's parameters, their types (its restrictions) and the map's candidates, then exit",
+    )
     parser.add_argument("--timeout", type=float, default=30.0, metavar="S", help="planning time limit in seconds")
 
 
@@ -55,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.environment:
         print("error: --environment is required (the IRI of the semantic map), unless --check-only", file=sys.stderr)
         return 3
+    if args.list_params:
+        return _list_params(args)
     try:
         sources = sources_from_paths(args.kb)
         result = DEFAULT.instantiate(
@@ -99,6 +106,36 @@ def _check_only(args: argparse.Namespace) -> int:
         return 3
     print(json.dumps(report.to_dict(), indent=2) if args.json else report.explain())
     return 0 if report.executable else 1
+
+
+def _list_params(args: argparse.Namespace) -> int:
+    try:
+        specs = DEFAULT.parameters(args.task, args.environment, sources_from_paths(args.kb))
+    except DeliberationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3
+    if args.json:
+        print(json.dumps([s.to_dict() for s in specs], indent=2))
+        return 0
+    print(
+        f"parameters of {local_name(args.task)} (typed by its restrictions), "
+        f"candidates from {local_name(args.environment)}:"
+    )
+    if not specs:
+        print("  none")
+    for spec in specs:
+        actions = ", ".join(local_name(a) for a in spec.actions)
+        print(f"  {spec.name} <{spec.prop}>: {spec.type_text()} (for {actions})")
+        if spec.fixed is not None:
+            print(f"    fixed by the recipe: {spec.fixed}")
+            continue
+        if not spec.candidates:
+            print(f"    no candidates: the map has no {spec.type_text()}")
+        for c in spec.candidates:
+            print(f"    {c.text()}")
+        if len(spec.candidates) == 1:
+            print(f"    (the only one: inferred when {spec.name} is not given)")
+    return 0
 
 
 def _print_text(result: InstantiationResult) -> None:

@@ -2,10 +2,17 @@
 
 ``(def-cram-function NAME () (with-designators (...) (achieve-operator `(!op ,arg ...)) ...))`` with
 one designator per object, location and robot part the plan uses. A location designator describes
-the location by the objects the initial state relates it to (``(location `((in-center-of ,coke1)))``),
-so it depends on their designators; all designators are emitted in a topological order of that
-dependency graph, as ``with-designators`` binds sequentially like ``LET*``. Every comma sits inside a
-backquote, so the text is valid Common Lisp.
+the location by the objects the initial state relates it to, then by its name and, when the map gives
+one, its pose in the map's frame::
+
+    (location `((in-area ,area1) (name start-region)
+                (pose ((frame "paper-world-map") (origin 3.0 3.0 0.0) (orientation 0.0 0.0 0.0 1.0)))))
+
+so two distinct regions or symbolic poses never get the same designator, even where the map relates
+them to the same things (two regions of one room).  A location depends on the designators of the
+objects it is described by; all designators are emitted in a topological order of that dependency
+graph, as ``with-designators`` binds sequentially like ``LET*``. Every comma sits inside a backquote,
+so the text is valid Common Lisp.
 """
 
 from __future__ import annotations
@@ -19,7 +26,7 @@ from planner.shop.model import Atom
 from planner.shop.plan import Step
 
 from .errors import DeliberationError
-from .world_state import SymbolInfo
+from .world_state import Pose, SymbolInfo
 
 # relations of the initial state that describe a location through other designators
 LOCATION_RELATIONS = ("in-center-of", "on-top-of", "in-reach-of", "in-area")
@@ -43,8 +50,25 @@ def _check_symbol(s: str) -> str:
     return s
 
 
-def designators_for(steps: Sequence[Step], facts: Sequence[Atom], symbols: dict[str, SymbolInfo]) -> list[Designator]:
-    """The designators the steps need (and what those depend on), in definition order."""
+def _number(v: float) -> str:
+    """A coordinate as Lisp reads it: rounded to the micrometre, no negative zero."""
+    r = round(v, 6)
+    return repr(r + 0.0 if r != 0 else 0.0)
+
+
+def pose_form(pose: Pose, frame: str) -> str:
+    """``(pose ((frame "map") (origin x y z) (orientation qx qy qz qw)))``: data, no comma."""
+    x, y, z, qx, qy, qz, qw = pose
+    origin = " ".join(_number(c) for c in (x, y, z))
+    orientation = " ".join(_number(c) for c in (qx, qy, qz, qw))
+    return f"(pose ((frame {_lisp_string(frame)}) (origin {origin}) (orientation {orientation})))"
+
+
+def designators_for(
+    steps: Sequence[Step], facts: Sequence[Atom], symbols: dict[str, SymbolInfo], *, frame: str = "map"
+) -> list[Designator]:
+    """The designators the steps need (and what those depend on), in definition order; ``frame`` names
+    the frame of the map's poses (the map's symbol)."""
     relations: dict[str, list[tuple[str, str]]] = {}
     for f in facts:
         if f[0] in LOCATION_RELATIONS and len(f) == 3 and isinstance(f[1], str):
@@ -56,10 +80,12 @@ def designators_for(steps: Sequence[Step], facts: Sequence[Atom], symbols: dict[
         if name in wanted:
             continue
         info = symbols[name]
-        if info.kind == "location" and relations.get(name):
-            rel = [(r, o) for r, o in relations[name] if o in symbols]
-            inside = " ".join(f"({r} ,{_check_symbol(o)})" for r, o in rel)
-            form = f"(location `({inside}))"
+        if info.kind == "location":
+            rel = [(r, o) for r, o in relations.get(name, ()) if o in symbols]
+            parts = [f"({r} ,{_check_symbol(o)})" for r, o in rel] + [f"(name {_check_symbol(name)})"]
+            if info.pose is not None:
+                parts.append(pose_form(info.pose, frame))
+            form = f"(location `({' '.join(parts)}))"
             deps = tuple(dict.fromkeys(o for _, o in rel))
         else:
             form = f"(object '((name {_check_symbol(name)}) (type {_check_symbol(info.type_name)})))"
@@ -124,10 +150,12 @@ def write_cpl(
     *,
     name: str = "generated-plan",
     comment: str = "",
+    frame: str = "map",
 ) -> str:
-    """The CPL program for ``steps`` (internal ``!!`` operators are left out: they move nothing)."""
+    """The CPL program for ``steps`` (internal ``!!`` operators are left out: they move nothing);
+    ``frame`` names the frame of the poses in location designators (the map)."""
     actions = [s for s in steps if not s.name.startswith("!!")]
-    designators = designators_for(actions, facts, symbols)
+    designators = designators_for(actions, facts, symbols, frame=frame)
     defined = frozenset(d.name for d in designators)
     lines = [f";;; {c}" for c in comment.splitlines()] if comment else []
     lines.append(f"(def-cram-function {_check_symbol(name)} ()")

@@ -22,6 +22,10 @@ class UnknownIdentifierError(DeliberationError):
     """A task, robot, environment or parameter IRI names nothing in the loaded knowledge."""
 
 
+class MapGeometryError(DeliberationError):
+    """The map's geometry cannot be read: a pose matrix entry that is not a finite number."""
+
+
 class RecipeStructureError(DeliberationError):
     """A recipe's sub-actions cannot be ordered: a cycle, or an ordering constraint that names an
     action which is not a sub-action of the recipe."""
@@ -33,7 +37,20 @@ class AnnotationError(DeliberationError):
 
 
 class ParameterError(DeliberationError):
-    """A task parameter the annotations need is not given and cannot be inferred from the map."""
+    """Task parameters that are missing (the annotations need them, the map has no single individual
+    that fits) or wrong (not of the type the recipe's restrictions require): ``problems`` has one line
+    for each, all in one error, each listing the map's candidates."""
+
+    def __init__(self, message: str, problems: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.problems = problems or (message,)
+
+    @classmethod
+    def of(cls, problems: list[str]) -> ParameterError:
+        if len(problems) == 1:
+            return cls("task parameter: " + problems[0], tuple(problems))
+        lines = "".join(f"\n  - {p}" for p in problems)
+        return cls(f"{len(problems)} task parameter problems:{lines}", tuple(problems))
 
 
 class UnannotatedActionsError(AnnotationError):

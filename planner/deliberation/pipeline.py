@@ -32,12 +32,13 @@ from planner.shop.writer import write_domain, write_problem
 from .annotations import CompiledDomain, compile_domain
 from .capabilities import CapabilityReport, RobotCapabilities, match
 from .cpl import write_cpl
-from .errors import AnnotationError, DeliberationError, UnknownIdentifierError
+from .errors import AnnotationError, DeliberationError, ParameterError, UnknownIdentifierError
 from .knowledge import Knowledge
 from .namespaces import KNOWROB, expand
+from .parameters import ParameterSpec, parameter_problems, recipe_parameters
 from .recipes import PlannedAction, task_network
 from .sources import GraphCache, Source
-from .world_state import InitialState, build_initial_state
+from .world_state import InitialState, build_initial_state, map_members
 
 Progress = Callable[[str, dict[str, Any]], None]
 _K = TypeVar("_K")
@@ -204,20 +205,24 @@ class Deliberation:
         kb.require(task, "task")
         kb.require(robot, "robot")
         kb.require(environment, "environment")
-        for prop, value in params.items():  # a typo here would only show up as "no plan"
-            kb.require(value, f"parameter {local_name(prop)}")
         progress("match", {})
         report = match(kb, task, robot, RobotCapabilities(kb, robot))
         t2 = time.perf_counter()
         timings["match"] = t2 - t1
+        # a typo or a value of the wrong type would only show up as "no plan": checked against the recipe
+        members = map_members(kb, environment)
+        problems = parameter_problems(kb, recipe_parameters(kb, task, members), params, members)
         planning = None
+        try:
+            if problems and not report.executable:
+                raise ParameterError.of(problems)
+            if report.executable:
+                progress("compile", {})
+                planning = _planning(kb, task, robot, environment, params, problems)
+        except DeliberationError as exc:  # the verdict stays with the refusal: shown first either way
+            exc.report = report
+            raise
         if report.executable:
-            progress("compile", {})
-            try:
-                planning = _planning(kb, task, robot, environment, params)
-            except DeliberationError as exc:  # the verdict stays with the refusal: shown first either way
-                exc.report = report
-                raise
             timings["compile"] = time.perf_counter() - t2
         compiled = Compiled(kb, report, planning)
         self._remember(self._compiled, key, compiled)
@@ -232,6 +237,16 @@ class Deliberation:
         kb.require(task, "task")
         kb.require(robot, "robot")
         return match(kb, task, robot, RobotCapabilities(kb, robot))
+
+    def parameters(
+        self, task_iri: str, environment_iri: str, sources: Iterable[Source | tuple[str, bytes | str, str | None]]
+    ) -> list[ParameterSpec]:
+        """The recipe's parameters with their types and the map's candidates (``--list-params``)."""
+        kb = self.knowledge(as_sources(sources))
+        task, environment = expand(str(task_iri)), expand(str(environment_iri))
+        kb.require(task, "task")
+        kb.require(environment, "environment")
+        return recipe_parameters(kb, task, map_members(kb, environment))
 
     def instantiate(
         self,
@@ -304,6 +319,7 @@ class Deliberation:
                 planning.state.facts,
                 planning.state.symbols,
                 name=cpl_name,
+                frame=symbol(environment),
                 comment=f"CRAM plan for {local_name(task)} on {local_name(robot)} in {local_name(environment)}\n"
                 f"plan {chosen + 1} of {len(plans)}, {plans[chosen].actions} actions",
             )
@@ -340,12 +356,25 @@ def _no_progress(_stage: str, _info: dict[str, Any]) -> None:
     return None
 
 
-def _planning(kb: Knowledge, task: URIRef, robot: URIRef, environment: URIRef, params: dict[str, URIRef]) -> Planning:
-    """The planner's domain and problem for the request, checked and compiled by the planner."""
+def _planning(
+    kb: Knowledge,
+    task: URIRef,
+    robot: URIRef,
+    environment: URIRef,
+    params: dict[str, URIRef],
+    problems: list[str],
+) -> Planning:
+    """The planner's domain and problem for the request, checked and compiled by the planner.
+    ``problems`` are those of the given parameters; they are refused together with the missing ones."""
     state = build_initial_state(kb, robot, environment)
     domain = compile_domain(kb, robot, name=f"deliberation-{symbol(robot)}")
     members = [URIRef(i.iri) for i in state.symbols.values() if i.kind in ("object", "location")]
-    network = tuple(task_network(kb, task, domain.links, robot=robot, params=params, environment_members=members))
+    try:
+        network = tuple(task_network(kb, task, domain.links, robot=robot, params=params, environment_members=members))
+    except ParameterError as exc:
+        raise ParameterError.of([*problems, *exc.problems]) from exc
+    if problems:
+        raise ParameterError.of(problems)
     problem = Problem(
         f"{symbol(task)}-{symbol(robot)}-{symbol(environment)}",
         domain.domain.name,

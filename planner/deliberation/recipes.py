@@ -22,6 +22,7 @@ from .capabilities import named_members
 from .errors import AnnotationError, ParameterError, RecipeStructureError, UnannotatedActionsError
 from .knowledge import Knowledge
 from .namespaces import CORE, KNOWROB
+from .parameters import recipe_parameters
 
 SUB_ACTION = KNOWROB.subAction
 
@@ -123,10 +124,26 @@ def task_network(
     """The ordered tasks for ``recipe``. ``params`` maps property IRIs to individuals. Every action
     without an HTN method is collected first and refused in one :class:`UnannotatedActionsError`."""
     unannotated: list[str] = []
-    _network(kb, recipe, links, robot, params, environment_members, 0, unannotated, bind=False)
+    _network(kb, recipe, links, robot, params, environment_members, 0, unannotated, [], bind=False)
     if unannotated:
         raise UnannotatedActionsError(str(recipe), list(dict.fromkeys(unannotated)))
-    return _network(kb, recipe, links, robot, params, environment_members, 0, unannotated, bind=True)
+    missing: list[tuple[str, str]] = []  # (property, action) the bind pass cannot fill, for one error
+    network = _network(kb, recipe, links, robot, params, environment_members, 0, [], missing, bind=True)
+    if missing:
+        specs = {s.prop: s for s in recipe_parameters(kb, recipe, environment_members)}
+        problems = []
+        for prop in dict.fromkeys(p for p, _ in missing):
+            actions = ", ".join(dict.fromkeys(local_name(a) for p, a in missing if p == prop))
+            spec = specs.get(prop)
+            wanted = (
+                f"a {spec.type_text()}; {spec.candidates_text()}" if spec else "a value (the recipe does not type it)"
+            )
+            problems.append(
+                f"{local_name(prop)} ({prop}) is not given and the map has no single individual that fits; "
+                f"{actions} need(s) {wanted}; pass --param {local_name(prop)}=IRI"
+            )
+        raise ParameterError.of(problems)
+    return network
 
 
 def _network(
@@ -138,10 +155,12 @@ def _network(
     members: Sequence[URIRef],
     depth: int,
     unannotated: list[str],
+    missing: list[tuple[str, str]],
     *,
     bind: bool,
 ) -> list[PlannedAction]:
-    """The first pass (``bind=False``) only collects the actions without a method; the second binds."""
+    """The first pass (``bind=False``) only collects the actions without a method (in ``unannotated``); the
+    second binds, collecting the parameters it cannot fill in ``missing``."""
     if depth > 32:
         raise RecipeStructureError(
             f"recipe {recipe}: sub-recipes nest deeper than 32 levels (a recipe containing itself?)"
@@ -153,15 +172,15 @@ def _network(
         if link is None:
             unannotated.append(str(recipe))
             return []
-        return [_bind(kb, recipe, link, robot, params, members)] if bind else []
+        return [_bind(kb, recipe, link, robot, params, members, missing)] if bind else []
     out: list[PlannedAction] = []
     for sub in subs:
         link = _method_for(kb, sub, links)
         if link is not None:
             if bind:
-                out.append(_bind(kb, sub, link, robot, params, members))
+                out.append(_bind(kb, sub, link, robot, params, members, missing))
         elif ordered_sub_actions(kb, sub):
-            out += _network(kb, sub, links, robot, params, members, depth + 1, unannotated, bind=bind)
+            out += _network(kb, sub, links, robot, params, members, depth + 1, unannotated, missing, bind=bind)
         else:
             unannotated.append(str(sub))
     return out
@@ -174,6 +193,7 @@ def _bind(
     robot: URIRef,
     params: dict[str, URIRef],
     members: Sequence[URIRef],
+    missing: list[tuple[str, str]],
 ) -> PlannedAction:
     by_var: dict[str, str] = {}
     for prop, var in link.mappings:
@@ -202,10 +222,9 @@ def _bind(
         if value is None:
             value = _infer(kb, action, p, members)
         if value is None:
-            raise ParameterError(
-                f"the task needs a value for {local_name(prop)} ({prop}) for {local_name(action)}; pass "
-                f"--param {local_name(prop)}=IRI (the map has no single individual that fits)"
-            )
+            missing.append((prop, str(action)))
+            args.append(a)  # a placeholder: the network is refused with every missing value
+            continue
         args.append(symbol(value))
         bindings.append((prop, symbol(value)))
     return PlannedAction(str(action), link.iri, TaskAtom(link.head[0], tuple(args)), tuple(bindings))

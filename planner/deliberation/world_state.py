@@ -10,6 +10,7 @@ rules, and those follow fixtures/README.md.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 
@@ -22,7 +23,7 @@ from planner.shop.model import Atom
 from planner.shop.terms import Term
 
 from .capabilities import kinematic_successors, sub_components
-from .errors import UnknownIdentifierError
+from .errors import MapGeometryError, UnknownIdentifierError
 from .knowledge import Knowledge
 from .namespaces import CORE, KNOWROB, SRDL_COMP
 
@@ -39,12 +40,17 @@ def name_symbol(iri: str | Node) -> str:
 @dataclass(frozen=True)
 class SymbolInfo:
     """What a symbol of the state stands for: its IRI, its kind (``object``, ``location``,
-    ``robot-part``, ``state``) and the type a CPL object designator shows."""
+    ``robot-part``, ``state``), the type a CPL object designator shows, and its pose in the map when the
+    map gives one (x, y, z, then the orientation as a quaternion qx, qy, qz, qw)."""
 
     symbol: str
     iri: str
     kind: str
     type_name: str
+    pose: Pose | None = None
+
+
+Pose = tuple[float, float, float, float, float, float, float]
 
 
 @dataclass(frozen=True)
@@ -101,6 +107,82 @@ def grippers_of_arm(kb: Knowledge, gripper: Node, arms: tuple[Node, ...]) -> lis
     return out
 
 
+def _stamp(term: Node | None) -> float:
+    """The time of a perception from its ``startTime`` individual's name (``timepoint_1234.5``); 0 if none."""
+    if term is None:
+        return 0.0
+    try:
+        value = float(local_name(term).rsplit("_", 1)[-1])
+    except ValueError:
+        return 0.0
+    return value if math.isfinite(value) else 0.0
+
+
+def _quaternion(m: list[list[float]]) -> tuple[float, float, float, float]:
+    """(qx, qy, qz, qw) of the rotation part of a 4x4 matrix (Shepperd's method: the largest of the four
+    candidates is divided by, so the result stays accurate for every rotation)."""
+    trace = m[0][0] + m[1][1] + m[2][2]
+    if trace > 0:
+        s = 2.0 * math.sqrt(trace + 1.0)
+        q = ((m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s, 0.25 * s)
+    elif m[0][0] > m[1][1] and m[0][0] > m[2][2]:
+        s = 2.0 * math.sqrt(max(1.0 + m[0][0] - m[1][1] - m[2][2], 1e-12))
+        q = (0.25 * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s, (m[2][1] - m[1][2]) / s)
+    elif m[1][1] > m[2][2]:
+        s = 2.0 * math.sqrt(max(1.0 + m[1][1] - m[0][0] - m[2][2], 1e-12))
+        q = ((m[0][1] + m[1][0]) / s, 0.25 * s, (m[1][2] + m[2][1]) / s, (m[0][2] - m[2][0]) / s)
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + m[2][2] - m[0][0] - m[1][1], 1e-12))
+        q = ((m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, 0.25 * s, (m[1][0] - m[0][1]) / s)
+    norm = math.sqrt(sum(c * c for c in q)) or 1.0
+    sign = -1.0 if q[3] < 0 else 1.0  # one of the two quaternions of a rotation: the one with qw >= 0
+    qx, qy, qz, qw = (sign * c / norm for c in q)
+    return qx, qy, qz, qw
+
+
+def _matrix_entry(v: Node, where: str) -> float:
+    """A matrix entry: a numeric literal, or a plain one that reads as a number (``"3.0"``)."""
+    if isinstance(v, Literal):
+        py = v.toPython()
+        if isinstance(py, (int, float)) and not isinstance(py, bool):
+            number = float(py)
+        else:
+            try:
+                number = float(str(v))
+            except ValueError:
+                number = math.nan
+        if math.isfinite(number):
+            return number
+    raise MapGeometryError(f"{where} = {str(v)[:40]!r}, not a finite number; write it as an xsd:double")
+
+
+def map_poses(kb: Knowledge, members: set[Node]) -> dict[Node, Pose]:
+    """The pose of each member the map gives one: its latest ``knowrob:SemanticMapPerception``
+    (``objectActedOn`` it, ``eventOccursAt`` a ``RotationMatrix3D`` with ``m00`` .. ``m33``; missing
+    entries are those of the identity), the latest by ``startTime`` winning as in KnowRob; only the
+    winning perception's matrix is read."""
+    g = kb.graph
+    latest: dict[Node, tuple[float, str, Node]] = {}
+    for perception, obj in g.subject_objects(KNOWROB.objectActedOn):
+        at = g.value(perception, KNOWROB.eventOccursAt)
+        if obj not in members or at is None:
+            continue
+        key = (_stamp(g.value(perception, KNOWROB.startTime)), str(perception), at)  # ties: the IRI decides
+        if obj not in latest or key[:2] > latest[obj][:2]:
+            latest[obj] = key
+    out: dict[Node, Pose] = {}
+    for obj, (_, _, at) in latest.items():
+        m = [[1.0 if i == j else 0.0 for j in range(4)] for i in range(4)]
+        for i in range(4):
+            for j in range(4):
+                v = g.value(at, KNOWROB[f"m{i}{j}"])
+                if v is None:
+                    continue
+                m[i][j] = _matrix_entry(v, f"the pose {at} of {local_name(obj)} ({obj}) has m{i}{j}")
+        out[obj] = (m[0][3], m[1][3], m[2][3], *_quaternion(m))
+    return out
+
+
 def _type_facts(kb: Knowledge, ind: Node) -> list[Atom]:
     out: list[Atom] = []
     for t in sorted(kb.types(ind), key=str):
@@ -126,11 +208,17 @@ def _value(v: Node) -> Term:
     return symbol(v)
 
 
+def map_members(kb: Knowledge, environment: URIRef) -> list[Node]:
+    """The individuals of the map: everything ``knowrob:describedInMap`` it but its perceptions and
+    matrices, in the order the graph gives them."""
+    members = list(kb.graph.subjects(KNOWROB.describedInMap, environment))
+    return [m for m in members if not (kb.types(m) & _SKIP_TYPES)]
+
+
 def build_initial_state(kb: Knowledge, robot: URIRef, environment: URIRef) -> InitialState:
     """The facts of the initial state and the symbol table, for ``robot`` in the map ``environment``."""
     g = kb.graph
-    members = [s for s in g.subjects(KNOWROB.describedInMap, environment)]
-    members = [m for m in members if not (kb.types(m) & _SKIP_TYPES)]
+    members = map_members(kb, environment)
     if not members:
         raise UnknownIdentifierError(
             f"environment {environment} has no objects (nothing is knowrob:describedInMap it); "
@@ -146,12 +234,18 @@ def build_initial_state(kb: Knowledge, robot: URIRef, environment: URIRef) -> In
     facts: list[Atom] = []
     symbols: dict[str, SymbolInfo] = {}
     member_set = set(members)
+    poses = map_poses(kb, member_set)
 
     for m in sorted(members, key=str):
+        if symbol(m) in symbols:  # two individuals, one symbol: the plan (and its CPL) would conflate them
+            raise UnknownIdentifierError(
+                f"environment {environment}: {symbols[symbol(m)].iri} and {m} both become the symbol "
+                f"{symbol(m)!r} (symbols are lower-cased local names); rename one of them"
+            )
         facts += _type_facts(kb, m)
         is_location = kb.is_instance(m, CORE.Region) or kb.is_instance(m, CORE.SymbolicPose)
         symbols[symbol(m)] = SymbolInfo(
-            symbol(m), str(m), "location" if is_location else "object", _most_specific_type(kb, m)
+            symbol(m), str(m), "location" if is_location else "object", _most_specific_type(kb, m), poses.get(m)
         )
         for p, o in sorted(g.predicate_objects(m), key=lambda po: (str(po[0]), str(po[1]))):
             if p in _SKIP_PROPERTIES or str(p).startswith(_META):

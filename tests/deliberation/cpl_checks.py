@@ -1,6 +1,7 @@
 """Checks of generated CPL text with SBCL: that the Lisp reader accepts it (balanced, every comma
 inside a backquote) and that, run against stand-ins for CRAM's macros (with-designators is LET*),
-every designator is bound before it is used."""
+every designator is bound before it is used.  The stand-in ``with-designators`` prints each designator's
+value (``DESIGNATOR NAME value``), so tests can compare what CRAM would receive."""
 
 from __future__ import annotations
 
@@ -13,7 +14,11 @@ from tests.tools import required_tool
 
 STANDINS = """
 (defmacro def-cram-function (name args &body body) `(defun ,name ,args ,@body))
-(defmacro with-designators (bindings &body body) `(let* ,bindings ,@body))
+(defmacro with-designators (bindings &body body)
+  `(let* ,bindings
+     ,@(mapcar (lambda (b) `(let ((*print-pretty* nil)) (format t "DESIGNATOR ~A ~S~%" ',(first b) ,(first b))))
+               bindings)
+     ,@body))
 (defun object (description) (list :object description))
 (defun location (description) (list :location description))
 (defvar *steps* nil)
@@ -52,6 +57,16 @@ def sbcl_run_plan(text: str, function: str = "generated-plan") -> subprocess.Com
             '(let ((*print-pretty* nil)) (dolist (s (reverse *steps*)) (format t "STEP ~S~%" s)))',
             "(sb-ext:exit :code 0)",
         )
+
+
+def designator_values(run: subprocess.CompletedProcess) -> dict[str, str]:
+    """``{"START-REGION": "(:LOCATION (...))", ...}`` from the output of :func:`sbcl_run_plan`."""
+    out = {}
+    for line in run.stdout.splitlines():
+        if line.startswith("DESIGNATOR "):
+            _, name, value = line.split(" ", 2)
+            out[name] = value
+    return out
 
 
 def defined_before_use(text: str) -> list[str]:

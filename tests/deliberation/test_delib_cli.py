@@ -104,10 +104,8 @@ def test_a_parameter_iri_that_names_nothing_is_exit_3_not_no_plan():
     # explanation about carrying the drink; it is an unknown identifier, like a wrong --robot
     proc = instantiate(COB, "--param", "toLocation=world:bed1-topp")
     assert proc.returncode == 3, proc.stdout + proc.stderr
-    assert (
-        "parameter toLocation http://roboearth-deliberation.org/kb/paper-world.owl#bed1-topp is not described"
-        in proc.stderr
-    )
+    assert "toLocation=http://roboearth-deliberation.org/kb/paper-world.owl#bed1-topp: names nothing" in proc.stderr
+    assert "SymbolicPose, candidates in the map: bed1-top <" in proc.stderr  # what was meant is listed
 
 
 def test_an_output_path_that_cannot_be_written_is_exit_3_with_a_message(tmp_path):
