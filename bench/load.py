@@ -102,6 +102,41 @@ def _measure(base: str, path: str, headers: dict[str, str], requests: int, concu
     }
 
 
+def _measure_ab(base: str, path: str, headers: dict[str, str], requests: int, concurrency: int) -> dict:
+    """The same figures measured by ApacheBench (``ab``, a C client), so the client takes little of the
+    machine's CPU from the server it measures."""
+    import re
+    import shutil
+
+    ab = shutil.which("ab")
+    if ab is None:
+        raise SystemExit("--client ab needs ApacheBench: apt-get install -y apache2-utils")
+    url = base + path
+    cold, status, size = _get(url, headers)
+    if status != 200:
+        raise SystemExit(f"{path} answered {status}")
+    for _ in range(4 * concurrency):
+        _get(url, headers)
+    command = [ab, "-q", "-n", str(requests), "-c", str(concurrency)]
+    for key, value in headers.items():
+        command += ["-H", f"{key}: {value}"]
+    out = subprocess.run([*command, url], capture_output=True, text=True, check=True).stdout
+    # ab counts a response whose length differs from the first one's as "failed" (Length: N): a page
+    # that varies per response (the gzip stream) is not a failure; refused or broken connections are
+    broken = re.search(r"\(Connect: (\d+), Receive: (\d+), Length: \d+, Exceptions: (\d+)\)", out)
+    non_2xx = re.search(r"Non-2xx responses:\s+(\d+)", out)
+    if (broken and any(int(n) for n in broken.groups())) or non_2xx:
+        raise SystemExit(f"{path}: ab saw failed or non-2xx responses:\n{out}")
+    percent = {int(m.group(1)): float(m.group(2)) for m in re.finditer(r"^\s+(\d+)%\s+(\d+)", out, re.M)}
+    return {
+        "cold": cold,
+        "p50": percent[50] / 1000,
+        "p95": percent[95] / 1000,
+        "rps": float(re.search(r"Requests per second:\s+([\d.]+)", out).group(1)),
+        "bytes": size,
+    }
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--requests", type=int, default=400, help="requests per page (default 400)")
@@ -109,6 +144,12 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2, help="gunicorn workers (default 2)")
     parser.add_argument("--database-url", default="postgres://postgres@127.0.0.1:5432/roboearth_bench")
     parser.add_argument("--keep", action="store_true", help="keep the scratch database")
+    parser.add_argument(
+        "--client",
+        choices=("python", "ab"),
+        default="python",
+        help="python threads with urllib (default), or ApacheBench, whose C client leaves the server the CPU",
+    )
     args = parser.parse_args()
     if not 1 <= args.requests <= 10_000 or not 1 <= args.concurrency <= 64:
         raise SystemExit("--requests must be 1..10000 and --concurrency 1..64 (a bounded benchmark)")
@@ -129,7 +170,9 @@ def main() -> int:
         "DEMO_PASSWORD": secrets.token_urlsafe(12),
         "LOG_LEVEL": "WARNING",
     }
-    print(describe(f"gunicorn {args.workers} workers, PostgreSQL, concurrency {args.concurrency}"))
+    print(
+        describe(f"gunicorn {args.workers} workers, PostgreSQL, concurrency {args.concurrency}, client {args.client}")
+    )
     _psql(admin_url, f'DROP DATABASE IF EXISTS "{name}"')
     _psql(admin_url, f'CREATE DATABASE "{name}"')
     server = None
@@ -157,7 +200,8 @@ def main() -> int:
                 time.sleep(0.3)
         print(f"{'page':26} {'bytes':>9} {'cold ms':>8} {'p50 ms':>7} {'p95 ms':>7} {'req/s':>7}  target")
         for label, path, headers, target in PAGES:
-            m = _measure(base, path, headers, args.requests, args.concurrency)
+            measure = _measure_ab if args.client == "ab" else _measure
+            m = measure(base, path, headers, args.requests, args.concurrency)
             print(
                 f"{label:26} {m['bytes']:>9,} {m['cold'] * 1000:>8.0f} {m['p50'] * 1000:>7.1f} "
                 f"{m['p95'] * 1000:>7.1f} {m['rps']:>7.0f}  {target}"
