@@ -206,3 +206,13 @@ def document_threads(
 
 def document_roles(*, document: Document) -> QuerySet[DocumentRole]:
     return DocumentRole.objects.filter(document=document).select_related("user").order_by("role", "user__username")
+
+
+def knowledge_base_stamp() -> str:
+    """Changes whenever any document is created, changed (a new revision, its title, kind or visibility,
+    an import resolved anew) or deleted: what a page showing several documents' state depends on."""
+    from django.db.models import Count, Max
+
+    stamp = Document.objects.aggregate(changed=Max("updated_at"), count=Count("id"))
+    changed = stamp["changed"].isoformat() if stamp["changed"] else "-"
+    return f"{changed}:{stamp['count']}"

@@ -228,3 +228,13 @@ def execution_report_counts(*, user, task_iris) -> dict[tuple[str, str], Executi
             count[0] += 1
             count[1] += outcome == ExecutionReport.Outcome.SUCCEEDED
     return {key: ExecutionCount(total, ok) for key, (total, ok) in totals.items()}
+
+
+def execution_report_stamp() -> str:
+    """Changes whenever a robot reports an execution (reports are never edited, only added or deleted)."""
+    from django.db.models import Count, Max
+
+    from .models import ExecutionReport
+
+    stamp = ExecutionReport.objects.aggregate(last=Max("pk"), count=Count("pk"))
+    return f"{stamp['last']}:{stamp['count']}"

@@ -25,6 +25,7 @@ from roboearth_web.jobs.views import unavailable
 from roboearth_web.knowledge.models import Document
 from roboearth_web.knowledge.permissions import check_can_view_plan_run
 from roboearth_web.pages.document_access import Subject, access, document_page
+from roboearth_web.pages.page_cache import anonymous_page
 
 from . import selectors, services
 from .forms import PlanRequestForm
@@ -42,6 +43,17 @@ SIMULATION = Subject(
 
 @document_page(needs="view")
 def recipe_page(request: HttpRequest, document: Document) -> HttpResponse:
+    # the verdicts depend on every robot and annotation document (the knowledge base's stamp) and on the
+    # robots' execution reports
+    return anonymous_page(
+        request,
+        "recipe-feasibility",
+        f"{document.slug}:{document.current_revision.sha256}:{selectors.execution_report_stamp()}",
+        lambda: _recipe_page(request, document),
+    )
+
+
+def _recipe_page(request: HttpRequest, document: Document) -> HttpResponse:
     feasibility = selectors.recipe_feasibility(document=document, user=request.user)
     executed = selectors.execution_report_counts(user=request.user, task_iris=feasibility)
     form = PlanRequestForm(initial={"task": next(iter(feasibility), "")})

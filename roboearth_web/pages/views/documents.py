@@ -18,6 +18,7 @@ from roboearth_web.knowledge import derived, exceptions, selectors, services
 
 from ..document_access import document_page, revision_or_404, user_may
 from ..forms import DocumentUploadForm, SearchForm, max_upload_bytes
+from ..page_cache import anonymous_page
 from ..source_highlighting import highlight_max_bytes, source_highlight
 
 PAGE_SIZE = 50
@@ -55,6 +56,15 @@ def document_detail(request, document):
         response["Vary"] = "Accept"
         return response
     revision = document.current_revision
+    return anonymous_page(
+        request,
+        "document-detail",
+        f"{document.slug}:{revision.sha256}:{highlight_max_bytes()}",
+        lambda: _document_detail(request, document, revision),
+    )
+
+
+def _document_detail(request, document, revision):
     # Private documents on either side of an import are named only to those who may read them.
     imports = [
         (iri, target, target is not None and user_may("view", request.user, target))
