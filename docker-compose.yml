@@ -1,4 +1,6 @@
-# The whole platform at scale: web (gunicorn), a Celery worker, Redis and PostgreSQL.
+# The whole platform at scale: web (daphne: pages, API and the live pages' websockets), a Celery worker,
+# Redis (the Celery broker and the channel layer that carries the workers' live frames to every web
+# process) and PostgreSQL.
 #   docker compose up --build        then open http://127.0.0.1:8000
 # The web container migrates and loads the demo knowledge on start, and on its first start generates
 # the secret key into the `secrets` volume (or set DJANGO_SECRET_KEY yourself). The password of the
@@ -45,7 +47,7 @@ services:
       sh -c "python -c 'import os, secrets; p = os.environ[\"DJANGO_SECRET_KEY_FILE\"];
              os.path.exists(p) or open(p, \"w\").write(secrets.token_urlsafe(50))' &&
              python manage.py migrate --noinput && python manage.py load_demo &&
-             exec gunicorn roboearth_web.wsgi -b 0.0.0.0:8000 -w 3 --timeout 120"
+             exec daphne -b 0.0.0.0 -p 8000 --proxy-headers --http-timeout 120 roboearth_web.asgi:application"
     ports:
       - "8000:8000"
     depends_on:

@@ -6,7 +6,10 @@
   warm (same knowledge again: cached compile, plan, CPL); targets cold < 1 s, warm < 50 ms;
 - a scale series on generated corridors of rooms joined by doors (10, 50, 200 regions);
 - capability matching of every robot against every recipe of the real corpus (fixtures/corpus), cold
-  (indexes built from scratch; parsing reported separately); target < 200 ms.
+  (indexes built from scratch; parsing reported separately); target < 200 ms;
+- planning with time (a clock, durations, door windows: planner/deliberation/timing.py) against planning
+  without it, CPU time of one request after parsing (match, compile, plan, CPL), on the paper's case and
+  the scale series; target: at most 2x.
 """
 
 from __future__ import annotations
@@ -112,6 +115,44 @@ def scale(sizes: list[int]) -> None:
             )
 
 
+def _request_cpu(
+    sources: list[Source], robot: str, env: str, params: dict[str, str], timed: bool, repeat: int
+) -> tuple[float, int, float | None]:
+    """Median CPU seconds of one request on parsed knowledge (a fresh pipeline, its graphs parsed
+    beforehand), the chosen plan's actions and its expected duration."""
+    cpu = []
+    for _ in range(repeat):
+        d = Deliberation()
+        d.knowledge(tuple(sources))  # parsing is the same with and without time: left out
+        t = time.process_time()
+        r = d.instantiate(TASK, robot, env, sources, params=params, time_limit=300, timed=timed)
+        cpu.append(time.process_time() - t)
+    plan = r.chosen_plan
+    return statistics.median(cpu), plan.actions if plan else -1, plan.duration if plan else None
+
+
+def time_aware(sizes: list[int], repeat: int) -> None:
+    print("\n== planning with time against without (CPU time of a request after parsing, median) ==")
+    cases: list[tuple[str, list[Source], str, dict[str, str]]] = [("paper", knowledge(), WORLD_MAP, PARAMS)]
+    for n in sizes:
+        smap = generated_world(n)
+        world = Source(f"generated-world-{n}.owl", write_semantic_map(smap).encode(), "xml")
+        params = {"objectActedOn": smap.namespace + "drink1", "toLocation": smap.namespace + "bed1-top"}
+        cases.append((f"{n} regions", knowledge(world), smap.namespace + smap.map_name, params))
+    for label, sources, env, params in cases:
+        reps = repeat if label == "paper" else max(1, repeat // 5)
+        for name, robot in ROBOTS.items():
+            plain, n_plain, _ = _request_cpu(sources, robot, env, params, False, reps)
+            timed, n_timed, duration = _request_cpu(sources, robot, env, params, True, reps)
+            ratio = timed / plain if plain else float("nan")
+            took = f"{duration:.1f} s" if duration is not None else "-"
+            print(
+                f"{label:12s} {name:8s} without {ms(plain)}  with {ms(timed)}  ratio {ratio:4.2f} "
+                f"{'ok' if ratio <= 2 else 'MISSED'} (target <= 2)   "
+                f"chosen {n_plain}/{n_timed} actions, expected {took}"
+            )
+
+
 def corpus_matching() -> None:
     print("\n== capability matching: every robot x every recipe of the corpus ==")
     owl = corpus_owl_dir()
@@ -152,11 +193,28 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 50, 200])
+    ap.add_argument("--only-time", action="store_true", help="only the planning with time against without")
     args = ap.parse_args()
+    if args.only_time:
+        print("machine:", describe())
+        time_aware(args.sizes, args.repeat)
+        replan_cost(args.repeat)
+        return
     print("machine:", describe())
     paper(args.repeat)
     scale(args.sizes)
     corpus_matching()
+    time_aware(args.sizes, args.repeat)
+    replan_cost(args.repeat)
+
+
+def replan_cost(repeat: int) -> None:
+    """The cost of one replan (the paper case, the drink moved while the robot drove), with and without
+    time; bench/replanning.py has it with the monitored runs in the simulator."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import replanning  # bench/replanning.py
+
+    replanning.one_replan(replanning.sources(), max(repeat, 5))
 
 
 if __name__ == "__main__":

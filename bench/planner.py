@@ -6,12 +6,19 @@ the task true at the end), compares it with SHOP3's reference plan, and prints p
 time, SHOP3's CPU time from the benchmark README, and their ratio; then the median ratio and the
 machine.
 
+Then the HDDL table (IPC 2020 total-order domains, the five smallest problems of each, a CPU-time
+limit per problem, depth-first and iterative-deepening search): problems solved, and every plan
+checked by the HDDL verifier in the IPC 2020 plan format.  It runs on the sample vendored in
+``fixtures/corpus/hddl``, or on the whole IPC 2020 set with ``--hddl DIR`` (a checkout of
+panda-planner-dev/ipc2020-domains, or its ``total-order`` folder).
+
 Then how closely time limits are kept: in-process searches that only a limit stops (endless
 recursion, an exponential proof, a state that grows with every step), and ``python -m planner shop
 --timeout S`` on growing states, wall time against the limit (the tests pin where a search stops, not
 how fast).  Usage::
 
     .venv/bin/python bench/planner.py [--quick] [--repeat N] [--markdown] [--timeout S]
+    .venv/bin/python bench/planner.py --hddl-only [--hddl DIR] [--hddl-limit S] [--hddl-which first,id-first]
 """
 
 from __future__ import annotations
@@ -61,7 +68,17 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--timeout", type=float, help="the --timeout of the command-line runs on growing states (default 2, 10 in full)"
     )
+    ap.add_argument("--hddl", type=Path, help="an IPC 2020 domains checkout (default: the vendored sample)")
+    ap.add_argument("--hddl-limit", type=float, default=10.0, help="CPU seconds per HDDL problem (default 10)")
+    ap.add_argument(
+        "--hddl-which", default="first,id-first", help="search modes for the HDDL table (default first,id-first)"
+    )
+    ap.add_argument("--hddl-only", action="store_true", help="only the HDDL table")
     args = ap.parse_args(argv)
+    if args.hddl_only:
+        hddl_table(args.hddl, args.hddl_limit, args.hddl_which.split(","), args.markdown)
+        print(f"machine: {describe(platform.python_implementation(), platform.machine())}")
+        return 0
 
     figures = shop3_figures()
     cases = benchmark_cases()
@@ -156,6 +173,8 @@ def main(argv=None) -> int:
     print()
     examples_ok = shop3_examples_table(args.repeat, args.quick, args.markdown)
     print()
+    hddl_table(args.hddl, args.hddl_limit, args.hddl_which.split(","), args.markdown)
+    print()
     limits_in_process()
     limits_on_the_command_line(args.timeout or (2.0 if args.quick else 10.0))
     print(f"machine: {describe(platform.python_implementation(), platform.machine())}")
@@ -211,6 +230,83 @@ def shop3_examples_table(repeat: int, quick: bool, markdown: bool) -> bool:
         for r in out:
             print(f"{r[0]:18s} {r[1]:5d} {r[2]:7d} {r[3]:9d} {r[4]:9.3f} {r[5]:8.3f} {r[6]:5.2f}")
     return all(r[1] == r[2] == r[3] for r in out)
+
+
+HDDL_SAMPLE = Path(__file__).resolve().parents[1] / "fixtures" / "corpus" / "hddl"
+
+
+def hddl_sets(root: Path | None) -> list[tuple[str, list[tuple[Path, Path]]]]:
+    """Per domain folder: its five smallest problems (by file size) with their domain files (one
+    ``domain.hddl``, or ``NAME-domain.hddl`` beside each ``NAME.hddl`` as in Entertainment, Monroe)."""
+    base = root or HDDL_SAMPLE
+    if (base / "total-order").is_dir():
+        base = base / "total-order"
+    out = []
+    for folder in sorted(p for p in base.iterdir() if p.is_dir()):
+        problems = [p for p in folder.glob("*.hddl") if "domain" not in p.name]
+        pairs = []
+        for p in sorted(problems, key=lambda p: (p.stat().st_size, p.name))[:5]:
+            d = folder / "domain.hddl"
+            if not d.exists():
+                d = folder / (p.stem + "-domain.hddl")
+            pairs.append((d, p))
+        if pairs:
+            out.append((folder.name, pairs))
+    return out
+
+
+def hddl_table(root: Path | None, limit: float, modes: list[str], markdown: bool) -> None:
+    """Solved counts on IPC 2020 total-order HDDL problems (see the module's text)."""
+    from planner.shop.errors import ShopError
+    from planner.shop.hddl import ipc_plan, load
+    from planner.shop.validate import verify_hddl_plan
+
+    sets = hddl_sets(root)
+    rows = []
+    refusals: list[str] = []
+    head = ["domain", "problems", *(f"solved {m}" for m in modes), "verified " + "/".join(modes)]
+    head.append(f"median cpu s ({modes[0]})")
+    print(f"HDDL, IPC 2020 total order ({'vendored sample' if root is None else root}), {limit:g} CPU s per problem:")
+    if markdown:
+        print("| " + " | ".join(head) + " |")
+        print("|" + "---|" * len(head))
+    for name, pairs in sets:
+        solved = {m: 0 for m in modes}
+        verified = {m: 0 for m in modes}
+        cpu: dict[str, list[float]] = {m: [] for m in modes}
+        for dpath, ppath in pairs:
+            try:
+                c0 = time.process_time()
+                t = load(dpath.read_text(), ppath.read_text(), str(dpath), str(ppath))
+                read = time.process_time() - c0
+            except ShopError as exc:
+                refusals.append(f"{name}/{ppath.name}: {exc}")
+                continue
+            for mode in modes:
+                c0 = time.process_time()
+                try:
+                    budget = max(limit - read, 0.01)  # reading counts against the limit
+                    result = find_plans(t.domain, t.problem, which=mode, cpu_limit=budget, explain=False)
+                except ShopError as exc:
+                    refusals.append(f"{name}/{ppath.name} ({mode}): {exc}")
+                    continue
+                spent = time.process_time() - c0 + read
+                if result.plans:
+                    solved[mode] += 1
+                    cpu[mode].append(spent)
+                    verified[mode] += verify_hddl_plan(t, ipc_plan(result.plans[0])).ok
+        rows.append((name, len(pairs), solved))
+        med = f"{statistics.median(cpu[modes[0]]):.2f}" if cpu[modes[0]] else "-"
+        ver = "/".join(str(verified[m]) for m in modes)
+        cells = [name, str(len(pairs)), *(str(solved[m]) for m in modes), ver, med]
+        print(
+            ("| " + " | ".join(cells) + " |") if markdown else "  " + " ".join(f"{c:>12s}" for c in cells), flush=True
+        )
+    total = sum(r[1] for r in rows)
+    summary = ", ".join(f"{m}: {sum(r[2][m] for r in rows)}" for m in modes)
+    print(f"solved of {total} problems in {len(rows)} domains: {summary}")
+    for r in refusals:
+        print(f"  refused: {r}")
 
 
 FOREVER = "(defdomain loop ((:operator (!tick) () () ()) (:method (spin) () ((!tick) (spin)))))"

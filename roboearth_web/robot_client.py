@@ -166,9 +166,12 @@ class RobotClient:
         outcome: str | None = None,
         notes: str = "",
         plan_index: int | None = None,
+        save_facts: bool = False,
     ) -> dict:
         """Report how the robot's own execution went: per step ``{"step": n, "outcome": "succeeded" |
-        "failed" | "skipped", "duration": s, "failure_reason": text}``, and the facts it observed."""
+        "failed" | "skipped", "duration": s, "failure_reason": text}``, and the facts it observed.
+        ``save_facts``: also save what it measured (drive durations, ``["object-pose", OBJECT, x, y, z,
+        qx, qy, qz, qw]``, ``["door-open-for", DOOR, seconds]``) to the map's overlay."""
         body: dict[str, Any] = {"steps": [dict(s) for s in steps], "observed_facts": [list(f) for f in observed_facts]}
         if outcome:
             body["outcome"] = outcome
@@ -176,6 +179,8 @@ class RobotClient:
             body["notes"] = notes
         if plan_index is not None:
             body["plan_index"] = plan_index
+        if save_facts:
+            body["save_facts"] = True
         return self.request("POST", _plan_url(plan) + "reports/", body)[2]
 
 

@@ -23,6 +23,7 @@ urlpatterns = [
     path("api/", include("roboearth_web.api.urls")),
     path("sparql/", include("roboearth_web.sparql.urls")),
     path("jobs/", include("roboearth_web.jobs.urls")),
+    path("live/", include("roboearth_web.live.urls")),
     path("plan/", include("roboearth_web.planning.urls")),
     path("", include("roboearth_web.pages.urls")),
 ]

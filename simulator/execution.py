@@ -1,18 +1,25 @@
 """The executor: runs a plan's steps through the robot's process modules in a fresh PyBullet world and
 reports, per step, done or failed with the reason, simulated and wall time; then the checks that matter
-(the drink is at the drop-off, no arm holds anything). It stops at the first failure.
+(the drink is at the drop-off, no arm holds anything). It stops at the first failure and reports what
+it then observes of the world (``ExecutionReport.observed``), so that a new plan can go on from there.
 
-``run_plan`` is the one entry point for the command line and the web layer."""
+``run_plan`` is the one entry point for the command line and the web layer; ``ExecutionSession`` keeps
+one world across several plans (monitored execution, ``simulator.monitoring``)."""
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NotRequired, TypedDict
 
-from .errors import SemanticMapError, UnknownOperatorError, UnknownSymbolError
+import numpy as np
+
+from planner.deliberation.observed import ObservedDoor, ObservedObject, ObservedState
+
+from .errors import PlanFormatError, SemanticMapError, UnknownOperatorError, UnknownSymbolError
 from .native_output import native_stdout_to_stderr
 from .perception import Detection, PassivePerception
 from .plan_input import Step, plan_symbol, steps_from_data
@@ -25,6 +32,8 @@ from .robot import Robot
 from .semantic_map import SemanticMap, read_semantic_map
 from .srdl_reader import platform_from_srdl
 from .world import World
+
+MONITOR_MARGIN = 1.0  # m beyond an arm's reach: base step-in (0.3 m), shoulder offset and a margin
 
 
 class Check(TypedDict):
@@ -77,18 +86,22 @@ class ExecutionReport:
     door_events: list[DoorEvent] = field(default_factory=list)
     recording: Recording | None = None
     model: str = ""  # which robot model ran: the project's stand-in or a real URDF
+    observed: ObservedState | None = None  # the world as observed when a step failed
+    recovered: tuple[int, ...] = ()  # indices (into steps) of failed steps that a new plan recovered from
+    error: str | None = None  # a fault of the simulator itself that ended a step
 
     @property
     def success(self) -> bool:
         return (
             len(self.steps) == self.total_steps
-            and all(s.outcome == "done" for s in self.steps)
+            and all(s.outcome == "done" or k in self.recovered for k, s in enumerate(self.steps))
             and all(c.get("ok") for c in self.checks.values())
         )
 
     @property
     def failed_step(self) -> StepReport | None:
-        return next((s for s in self.steps if s.outcome == "failed"), None)
+        """The failed step that ended the run (not one a new plan recovered from)."""
+        return next((s for k, s in enumerate(self.steps) if s.outcome == "failed" and k not in self.recovered), None)
 
     def to_dict(self) -> dict[str, Any]:
         """The report as the command line's ``--json`` prints it (and the web layer stores it)."""
@@ -107,6 +120,9 @@ class ExecutionReport:
             "checks": self.checks,
             "detections": {"count": len(self.detections), "first_seen": first_seen},
             "door_events": self.door_events,
+            "observed": self.observed.to_dict() if self.observed is not None else None,
+            "error": self.error,
+            "recovered": list(self.recovered),
         }
 
 
@@ -176,6 +192,28 @@ def validate(steps: list[Step], platform: Platform, semantic_map: SemanticMap | 
                 )
 
 
+@dataclass(frozen=True)
+class Disturbance:
+    """Something that happens to the world, not done by the robot: at the start of step ``at_step``
+    (1-based, counted over the whole run, replanned steps included) ``object`` is moved to ``place``, a
+    symbolic pose on top of a piece of furniture (``bed1-top``) or the piece of furniture itself, at the
+    point of its top nearest to the region closest to it. For tests of monitored execution: a drink
+    taken away while the robot drives."""
+
+    at_step: int
+    object: str
+    place: str
+
+    @classmethod
+    def parse(cls, text: str) -> Disturbance:
+        """``K:OBJECT=PLACE`` (the command line's ``--disturb``)."""
+        step, sep, rest = text.partition(":")
+        obj, sep2, place = rest.partition("=")
+        if not (sep and sep2 and step.strip().isdigit() and obj.strip() and place.strip()):
+            raise PlanFormatError(f"disturbance {text!r}: expected STEP:OBJECT=PLACE, e.g. 2:coke1=bed1-top")
+        return cls(int(step), obj.strip(), place.strip())
+
+
 def run_plan(
     environment_source: str | Path | SemanticMap,
     robot_source_or_name: str | Path | Platform,
@@ -192,6 +230,7 @@ def run_plan(
     goal: tuple[str, str] | None = None,
     scene_callback: Callable[[list[bytes]], None] | None = None,
     symbols: dict[str, str] | None = None,
+    disturbances: Iterable[Disturbance] = (),
 ) -> ExecutionReport:
     """Execute ``steps`` (tuples, or the planner's plan data) by ``robot`` in ``environment``.
 
@@ -201,107 +240,371 @@ def run_plan(
     ``scene_callback`` receives, once the world is built, the meshcat commands of the scene
     (``replay.scene_commands``); the frames that ``frame_callback`` then gets turn into viewer updates
     with ``replay.frame_commands``. Bad input (map, robot, plan) raises a :class:`SimulatorError` before
-    anything is simulated."""
-    semantic_map = (
-        environment_source if isinstance(environment_source, SemanticMap) else read_semantic_map(environment_source)
+    anything is simulated. The report of a run that fails keeps the steps done, the failed one with its
+    reason, the recording up to there and the observed state at the failure (``report.observed``)."""
+    options = RunOptions(
+        frame_callback,
+        frame_rate,
+        progress,
+        record,
+        record_rate,
+        detection_callback,
+        time_limit,
+        goal,
+        scene_callback,
+        symbols,
+        tuple(disturbances),
     )
-    platform = resolve_platform(robot_source_or_name)
-    plan = steps if isinstance(steps, list) and all(isinstance(s, tuple) for s in steps) else steps_from_data(steps)
-    if symbols:
-        plan = [(s[0], *(plan_symbol(symbols.get(a, a)) for a in s[1:])) for s in plan]
-    if platform.aliases:  # the project's SRDL names for the parts of a real robot's model
-        plan = [(s[0], *(platform.aliases.get(a, a) for a in s[1:])) for s in plan]
-    validate(plan, platform, semantic_map)
-    start_name = start_region or semantic_map.start_region
-    if start_name is None or start_name not in semantic_map.regions:
-        raise SemanticMapError(
-            f"{semantic_map.source}: no start region for the robot (core:robotStartRegion), "
-            f"or {start_name!r} is not a region"
-        )
-    options = _RunOptions(
-        frame_callback, frame_rate, progress, record, record_rate, detection_callback, time_limit, goal, scene_callback
-    )
-    wall0 = time.perf_counter()
-    with native_stdout_to_stderr():
-        world = World(semantic_map)
-        try:
-            return _execute(world, platform, plan, start_name, options, wall0)
-        finally:
-            world.close()
+    with ExecutionSession(environment_source, robot_source_or_name, start_region=start_region, options=options) as run:
+        plan = run.prepare(steps)
+        run.run(plan)
+        return run.report()
 
 
 @dataclass(frozen=True)
-class _RunOptions:
-    frame_callback: Callable[[LiveFrame], None] | None
-    frame_rate: float
-    progress: Callable[[int, int, Step], None] | None
-    record: bool
-    record_rate: float
-    detection_callback: Callable[[Detection], None] | None
-    time_limit: float | None
-    goal: tuple[str, str] | None
-    scene_callback: Callable[[list[bytes]], None] | None
+class RunOptions:
+    frame_callback: Callable[[LiveFrame], None] | None = None
+    frame_rate: float = 10.0
+    progress: Callable[[int, int, Step], None] | None = None
+    record: bool = True
+    record_rate: float = 10.0
+    detection_callback: Callable[[Detection], None] | None = None
+    time_limit: float | None = None
+    goal: tuple[str, str] | None = None
+    scene_callback: Callable[[list[bytes]], None] | None = None
+    symbols: dict[str, str] | None = None
+    disturbances: tuple[Disturbance, ...] = ()
 
 
-def _execute(
-    world: World, platform: Platform, steps: list[Step], start_name: str, options: _RunOptions, wall0: float
-) -> ExecutionReport:
-    semantic_map = world.map
-    robot = Robot(world.bullet, platform)
-    world.attach_robot(robot, semantic_map.regions[start_name].pose)
-    world.step(int(0.5 / world.dt))  # let the drink settle on the cabinet before anything moves
-    world.time = 0.0
-    deadline = time.monotonic() + options.time_limit if options.time_limit is not None else None
-    ctx = ExecutionContext(world, robot, region=start_name, deadline_wall=deadline)
-    perception = PassivePerception(robot, options.detection_callback)
-    world.observers.append(perception)
-    recorder = Recorder(world, options.record_rate) if options.record else None
-    if recorder:
-        world.observers.append(recorder)
-    if options.frame_callback is not None:
-        world.observers.append(FrameStreamer(world, options.frame_callback, options.frame_rate))
-    if options.scene_callback is not None:
-        from .replay import scene_commands
+class ExecutionSession:
+    """One world and one robot that plans are executed in, one after the other: what monitored execution
+    needs (a plan fails, a new plan goes on from where the robot is). ``run`` executes steps until one
+    fails; ``observe`` says what the world is like now; ``report`` is the report of everything run so
+    far. Use it as a context manager (the world is closed at the end)."""
 
-        options.scene_callback(scene_commands(snapshot(world), animate=False))
-    ops = operators_for(platform)
-    reports: list[StepReport] = []
-    for k, step in enumerate(steps, 1):
-        if options.progress is not None:
-            options.progress(k, len(steps), step)
-        t0, w0 = world.time, time.perf_counter()
-        name, args = step[0], step[1:]
-        if name.startswith("!!"):
-            reports.append(
-                StepReport(step, "done", "internal operator: bookkeeping only, nothing to execute", 0.0, 0.0, t0)
+    def __init__(
+        self,
+        environment_source: str | Path | SemanticMap,
+        robot_source_or_name: str | Path | Platform,
+        *,
+        start_region: str | None = None,
+        options: RunOptions | None = None,
+    ) -> None:
+        self.map = (
+            environment_source if isinstance(environment_source, SemanticMap) else read_semantic_map(environment_source)
+        )
+        self.platform = resolve_platform(robot_source_or_name)
+        self.options = options or RunOptions()
+        start_name = start_region or self.map.start_region
+        if start_name is None or start_name not in self.map.regions:
+            raise SemanticMapError(
+                f"{self.map.source}: no start region for the robot (core:robotStartRegion), "
+                f"or {start_name!r} is not a region"
             )
-            continue
-        try:
-            ops[name][1](ctx, *args)
-            outcome, reason = "done", ""
-        except StepFailure as failure:
-            outcome, reason = "failed", str(failure)
-        reports.append(StepReport(step, outcome, reason, world.time - t0, time.perf_counter() - w0, t0))
-        if outcome == "failed":
+        for d in self.options.disturbances:
+            _check_disturbance(d, self.map)
+        self.start_region = start_name
+        self.reports: list[StepReport] = []
+        self.executed: list[Step] = []  # every step run, in order (the failed one included)
+        self.unrun = 0  # steps of the last plan that were not run (after its failed step)
+        self.recovered: list[int] = []  # indices of failed steps a later plan went on from
+        self.error: str | None = None
+        self.back_off_failure = ""  # why the last back_off stopped short, if it did
+        self._wall0 = time.perf_counter()
+        self._unalias = {v: k for k, v in self.platform.aliases.items()}
+        self._world: World | None = None
+
+    # --- lifecycle ----------------------------------------------------------------------------------
+
+    def __enter__(self) -> ExecutionSession:
+        self._start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _start(self) -> None:
+        o = self.options
+        with native_stdout_to_stderr():
+            world = World(self.map)
+            self._world = world
+            robot = Robot(world.bullet, self.platform)
+            world.attach_robot(robot, self.map.regions[self.start_region].pose)
+            world.step(int(0.5 / world.dt))  # let the drink settle on the cabinet before anything moves
+            world.time = 0.0
+            deadline = time.monotonic() + o.time_limit if o.time_limit is not None else None
+            self.ctx = ExecutionContext(world, robot, region=self.start_region, deadline_wall=deadline)
+            self.perception = PassivePerception(robot, o.detection_callback)
+            world.observers.append(self.perception)
+            self.recorder = Recorder(world, o.record_rate) if o.record else None
+            if self.recorder:
+                world.observers.append(self.recorder)
+            if o.frame_callback is not None:
+                world.observers.append(FrameStreamer(world, o.frame_callback, o.frame_rate))
+            if o.scene_callback is not None:
+                from .replay import scene_commands
+
+                o.scene_callback(scene_commands(snapshot(world), animate=False))
+
+    def close(self) -> None:
+        if self._world is not None:
+            self._world.close()
+
+    @property
+    def world(self) -> World:
+        assert self._world is not None, "the session is not started (use it in a with statement)"
+        return self._world
+
+    # --- running -----------------------------------------------------------------------------------
+
+    def prepare(self, steps: list[Step] | object) -> list[Step]:
+        """The plan as the executor runs it (symbols and the robot's aliases applied), checked against
+        the robot and the map (:func:`validate`: a :class:`SimulatorError` before anything moves)."""
+        plan = steps if isinstance(steps, list) and all(isinstance(s, tuple) for s in steps) else steps_from_data(steps)
+        symbols = self.options.symbols
+        if symbols:
+            plan = [(s[0], *(plan_symbol(symbols.get(a, a)) for a in s[1:])) for s in plan]
+        if self.platform.aliases:  # the project's SRDL names for the parts of a real robot's model
+            plan = [(s[0], *(self.platform.aliases.get(a, a) for a in s[1:])) for s in plan]
+        validate(plan, self.platform, self.map)
+        return plan
+
+    def run(
+        self, steps: list[Step], *, progress_offset: int = 0, progress_total: int | None = None
+    ) -> StepReport | None:
+        """Execute ``steps`` (prepared) until one fails; returns the failed step's report, or None when
+        all were done. An error inside a process module ends the step as failed, with the error as its
+        reason, so the steps before it and the recording are kept."""
+        world, ctx, o = self.world, self.ctx, self.options
+        ops = operators_for(self.platform)
+        total = progress_total if progress_total is not None else len(steps)
+        if self.reports and self.reports[-1].outcome == "failed":
+            self.recovered.append(len(self.reports) - 1)  # this plan goes on from that failure
+        self.unrun = 0
+        for k, step in enumerate(steps, 1):
+            if o.progress is not None:
+                o.progress(progress_offset + k, total, step)
+            number = len(self.executed) + 1
+            for d in o.disturbances:
+                if d.at_step == number:
+                    self._disturb(d)
+            self.executed.append(step)
+            t0, w0 = world.time, time.perf_counter()
+            name, args = step[0], step[1:]
+            if name.startswith("!!"):
+                self.reports.append(
+                    StepReport(step, "done", "internal operator: bookkeeping only, nothing to execute", 0.0, 0.0, t0)
+                )
+                continue
+            try:
+                self._monitor(step)
+                with native_stdout_to_stderr():
+                    note = ops[name][1](ctx, *args)
+                outcome, reason = "done", note or ""
+            except StepFailure as failure:
+                outcome, reason = "failed", str(failure)
+            except Exception as exc:  # noqa: BLE001 (a fault of the simulator itself: the run so far is kept)
+                outcome, reason = "failed", f"the simulator failed in this step: {type(exc).__name__}: {exc}"
+                self.error = reason
+            report = StepReport(step, outcome, reason, world.time - t0, time.perf_counter() - w0, t0)
+            self.reports.append(report)
+            if outcome == "failed":
+                self.unrun = len(steps) - k
+                return report
+        return None
+
+    def back_off(self) -> str | None:
+        """After a drive that stopped between regions (a closed door, an obstacle): drive the base back
+        to the region it left, by the approach point of a door on the way, as a robot backs away before it
+        tries again. Returns the region it is in afterwards (None: still between regions)."""
+        from .process_modules.navigation import current_region, drive, waypoints
+
+        ctx = self.ctx
+        here = current_region(ctx)
+        if here is not None or ctx.region not in self.map.regions:
+            return here
+        region = self.map.regions[ctx.region]
+        goal = np.array(region.pose.position[:2])
+        paths = [[goal]]
+        last = self.executed[-1] if self.executed else None
+        x, y, yaw = ctx.robot.base_pose()
+        if last is not None and last[0] == "!move-to" and last[2] == ctx.region and last[3] in self.map.regions:
+            way = waypoints(ctx, last[2], last[3])
+            if len(way) > 1 and math.dist((x, y), goal) > math.dist(way[0], goal):
+                paths.insert(0, [way[0], goal])  # came through the approach point before the door: back that way
+        self.back_off_failure = ""
+        for points in paths:  # backwards, without turning (a turn next to a door leaf would touch it)
+            try:
+                with native_stdout_to_stderr():
+                    drive(ctx, points, yaw, target=region.name)
+            except StepFailure as failure:
+                self.back_off_failure = str(failure)
+                continue
             break
-    checks = final_checks(ctx, steps, options.goal)
-    door_events: list[DoorEvent] = [
-        {"door": d.name, "event": e, "time": round(t, 3)} for d in world.doors.values() for t, e in d.events
-    ]
-    return ExecutionReport(
-        platform.robot_symbol,
-        semantic_map.source,
-        reports,
-        world.time,
-        time.perf_counter() - wall0,
-        world.steps,
-        checks,
-        len(steps),
-        perception.detections,
-        sorted(door_events, key=lambda e: e["time"]),
-        recorder.recording if recorder else None,
-        platform.model_description,
-    )
+        return current_region(ctx)
+
+    def _monitor(self, step: Step) -> None:
+        """Execution monitoring before a step acts: an object the arm is to go to (``!move-arm-to`` its
+        ``in-center-of`` pose) must be seen within the arm's reach of where the robot stands
+        (its reach, plus the base's step-in and a margin), else the step fails at once with where the
+        object was seen, as a robot that looks before it reaches does; what the plan expected no
+        longer holds, and a new plan is needed, not a long search for an arm posture."""
+        name, args = step[0], step[1:]
+        ctx, m = self.ctx, self.map
+        if name == "!move-arm-to":
+            sp = m.symbolic_poses.get(args[1])
+            if sp is None or sp.relation != "in-center-of" or args[0] in ctx.holding:
+                return
+            arm, obj = args[0], sp.of
+        else:
+            return
+        if obj not in self.world.bodies or ctx.holder_of(obj) is not None:
+            return
+        try:
+            reach = self.platform.arm(arm).reach
+        except KeyError:
+            return
+        x, y, _ = ctx.robot.base_pose()
+        pose = self.world.object_pose(obj)
+        distance = math.dist((x, y), pose.position[:2])
+        if distance > reach + MONITOR_MARGIN:
+            on = self._support_of(obj)
+            where = f"on {on}" if on else "not on anything the map knows"
+            px, py, pz = pose.position
+            raise StepFailure(
+                f"{obj} is not where the plan expects it: seen at ({px:.2f}, {py:.2f}, {pz:.2f}), {where}, "
+                f"{distance:.1f} m from {self.platform.robot_symbol} (beyond the reach of {arm})"
+            )
+
+    def _disturb(self, d: Disturbance) -> None:
+        """Move ``d.object`` onto the top of ``d.place`` (see :class:`Disturbance`), upright, at rest."""
+        world, m = self.world, self.map
+        holder = self.ctx.holder_of(d.object)
+        if holder is not None:  # taken out of the hand
+            self.world.bullet.removeConstraint(self.ctx.holding.pop(holder).constraint)
+        sp = m.symbolic_poses.get(d.place)
+        support = sp.of if sp is not None else d.place
+        pose, size = m.object(support).placed()
+        _, obj_size = m.object(d.object).placed()
+        near = min(m.regions.values(), key=lambda r: math.dist(r.pose.position[:2], pose.position[:2]))
+        rot = pose.matrix()[:3, :3]
+        centre = np.array(pose.position)
+        local = rot.T @ (np.array([*near.pose.position[:2], centre[2]]) - centre)
+        half = np.maximum(np.array(size) / 2 - 0.12, 0.0)
+        local = np.clip(local, -half, half)
+        point = centre + rot @ np.array([local[0], local[1], 0.0])
+        z = centre[2] + size[2] / 2 + obj_size[2] / 2 + 0.002
+        body = world.bodies[d.object]
+        world.bullet.resetBasePositionAndOrientation(body, [float(point[0]), float(point[1]), float(z)], [0, 0, 0, 1])
+        world.bullet.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
+        self.ctx.on_tray.discard(d.object)
+
+    # --- what the world is like ---------------------------------------------------------------------
+
+    def observe(self) -> ObservedState:
+        """The observed state now: the robot's region, what its arms hold, its grippers and which arms are
+        parked, the tray, every manipulable object's pose and what it rests on, each door's state with
+        the time of its last press and when it starts closing. Names are the plan's (aliases undone)."""
+        from .process_modules.navigation import current_region
+        from .process_modules.tray import tray_configuration
+
+        ctx, world, p = self.ctx, self.world, self.platform
+        plan_name = self._unalias.get
+        grippers, parked = {}, []
+        for arm in p.arms:
+            fingers = ctx.robot.positions(arm.finger_joints) if arm.finger_joints else ()
+            opening = sum(fingers) / len(fingers) if fingers else arm.finger_closed
+            closer_open = abs(opening - arm.finger_open) < abs(opening - arm.finger_closed)
+            grippers[plan_name(arm.symbol, arm.symbol)] = "object-state-open" if closer_open else "object-state-closed"
+            joints = ctx.robot.positions(arm.joints)
+            if arm.park and max(abs(a - b) for a, b in zip(joints, arm.park)) <= 0.05:
+                parked.append(plan_name(arm.symbol, arm.symbol))
+        objects: dict[str, ObservedObject] = {}
+        for name, body in world.bodies.items():
+            if world.info[body].kind != "dynamic" or name not in self.map.objects:
+                continue
+            pose = world.object_pose(name)
+            on = None if ctx.holder_of(name) is not None or name in ctx.on_tray else self._support_of(name)
+            objects[name] = ObservedObject((*pose.position, *pose.orientation), on)
+        doors = {}
+        for door in world.doors.values():
+            until = door.pressed_at + door.stays_open_for if door.pressed_at is not None else None
+            doors[door.name] = ObservedDoor(door.state, door.stays_open_for, door.pressed_at, until)
+        tray = p.tray
+        region = current_region(ctx)
+        return ObservedState(
+            robot=p.robot_symbol,
+            region=region,
+            last_region=ctx.region,
+            time=world.time,
+            holding={plan_name(a, a): h.object for a, h in ctx.holding.items()},
+            grippers=grippers,
+            parked=tuple(parked),
+            on_tray=tuple(sorted(ctx.on_tray)),
+            tray=plan_name(tray.symbol, tray.symbol) if tray else None,
+            tray_configuration=tray_configuration(ctx, tray) if tray else None,
+            objects=objects,
+            doors=doors,
+        )
+
+    def _support_of(self, obj: str) -> str | None:
+        """The map object ``obj`` rests on upright, found among the static bodies just below it."""
+        world = self.world
+        lo, hi = world.aabb(world.bodies[obj])
+        below = world.in_box(lo - np.array([0.0, 0.0, 0.05]), np.array([hi[0], hi[1], lo[2] + 0.01]), ("static",))
+        for body in below:
+            name = world.info[body].name
+            if name in self.map.objects and self.map.objects[name].size is not None:
+                ok, _ = resting_on(self.ctx, obj, name)
+                if ok:
+                    return name
+        return None
+
+    # --- the report -----------------------------------------------------------------------------------
+
+    def report(self, *, goal_steps: Iterable[Step] | None = None) -> ExecutionReport:
+        """The report of everything run in this session; ``goal_steps``: the plan whose last ``!release``
+        the final checks look at (default: the steps executed)."""
+        world = self.world
+        failed = self.reports[-1] if self.reports and self.reports[-1].outcome == "failed" else None
+        checks = final_checks(self.ctx, goal_steps if goal_steps is not None else self.executed, self.options.goal)
+        door_events: list[DoorEvent] = [
+            {"door": d.name, "event": e, "time": round(t, 3)} for d in world.doors.values() for t, e in d.events
+        ]
+        report = ExecutionReport(
+            self.platform.robot_symbol,
+            self.map.source,
+            list(self.reports),
+            world.time,
+            time.perf_counter() - self._wall0,
+            world.steps,
+            checks,
+            len(self.reports) + self.unrun,
+            self.perception.detections,
+            sorted(door_events, key=lambda e: e["time"]),
+            self.recorder.recording if self.recorder else None,
+            self.platform.model_description,
+        )
+        report.observed = self.observe() if failed is not None else None
+        report.error = self.error
+        report.recovered = tuple(self.recovered)
+        return report
+
+
+def _check_disturbance(d: Disturbance, m: SemanticMap) -> None:
+    if d.at_step < 1:
+        raise PlanFormatError(f"disturbance at step {d.at_step}: steps are counted from 1")
+    obj = m.objects.get(d.object)
+    if obj is None or not obj.manipulable:
+        raise UnknownSymbolError(f"disturbance: {d.object!r} is not a manipulable object of {m.source}")
+    sp = m.symbolic_poses.get(d.place)
+    support = sp.of if sp is not None and sp.relation == "on-top-of" else d.place
+    if support not in m.objects or m.objects[support].pose is None or m.objects[support].size is None:
+        places = sorted(n for n, p in m.symbolic_poses.items() if p.relation == "on-top-of")
+        raise UnknownSymbolError(
+            f"disturbance: {d.place!r} is not a place of {m.source} to put {d.object} on "
+            f"(known: {', '.join(places) or 'none'})"
+        )
 
 
 def final_checks(ctx: ExecutionContext, steps: Iterable[Step], goal: tuple[str, str] | None) -> dict[str, Check]:

@@ -26,6 +26,10 @@ class ArmSpec:
     lift_range: tuple[float, float] = (0.0, 0.0)
     reach: float = 0.8  # shoulder to grasp point, at full stretch
     ready: tuple[float, ...] = ()  # a reaching posture: IK starts there and is pulled towards it
+    # The grasp frame's axes (x: approach, y: the fingers' closing direction, z: up for a side grasp) in
+    # the tool link's frame, rows of a rotation matrix; empty: the tool link's own axes are those.
+    tool_axes: tuple[tuple[float, float, float], ...] = ()
+    fingertip: float = 0.04  # m: how far the closed fingertips reach beyond the grasp point
 
 
 @dataclass(frozen=True)

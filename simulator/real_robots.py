@@ -37,6 +37,14 @@ class ArmFacts:
     finger_open: float | None = None
     finger_closed: float | None = None
     reach: float = 0.8
+    tool_axes: tuple[tuple[float, float, float], ...] = ()  # see ArmSpec.tool_axes
+    fingertip: float = 0.04  # see ArmSpec.fingertip
+
+
+# The Schunk hand's grasp link approaches along its z axis and its fingers close along its x axis (two
+# fingers at +x, the thumb at -x, bending in the x-z plane): grasp x = link z, grasp y = link x, grasp
+# z = link y.
+SDH_AXES = ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
 
 
 @dataclass(frozen=True)
@@ -49,6 +57,7 @@ class RobotFacts:
     head_posture: tuple[tuple[str, float], ...] = ()
     tray_configurations: dict[str, float] = field(default_factory=dict)
     tray_slot: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    tray_frame: str | None = None  # a link level with the raised tray's top, for the slot (else the tray's)
     efforts: dict[str, float] = field(default_factory=dict)  # motors the URDF makes too weak
 
 
@@ -89,10 +98,15 @@ KNOWN: dict[str, RobotFacts] = {
                 finger_open=-0.6,
                 finger_closed=0.0,
                 reach=1.05,
+                tool_axes=SDH_AXES,
+                fingertip=0.07,  # sdh_tip_link lies 0.07 m beyond sdh_grasp_link
             )
         },
         tray_configurations={"tray-up": 0.0, "tray-down": -3.1},
-        tray_slot=(0.0, 0.0, 0.02),
+        # tray_link turns about a 45-degree axis; tray_base_link is level when the tray is up, and the
+        # top of its collision mesh lies 0.11 m above it, centred (0.26, -0.12) (found by casting rays)
+        tray_frame="tray_base_link",
+        tray_slot=(0.26, -0.12, 0.108),
     ),
 }
 
@@ -231,6 +245,8 @@ def _arm_spec(
         lift_range=facts.lift_range if facts else (0.0, 0.0),
         reach=arm.reach if arm else 0.8,
         ready=arm.ready if arm else (),
+        tool_axes=arm.tool_axes if arm else (),
+        fingertip=arm.fingertip if arm else 0.04,
     )
 
 
@@ -243,7 +259,8 @@ def _tray(model: UrdfModel, structure: RobotStructure, slug: str, facts: RobotFa
     if not configurations:
         configurations = {"tray-up": joint.upper or 0.0, "tray-down": joint.lower or 0.0}
     name = part.name or f"{slug}-tray"
-    return TraySpec(name, joint.name, part.link, configurations, facts.tray_slot if facts else (0.0, 0.0, 0.0))
+    frame = facts.tray_frame if facts and facts.tray_frame in model.links else part.link
+    return TraySpec(name, joint.name, frame or part.link, configurations, facts.tray_slot if facts else (0.0, 0.0, 0.0))
 
 
 def _camera_link(model: UrdfModel) -> str:

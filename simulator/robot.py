@@ -224,9 +224,19 @@ class Robot:
         state = self.bullet.getLinkState(self.body, index, computeForwardKinematics=True)
         return np.array(state[4]), rotation_from_quaternion(state[5])
 
+    def tool_pose(self, arm: ArmSpec) -> tuple[FloatArray, FloatArray]:
+        """Position and rotation of the arm's grasp frame (its tool link with ``arm.tool_axes`` applied)."""
+        p, r = self.link_pose(arm.tool_link)
+        if arm.tool_axes:
+            r = r @ np.array(arm.tool_axes, dtype=float)
+        return p, r
+
     def base_pose(self) -> tuple[float, float, float]:
         x, y, yaw = self.positions(("base_x_joint", "base_y_joint", "base_yaw_joint"))
         return x, y, yaw
+
+    def link_name(self, index: int) -> str:
+        return next((n for n, i in self.link_index.items() if i == index), str(index))
 
     def links_of(self, names: Iterable[str]) -> set[int]:
         return {self.link_index[n] for n in names if n in self.link_index}
@@ -265,6 +275,7 @@ class Robot:
         if lift is not None:
             self.bullet.resetJointState(self.body, lift, lift_value)
         tool = self.link_index[arm.tool_link]
+        offset = np.array(arm.tool_axes, dtype=float) if arm.tool_axes else None
         lower = np.array([self.limits[j][0] for j in dofs])
         upper = np.array([self.limits[j][1] for j in dofs])
         posture = arm.ready or arm.park
@@ -280,6 +291,8 @@ class Robot:
                 for j, v in zip(dofs, q):
                     self.bullet.resetJointState(self.body, j, float(v))
                 p, r = self.link_pose(tool)
+                if offset is not None:
+                    r = r @ offset
                 e_p = target_p - p
                 e_r = np.zeros(3) if target_r is None else _rotation_error(r, target_r)
                 err = (float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r)))

@@ -33,6 +33,7 @@ PART_COLOUR: Colour = (0.35, 0.35, 0.38, 1.0)
 FLOOR_COLOUR: Colour = (0.62, 0.62, 0.6, 1.0)
 FLOOR_MARGIN = 1.0  # m of floor beyond the outermost object of the map
 MIN_THICKNESS = 0.02  # m: what a zero-thickness board (a door front, a handle) is built with
+PRESS_FORCE = 5.0  # N: a button counts as pressed when the hand pushes on it at least this hard
 MIN_WALL_THICKNESS = 0.1  # m: the same for a wall (KnowRob maps draw walls as planes)
 
 
@@ -122,6 +123,7 @@ class World:
         self.of_kind: dict[str, list[int]] = {}
         self._solid: dict[int, list[int]] = {}
         self._button_boxes: dict[int, tuple[list[float], list[float]]] = {}  # buttons don't move
+        self.press_force: dict[int, float] = {}  # button body -> the hardest push on it so far (N)
         self._shapes: dict[tuple[float | bool, ...], tuple[int, int]] = {}
         self._build()
 
@@ -369,7 +371,9 @@ class World:
         lo, hi = self._button_boxes.get(button) or self._button_box(button)
         if not any(o == robot.body for o, _ in self.bullet.getOverlappingObjects(lo, hi) or ()):
             return False  # the broad phase: nothing of the robot near the button (5x cheaper than below)
-        return any(c[3] in self.gripper_links for c in self.bullet.getClosestPoints(robot.body, button, 0.004))
+        force = sum(c[9] for c in self.bullet.getContactPoints(robot.body, button) if c[3] in self.gripper_links)
+        self.press_force[button] = max(self.press_force.get(button, 0.0), force)
+        return bool(force >= PRESS_FORCE)
 
     def _button_box(self, button: int) -> tuple[list[float], list[float]]:
         lo, hi = self.bullet.getAABB(button)

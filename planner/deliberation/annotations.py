@@ -65,7 +65,14 @@ class AnnotationReader:
             return str(value).lower()
         if isinstance(node, URIRef):
             return symbol(node)
-        raise AnnotationError(f"{where}: an argument is a blank node that is neither a plan:Variable nor a constant")
+        if g.value(node, PLAN.predicateName) is not None:
+            # a nested atom is a Lisp expression, for the arithmetic of eval/call/assign goals:
+            # (call <= (+ ?now ?duration) ?until)
+            return self.atom(node, where)
+        raise AnnotationError(
+            f"{where}: an argument is a blank node that is neither a plan:Variable, a constant nor a "
+            f"plan:PlannerPredicate (a nested expression)"
+        )
 
     def atom(self, node: Node, where: str) -> Atom:
         g = self.kb.graph
@@ -198,13 +205,17 @@ class AnnotationReader:
         return MethodLink(str(node), method.head, concepts, tuple(mappings), specific)
 
 
-def _applies(kb: Knowledge, node: Node, robot: URIRef) -> tuple[bool, bool]:
-    """(applies to this robot, is platform specific)."""
+def applies_to(kb: Knowledge, node: Node, robot: URIRef) -> tuple[bool, bool]:
+    """(applies to this robot, is platform specific): an element, or a duration default, with
+    ``plan:forPlatform`` is for robots of that class only."""
     platforms = list(kb.graph.objects(node, PLAN.forPlatform))
     if not platforms:
         return True, False
     robot_types = kb.types(robot)
     return any(p in robot_types for p in platforms), True
+
+
+_applies = applies_to
 
 
 _Element = TypeVar("_Element", Operator, Method, Axiom)

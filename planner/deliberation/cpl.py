@@ -13,6 +13,22 @@ them to the same things (two regions of one room).  A location depends on the de
 objects it is described by; all designators are emitted in a topological order of that dependency
 graph, as ``with-designators`` binds sequentially like ``LET*``. Every comma sits inside a backquote,
 so the text is valid Common Lisp.
+
+A door passage (a ``!move-to`` through a door its button opens) is wrapped in CRAM's failure handling,
+the way CRAM's own plans retry a navigation (cram_language's ``with-failure-handling``,
+``with-retry-counters``, ``do-retry``, ``retry``)::
+
+    (with-retry-counters ((door1-retries 2))
+      (with-failure-handling
+          ((plan-failure (f)
+             (declare (ignore f))
+             (do-retry door1-retries
+               (achieve-operator `(!press-button ,amigo-arm-right ,button1))
+               (achieve-operator `(!park-arm ,amigo-arm-right))
+               (retry))))
+        (achieve-operator `(!move-to ,amigo-robot1 ,button1-reachable-space ,door1-east-space))))
+
+so a door that closed again before the robot got through is opened once more instead of failing the plan.
 """
 
 from __future__ import annotations
@@ -143,6 +159,89 @@ def _step_form(step: Step, defined: frozenset[str] = frozenset()) -> str:
     return "(achieve-operator `(" + " ".join([step.name, *args]) + "))"
 
 
+DOOR_RETRIES = 2  # how often a door passage presses the button again and retries, by default
+
+
+@dataclass(frozen=True)
+class DoorRecovery:
+    """A door passage of the plan and how it recovers: the ``!move-to`` step (its index among the
+    actions), the door, and the press that opens the door again (arm, button)."""
+
+    step: int
+    door: str
+    arm: str
+    button: str
+
+    def press_steps(self) -> tuple[Step, Step]:
+        return Step("!press-button", (self.arm, self.button)), Step("!park-arm", (self.arm,))
+
+
+def door_recoveries(actions: Sequence[Step], facts: Sequence[Atom]) -> list[DoorRecovery]:
+    """The ``!move-to`` steps that pass a door (a ``door-passage`` from their source to their target,
+    ``through-door`` a door ``opened-by`` a button ``in-reach-of`` the source), each with the arm that
+    presses it again: the arm that pressed that button last in the plan, else an arm of the robot that
+    holds nothing at that point (holding followed through ``!grasp``, ``!release``, the tray steps)."""
+    fact_set = {f for f in facts if all(isinstance(a, str) for a in f)}
+    passage_from = {(str(f[1]), str(f[2])) for f in fact_set if f[0] == "passage-from" and len(f) == 3}
+    passage_to = {(str(f[1]), str(f[2])) for f in fact_set if f[0] == "passage-to" and len(f) == 3}
+    through = {str(f[1]): str(f[2]) for f in fact_set if f[0] == "through-door" and len(f) == 3}
+    opened_by: dict[str, str] = {}
+    for f in sorted(fact_set):
+        if f[0] == "opened-by" and len(f) == 3:
+            opened_by.setdefault(str(f[1]), str(f[2]))
+    arms_of: dict[str, list[str]] = {}
+    for f in sorted(fact_set):
+        if f[0] == "arm-of" and len(f) == 3:
+            arms_of.setdefault(str(f[2]), []).append(str(f[1]))
+    holding = {str(f[1]) for f in fact_set if f[0] == "holds" and len(f) == 3}
+    last_press: dict[str, str] = {}
+    out = []
+    for k, s in enumerate(actions):
+        args = [str(a) for a in s.args]
+        if s.name == "!grasp" and args:
+            holding.add(args[0])
+        elif s.name in ("!release", "!put-on-tray") and args:
+            holding.discard(args[0])
+        elif s.name == "!take-from-tray" and args:
+            holding.add(args[0])
+        elif s.name == "!press-button" and len(args) == 2:
+            last_press[args[1]] = args[0]
+        elif s.name == "!move-to" and len(args) == 3:
+            robot, source, target = args
+            passages = {p for p, a in passage_from if a == source} & {p for p, b in passage_to if b == target}
+            for passage in sorted(passages):
+                door = through.get(passage)
+                button = opened_by.get(door) if door else None
+                if door is None or button is None or ("in-reach-of", source, button) not in fact_set:
+                    continue
+                free = [a for a in arms_of.get(robot, []) if a not in holding]
+                arm = last_press.get(button) if last_press.get(button) not in holding else None
+                arm = arm or (free[0] if free else None)
+                if arm is not None:
+                    out.append(DoorRecovery(k, door, arm, button))
+                break
+    return out
+
+
+def _wrapped(step_form: str, recovery: DoorRecovery, retries: int, defined: frozenset[str]) -> list[str]:
+    """CRAM's failure handling around a door passage (cram_language's ``with-failure-handling``, with
+    ``with-retry-counters`` and ``do-retry``, as CRAM's own plans retry navigation): when the passage
+    fails, press the button again, park the arm, and ``(retry)``, at most ``retries`` times."""
+    counter = _check_symbol(f"{recovery.door}-retries")
+    press, park = (_step_form(s, defined) for s in recovery.press_steps())
+    return [
+        f"(with-retry-counters (({counter} {retries}))",
+        "  (with-failure-handling",
+        "      ((plan-failure (f)",
+        "         (declare (ignore f))",
+        f"         (do-retry {counter}",
+        f"           {press}",
+        f"           {park}",
+        "           (retry))))",
+        f"    {step_form}))",
+    ]
+
+
 def write_cpl(
     steps: Sequence[Step],
     facts: Sequence[Atom],
@@ -151,11 +250,18 @@ def write_cpl(
     name: str = "generated-plan",
     comment: str = "",
     frame: str = "map",
+    door_retries: int = DOOR_RETRIES,
 ) -> str:
     """The CPL program for ``steps`` (internal ``!!`` operators are left out: they move nothing);
-    ``frame`` names the frame of the poses in location designators (the map)."""
+    ``frame`` names the frame of the poses in location designators (the map). Each door passage is
+    wrapped in CRAM failure handling that presses the door's button again and retries, at most
+    ``door_retries`` times (0: no failure handling)."""
+    if isinstance(door_retries, bool) or not isinstance(door_retries, int) or door_retries < 0:
+        raise DeliberationError(f"door_retries must be a whole number, 0 or more, not {door_retries!r}")
     actions = [s for s in steps if not s.name.startswith("!!")]
-    designators = designators_for(actions, facts, symbols, frame=frame)
+    recoveries = {r.step: r for r in door_recoveries(actions, facts)} if door_retries else {}
+    extra = [p for r in recoveries.values() for p in r.press_steps()]
+    designators = designators_for([*actions, *extra], facts, symbols, frame=frame)
     defined = frozenset(d.name for d in designators)
     lines = [f";;; {c}" for c in comment.splitlines()] if comment else []
     lines.append(f"(def-cram-function {_check_symbol(name)} ()")
@@ -165,7 +271,11 @@ def write_cpl(
         lines.append("      (" + "\n".join(defs).lstrip()[0:] + ")")
     else:
         lines.append("      ()")
-    for s in actions:
-        lines.append("    " + _step_form(s, defined))
+    for k, s in enumerate(actions):
+        form = _step_form(s, defined)
+        if k in recoveries:
+            lines += ["    " + line for line in _wrapped(form, recoveries[k], door_retries, defined)]
+        else:
+            lines.append("    " + form)
     lines[-1] += "))"
     return "\n".join(lines) + "\n"

@@ -36,6 +36,12 @@ class AnnotationError(DeliberationError):
     that is neither a predicate nor an expression, a variable mapping without a target...)."""
 
 
+class TimingError(DeliberationError):
+    """Time-aware planning cannot proceed: an operator without a duration, a duration that is negative or
+    not a number, a door with a button but no window (``core:staysOpenFor``), a region without a pose to
+    compute a drive from. The message names the element and how to fix it."""
+
+
 class ParameterError(DeliberationError):
     """Task parameters that are missing (the annotations need them, the map has no single individual
     that fits) or wrong (not of the type the recipe's restrictions require): ``problems`` has one line

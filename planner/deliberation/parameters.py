@@ -50,7 +50,7 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
 # -- the recipe's parameters, typed by its restrictions ------------------------------------------------------
 
 # properties of a recipe's restrictions that structure it or state what it needs, not parameters
-_STRUCTURAL = frozenset({KNOWROB.subAction, KNOWROB.orderingConstraints})
+_STRUCTURAL = frozenset({KNOWROB.subAction, KNOWROB.subEvents, KNOWROB.orderingConstraints})
 _NOT_PARAMETERS = (str(SRDL_CAP), str(SRDL_COMP), str(SRDL2), str(OWL), str(RDF), str(RDFS))
 
 
@@ -114,7 +114,7 @@ def _recipe_actions(kb: Knowledge, recipe: Node) -> list[Node]:
         if action in out:
             continue
         out.append(action)
-        for r in kb.own_restrictions(action, KNOWROB.subAction):
+        for r in kb.own_restrictions(action, KNOWROB.subAction) + kb.own_restrictions(action, KNOWROB.subEvents):
             if r.kind == "some" and isinstance(r.filler, URIRef):
                 stack.append(r.filler)
     return out

@@ -19,25 +19,28 @@ import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, TypeVar
 
 from rdflib import URIRef
 
 from planner.owl.names import local_name, symbol
 from planner.shop import Domain, Problem, SearchResult, ShopError, TaskList, find_plans, prepare
+from planner.shop.plan import Plan
 from planner.shop.terms import Term, format_term
 from planner.shop.writer import write_domain, write_problem
 
 from .annotations import CompiledDomain, compile_domain
 from .capabilities import CapabilityReport, RobotCapabilities, match
 from .cpl import write_cpl
-from .errors import AnnotationError, DeliberationError, ParameterError, UnknownIdentifierError
+from .errors import AnnotationError, DeliberationError, ParameterError, TimingError, UnknownIdentifierError
 from .knowledge import Knowledge
+from .map_geometry import with_map_facts
 from .namespaces import KNOWROB, expand
 from .parameters import ParameterSpec, parameter_problems, recipe_parameters
 from .recipes import PlannedAction, task_network
 from .sources import GraphCache, Source
+from .timing import WHICH, Schedule, TimingModel, declares_durations, door_explanation, timed_domain, timing_model
 from .world_state import InitialState, build_initial_state, map_members
 
 Progress = Callable[[str, dict[str, Any]], None]
@@ -50,9 +53,19 @@ class PlanSummary:
     steps: tuple[tuple[Term, ...], ...]  # ("!op", "arg", ...) including internal "!!" steps, as found
     cost: float
     actions: int  # steps that are not internal
+    schedule: Schedule | None = None  # with time: each step's expected start and end, the door windows
+
+    @property
+    def duration(self) -> float | None:
+        return None if self.schedule is None else self.schedule.duration
 
     def to_dict(self) -> dict[str, Any]:
-        return {"steps": [list(s) for s in self.steps], "cost": self.cost, "actions": self.actions}
+        out: dict[str, Any] = {"steps": [list(s) for s in self.steps], "cost": self.cost, "actions": self.actions}
+        if self.schedule is not None:
+            out["duration"] = round(self.schedule.duration, 3)
+            out["times"] = [[round(t.start, 3), round(t.end, 3)] for t in self.schedule.times]
+            out["doors"] = [o.to_dict() for o in self.schedule.openings]
+        return out
 
 
 @dataclass(frozen=True)
@@ -66,6 +79,9 @@ class Planning:
     problem: Problem
     domain_text: str
     problem_text: str
+    timing: TimingModel | None = None  # time-aware: the durations; domain and problem have the clock
+    untimed_domain: Domain | None = None  # the same without time, for explaining a "no plan" with time
+    untimed_problem: Problem | None = None
 
 
 @dataclass(frozen=True)
@@ -96,6 +112,8 @@ class InstantiationResult:
     timings: dict[str, float] = field(default_factory=dict)
     network: tuple[PlannedAction, ...] = ()
     cached: bool = False
+    which: str = "shortest"
+    timing: dict[str, Any] | None = None  # the durations planned with (None: planning without time)
 
     @property
     def executable(self) -> bool:
@@ -123,6 +141,9 @@ class InstantiationResult:
             "explanation_text": self.explanation_text,
             "limit": self.limit,
             "cached": self.cached,
+            "which": self.which,
+            "timed": self.timing is not None,
+            "timing": self.timing,
         }
 
 
@@ -150,6 +171,8 @@ class Deliberation:
         self.graphs = GraphCache()
         self._kbs: OrderedDict[tuple[str, ...], Knowledge] = OrderedDict()
         self._compiled: OrderedDict[tuple[Any, ...], Compiled] = OrderedDict()
+        # refusals are as deterministic as compilations: the same request is refused again without the work
+        self._refused: OrderedDict[tuple[Any, ...], DeliberationError] = OrderedDict()
         self._capacity = capacity
         self._lock = threading.Lock()
 
@@ -158,6 +181,7 @@ class Deliberation:
         with self._lock:
             self._kbs.clear()
             self._compiled.clear()
+            self._refused.clear()
 
     def _remember(self, table: OrderedDict[_K, _V], key: _K, value: _V) -> None:
         with self._lock:
@@ -184,19 +208,44 @@ class Deliberation:
         params: dict[str, URIRef],
         timings: dict[str, float],
         progress: Progress,
+        timed: bool | None = None,
     ) -> tuple[Compiled, bool]:
-        """Everything before the search for this request: (compiled, whether it came from the cache)."""
+        """Everything before the search for this request: (compiled, whether it came from the cache).
+        ``timed``: plan with time (True), without (False), or with time when the knowledge states durations
+        (None, the default)."""
         key = (
             tuple(sorted(s.digest for s in sources)),
             str(task),
             str(robot),
             str(environment),
             tuple(sorted(params.items())),
+            timed,
         )
         with self._lock:
             hit = self._compiled.get(key)
+            refused = self._refused.get(key)
         if hit is not None:
             return hit, True
+        if refused is not None:
+            raise refused.with_traceback(None)
+        try:
+            return self._compile(key, task, robot, environment, sources, params, timings, progress, timed)
+        except DeliberationError as exc:
+            self._remember(self._refused, key, exc)
+            raise
+
+    def _compile(
+        self,
+        key: tuple[Any, ...],
+        task: URIRef,
+        robot: URIRef,
+        environment: URIRef,
+        sources: tuple[Source, ...],
+        params: dict[str, URIRef],
+        timings: dict[str, float],
+        progress: Progress,
+        timed: bool | None,
+    ) -> tuple[Compiled, bool]:
         t0 = time.perf_counter()
         progress("parse", {"documents": len(sources)})
         kb = self.knowledge(sources)
@@ -209,6 +258,11 @@ class Deliberation:
         report = match(kb, task, robot, RobotCapabilities(kb, robot))
         t2 = time.perf_counter()
         timings["match"] = t2 - t1
+        try:  # what the map lacks, derived from its geometry (map_geometry.py); a refusal keeps the verdict
+            kb, params = with_map_facts(kb, environment, params)
+        except DeliberationError as exc:
+            exc.report = report
+            raise
         # a typo or a value of the wrong type would only show up as "no plan": checked against the recipe
         members = map_members(kb, environment)
         problems = parameter_problems(kb, recipe_parameters(kb, task, members), params, members)
@@ -218,7 +272,8 @@ class Deliberation:
                 raise ParameterError.of(problems)
             if report.executable:
                 progress("compile", {})
-                planning = _planning(kb, task, robot, environment, params, problems)
+                use_time = declares_durations(kb) if timed is None else timed
+                planning = _planning(kb, task, robot, environment, params, problems, timed=use_time)
         except DeliberationError as exc:  # the verdict stays with the refusal: shown first either way
             exc.report = report
             raise
@@ -246,6 +301,7 @@ class Deliberation:
         task, environment = expand(str(task_iri)), expand(str(environment_iri))
         kb.require(task, "task")
         kb.require(environment, "environment")
+        kb, _ = with_map_facts(kb, environment, {})  # derived symbolic poses and regions are candidates too
         return recipe_parameters(kb, task, map_members(kb, environment))
 
     def instantiate(
@@ -260,8 +316,12 @@ class Deliberation:
         time_limit: float | None = 30.0,
         max_nodes: int | None = None,
         cpl_name: str = "generated-plan",
+        timed: bool | None = None,
+        which: str = "shortest",
     ) -> InstantiationResult:
         """Plan ``task_iri`` for ``robot_iri`` in ``environment_iri`` (see :func:`instantiate`)."""
+        if which not in WHICH:
+            raise ParameterError(f"which plan: {which!r} is not one of {', '.join(WHICH)}")
         started = time.perf_counter()
         deadline = started + time_limit if time_limit is not None else None
         report_progress: Progress = progress or _no_progress
@@ -269,8 +329,15 @@ class Deliberation:
         task, robot, environment = expand(str(task_iri)), expand(str(robot_iri)), expand(str(environment_iri))
         resolved = resolve_params(params or {})
         timings: dict[str, float] = {}
-        compiled, cached = self.compile(task, robot, environment, source_tuple, resolved, timings, report_progress)
+        compiled, cached = self.compile(
+            task, robot, environment, source_tuple, resolved, timings, report_progress, timed=timed
+        )
         planning = compiled.planning
+        if which == "fastest" and planning is not None and planning.timing is None:
+            raise TimingError(
+                "the fastest plan needs durations: the knowledge states none (plan:DurationDefault in the HTN "
+                "annotations), or planning without time was asked for"
+            )
         common: dict[str, Any] = dict(
             task=str(task),
             robot=str(robot),
@@ -280,6 +347,8 @@ class Deliberation:
             problem_text=planning.problem_text if planning else "",
             network=planning.network if planning else (),
             cached=cached,
+            which=which,
+            timing=planning.timing.to_dict() if planning and planning.timing else None,
         )
         if planning is None:
             timings["total"] = time.perf_counter() - started
@@ -305,10 +374,8 @@ class Deliberation:
             progress=lambda n: report_progress("plan", {"nodes_expanded": n}),
         )
         timings["plan"] = time.perf_counter() - t0
-        plans = tuple(
-            PlanSummary(tuple((s.name, *s.args) for s in p.steps), float(p.cost), len(p.actions)) for p in result.plans
-        )
-        chosen = min(range(len(plans)), key=lambda i: (plans[i].actions, i)) if plans else None
+        plans = tuple(_summary(p, planning.timing) for p in result.plans)
+        chosen = _choose(plans, which)
         cpl, tree, explanation, text = "", None, None, ""
         if chosen is not None:
             t1 = time.perf_counter()
@@ -332,6 +399,10 @@ class Deliberation:
             if result.limit:
                 text = f"search stopped by its {result.limit} limit before a plan was found. " + text
             else:
+                doors = _door_explanation(planning, deadline, max_nodes)
+                if doors is not None:
+                    explanation = dict(explanation or {}, late_doors=doors[1])
+                    text = doors[0] + "\n" + text
                 failing = _first_failing_task(planning, deadline, max_nodes)
                 if failing is not None:
                     done, failed = failing
@@ -356,6 +427,44 @@ def _no_progress(_stage: str, _info: dict[str, Any]) -> None:
     return None
 
 
+def _summary(plan: Plan, model: TimingModel | None) -> PlanSummary:
+    steps = tuple((s.name, *s.args) for s in plan.steps)
+    schedule = model.schedule(steps) if model is not None else None
+    return PlanSummary(steps, float(plan.cost), len(plan.actions), schedule)
+
+
+def _choose(plans: tuple[PlanSummary, ...], which: str) -> int | None:
+    """The plan to run: the shortest (fewest actions, the paper's choice), the cheapest (least cost) or the
+    fastest (least expected duration); ties go to the plan found first."""
+    if not plans:
+        return None
+    if which == "cheapest":
+        return min(range(len(plans)), key=lambda i: (plans[i].cost, plans[i].actions, i))
+    if which == "fastest":
+        return min(range(len(plans)), key=lambda i: (plans[i].duration or 0.0, plans[i].actions, i))
+    return min(range(len(plans)), key=lambda i: (plans[i].actions, i))
+
+
+def _door_explanation(
+    planning: Planning, deadline: float | None, max_nodes: int | None
+) -> tuple[str, list[dict[str, Any]]] | None:
+    """With time and no plan: the first plan without time, scheduled, says which door closes too soon."""
+    if planning.timing is None or planning.untimed_domain is None or planning.untimed_problem is None:
+        return None
+    found = _search(
+        planning.untimed_domain,
+        planning.untimed_problem,
+        which="first",
+        deadline=deadline,
+        max_nodes=max_nodes,
+        explain=False,
+    )
+    if not found.plans:
+        return None
+    steps = [(s.name, *s.args) for s in found.plans[0].steps]
+    return door_explanation(planning.timing, planning.timing.schedule(steps))
+
+
 def _planning(
     kb: Knowledge,
     task: URIRef,
@@ -363,11 +472,18 @@ def _planning(
     environment: URIRef,
     params: dict[str, URIRef],
     problems: list[str],
+    *,
+    timed: bool = False,
 ) -> Planning:
     """The planner's domain and problem for the request, checked and compiled by the planner.
-    ``problems`` are those of the given parameters; they are refused together with the missing ones."""
+    ``problems`` are those of the given parameters; they are refused together with the missing ones.
+    ``timed``: with a clock and durations (timing.py)."""
     state = build_initial_state(kb, robot, environment)
     domain = compile_domain(kb, robot, name=f"deliberation-{symbol(robot)}")
+    untimed_domain = domain.domain
+    timing = timing_model(kb, robot, state, untimed_domain) if timed else None
+    if timing is not None:
+        domain = replace(domain, domain=timed_domain(untimed_domain, timing))
     members = [URIRef(i.iri) for i in state.symbols.values() if i.kind in ("object", "location")]
     try:
         network = tuple(task_network(kb, task, domain.links, robot=robot, params=params, environment_members=members))
@@ -375,13 +491,14 @@ def _planning(
         raise ParameterError.of([*problems, *exc.problems]) from exc
     if problems:
         raise ParameterError.of(problems)
-    problem = Problem(
+    untimed_problem = Problem(
         f"{symbol(task)}-{symbol(robot)}-{symbol(environment)}",
         domain.domain.name,
         state.facts,
         TaskList(True, tuple(a.task for a in network)),
         source=f"<problem for {symbol(robot)} in {symbol(environment)}>",
     )
+    problem = untimed_problem if timing is None else replace(untimed_problem, state=state.facts + timing.facts)
     try:
         prepare(domain.domain, problem)
     except ShopError as exc:  # the annotations compiled to something the planner refuses
@@ -396,6 +513,9 @@ def _planning(
         write_problem(
             problem, comment="SHOP2 problem compiled from the semantic map, the SRDL and the recipe:\n" + about
         ),
+        timing,
+        untimed_domain if timing is not None else None,
+        untimed_problem if timing is not None else None,
     )
 
 
@@ -462,11 +582,16 @@ def instantiate(
     progress: Progress | None = None,
     time_limit: float | None = 30.0,
     max_nodes: int | None = None,
+    timed: bool | None = None,
+    which: str = "shortest",
 ) -> InstantiationResult:
     """The service entry point: plan ``task`` for ``robot`` in ``environment`` from the given sources
     (`Source` values or ``(name, bytes, format)`` triples). Raises `DeliberationError` subclasses for
     input a person must fix; "no plan" and "robot cannot" are results, not errors.  ``time_limit``
-    (seconds) bounds all the searching the request does, together."""
+    (seconds) bounds all the searching the request does, together.  ``timed``: plan with time (a clock,
+    durations, door windows: timing.py) when True, without when False, and with time when the knowledge
+    states durations when None.  ``which`` chooses the plan: ``shortest`` (fewest actions, the paper's
+    choice), ``cheapest`` (least cost) or ``fastest`` (least expected duration; needs time)."""
     return DEFAULT.instantiate(
         task_iri,
         robot_iri,
@@ -476,6 +601,8 @@ def instantiate(
         progress=progress,
         time_limit=time_limit,
         max_nodes=max_nodes,
+        timed=timed,
+        which=which,
     )
 
 

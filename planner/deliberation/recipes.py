@@ -10,7 +10,8 @@ import heapq
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from rdflib import URIRef
+from rdflib import BNode, URIRef
+from rdflib.namespace import OWL, RDF, RDFS
 from rdflib.term import Node
 
 from planner.owl.names import local_name, symbol
@@ -18,13 +19,14 @@ from planner.shop.model import TaskAtom
 from planner.shop.terms import Term, Var
 
 from .annotations import MethodLink
-from .capabilities import named_members
+from .capabilities import named_members, sub_properties
 from .errors import AnnotationError, ParameterError, RecipeStructureError, UnannotatedActionsError
 from .knowledge import Knowledge
 from .namespaces import CORE, KNOWROB
 from .parameters import recipe_parameters
 
 SUB_ACTION = KNOWROB.subAction
+SUB_EVENTS = KNOWROB.subEvents
 
 
 @dataclass(frozen=True)
@@ -37,50 +39,102 @@ class PlannedAction:
     bindings: tuple[tuple[str, str], ...]  # (property IRI, individual symbol)
 
 
-def ordered_sub_actions(kb: Knowledge, recipe: Node) -> list[Node]:
-    """The recipe's own sub-actions in an order that respects every ordering constraint; ties are
-    broken by IRI so the order is reproducible."""
-    subs: list[Node] = []
-    for r in kb.own_restrictions(recipe, SUB_ACTION):
-        if r.kind != "some":
+def _sub_action_properties(kb: Knowledge) -> frozenset[Node]:
+    """``knowrob:subAction`` with its sub-properties (KnowRob's ``class_properties`` reads those), and
+    ``knowrob:subEvents``, its super-property, which the recipes KnowRob imported from ehow.com state
+    (``set_a_table.owl``: ``subEvents some PuttingSomethingSomewhere1`` ...; KnowRob's ehow importer's
+    ``plan_subevents`` reads every ``someValuesFrom`` of the plan's intersection)."""
+    return sub_properties(kb, SUB_ACTION) | {SUB_EVENTS}
+
+
+def stated_sub_actions(kb: Knowledge, recipe: Node) -> list[Node]:
+    """The recipe's own sub-actions in the order the recipe states them: KnowRob's ``plan_subevents``
+    collects them with ``findall`` in document order, and an RDF collection (``owl:intersectionOf``,
+    ``rdf:parseType="Collection"``) keeps that order; separate ``subClassOf`` axioms, which RDF does not
+    order, come by IRI. Inherited restrictions (those of named superclasses) are not the recipe's."""
+    table = {r.node: r for r in kb.all_restrictions()}
+    props = _sub_action_properties(kb)
+    g = kb.graph
+    out: list[Node] = []
+    seen: set[Node] = set()
+
+    def visit(node: Node) -> None:
+        if node in seen:
+            return
+        seen.add(node)
+        r = table.get(node)
+        if r is not None:
+            if r.kind == "some" and r.on_property in props:
+                for m in named_members(kb, r.filler):
+                    if m not in out and m != recipe:
+                        out.append(m)
+            return
+        if not isinstance(node, BNode) and node != recipe:
+            return  # a named superclass: its restrictions are inherited, not the recipe's own
+        lst = g.value(node, OWL.intersectionOf)
+        for member in kb.rdf_list(lst):
+            visit(member)
+        if node == recipe:
+            supers = set(g.objects(node, RDFS.subClassOf)) | set(g.objects(node, OWL.equivalentClass))
+            for d in sorted(supers, key=lambda n: (isinstance(n, BNode), str(n))):
+                visit(d)
+
+    visit(recipe)
+    return out
+
+
+def _ordering_pairs(kb: Knowledge, recipe: Node, subs: list[Node]) -> list[tuple[Node, Node]]:
+    """(before, after) pairs among ``subs``, as KnowRob's ``compare_actions_partial_order`` finds them:
+    any ``PartialOrdering-Strict`` whose ``occursBeforeInOrdering`` and ``occursAfterInOrdering`` are two
+    of the sub-actions. A constraint of the recipe that names a class described nowhere (a typo) is refused;
+    one that names a defined class which is not a sub-action of this recipe orders nothing, as in KnowRob
+    (flavoi's ``serve_drink.owl`` orders ``GraspBottle`` while its sub-action is ``GraspObjectWithRightGripper``)."""
+    g = kb.graph
+    members = set(subs)
+    for r in kb.own_restrictions(recipe, KNOWROB.orderingConstraints):
+        if r.kind != "value":
             continue
-        for m in named_members(kb, r.filler):
-            if m not in subs:
-                subs.append(m)
+        o = r.filler
+        for end in (g.value(o, KNOWROB.occursBeforeInOrdering), g.value(o, KNOWROB.occursAfterInOrdering)):
+            if end is None or (end not in members and (end, None, None) not in g):
+                raise RecipeStructureError(
+                    f"recipe {recipe}: ordering constraint {o} refers to {end}, which is not one of its "
+                    f"sub-actions ({', '.join(local_name(s) for s in subs)}) and is described nowhere; fix the "
+                    f"constraint or add a 'subAction some {local_name(end) if end is not None else '?'}' restriction"
+                )
+    pairs = []
+    for o in sorted(set(g.subjects(KNOWROB.occursBeforeInOrdering, None)), key=str):
+        for before in g.objects(o, KNOWROB.occursBeforeInOrdering):
+            for after in g.objects(o, KNOWROB.occursAfterInOrdering):
+                if before in members and after in members and before != after:
+                    pairs.append((before, after))
+    return pairs
+
+
+def ordered_sub_actions(kb: Knowledge, recipe: Node) -> list[Node]:
+    """The recipe's own sub-actions in an order that respects every ordering constraint between them
+    (KnowRob's ``plan_subevents``: ``predsort`` with ``compare_actions_partial_order``); actions the
+    constraints leave unordered keep the order the recipe states them in (KnowRob's default)."""
+    subs = stated_sub_actions(kb, recipe)
     if not subs:
         return []
-    pairs: list[tuple[Node, Node]] = []
-    for r in kb.own_restrictions(recipe, KNOWROB.orderingConstraints):
-        orders = [r.filler] if r.kind == "value" else []
-        for o in orders:
-            before = kb.graph.value(o, KNOWROB.occursBeforeInOrdering)
-            after = kb.graph.value(o, KNOWROB.occursAfterInOrdering)
-            for end in (before, after):
-                if end is None or end not in subs:
-                    raise RecipeStructureError(
-                        f"recipe {recipe}: ordering constraint {o} refers to {end}, which is not one of its "
-                        f"sub-actions ({', '.join(local_name(s) for s in subs)}); fix the constraint or add "
-                        f"a 'subAction some {local_name(end) if end is not None else '?'}' restriction"
-                    )
-            assert before is not None and after is not None  # both are sub-actions (checked above)
-            pairs.append((before, after))
+    position = {s: i for i, s in enumerate(subs)}
     succ: dict[Node, set[Node]] = {s: set() for s in subs}
     indeg = {s: 0 for s in subs}
-    for b, a in pairs:
+    for b, a in _ordering_pairs(kb, recipe, subs):
         if a not in succ[b]:
             succ[b].add(a)
             indeg[a] += 1
-    ready = [str(s) for s in subs if indeg[s] == 0]
+    ready = [(position[s], s) for s in subs if indeg[s] == 0]
     heapq.heapify(ready)
-    by_name = {str(s): s for s in subs}
     out = []
     while ready:
-        s = by_name[heapq.heappop(ready)]
+        _, s = heapq.heappop(ready)
         out.append(s)
-        for a in succ[s]:
+        for a in sorted(succ[s], key=position.__getitem__):
             indeg[a] -= 1
             if indeg[a] == 0:
-                heapq.heappush(ready, str(a))
+                heapq.heappush(ready, (position[a], a))
     if len(out) != len(subs):
         stuck = sorted(local_name(s) for s in subs if s not in out)
         raise RecipeStructureError(
@@ -101,6 +155,48 @@ def _method_for(kb: Knowledge, action: Node, links: tuple[MethodLink, ...]) -> M
         return max(len(kb.superclasses(URIRef(c))) for c in link.decomposes if URIRef(c) in supers)
 
     return max(candidates, key=lambda link: (depth(link), link.platform_specific, -len(link.iri)))
+
+
+def _is_individual(kb: Knowledge, node: Node) -> bool:
+    """An individual used where OWL wants a class: KnowRob's recipes state their designators so
+    (``toLocation some robotPose-grasping1``, a ``knowrob:Point2D``)."""
+    g = kb.graph
+    if not isinstance(node, URIRef) or (node, RDFS.subClassOf, None) in g or (node, OWL.equivalentClass, None) in g:
+        return False
+    types = [t for t in g.objects(node, RDF.type) if isinstance(t, URIRef)]
+    return bool(types) and not any(t in (OWL.Class, RDFS.Class, OWL.Restriction) for t in types)
+
+
+def _designator_value(kb: Knowledge, action: Node, prop: URIRef, members: Sequence[URIRef]) -> tuple[Node | None, str]:
+    """The value a recipe's designator gives ``prop`` of ``action``: ``prop some D`` with D an individual
+    (KnowRob's ``action_toLocation`` reads it so). D itself when the map has it; else the one individual of
+    the map D is stated relative to (``robotPose-grasping1 inReachOf bottle1``: where ``bottle1`` is in
+    reach; ``handPose-graspObject inCenterOf bottle1``: at ``bottle1``); D itself when the recipe relates it
+    to nothing (a pose of the robot's own, like serve_drink's ``parkingpose``: the annotations decide what
+    it means). (None, why) when it is relative to individuals the map does not have."""
+    member_set = set(members)
+    for r in kb.restrictions(action, prop, "some"):
+        d = r.filler
+        if not _is_individual(kb, d):
+            continue
+        if d in member_set:
+            return d, ""
+        anchors = sorted({o for _, o in kb.graph.predicate_objects(d) if o in member_set}, key=str)
+        if len(anchors) == 1:
+            return anchors[0], ""
+        related = sorted({str(o) for p, o in kb.graph.predicate_objects(d) if isinstance(o, URIRef) and p != RDF.type})
+        if anchors:
+            return None, (
+                f"the recipe's designator {local_name(d)} ({d}) is relative to several individuals of the map "
+                f"({', '.join(local_name(a) for a in anchors)}); "
+            )
+        if not related:  # a pose of the robot's own (serve_drink's parkingpose): the designator itself
+            return d, ""
+        return None, (
+            f"the recipe's designator {local_name(d)} ({d}) is not in the map and the recipe relates it to "
+            f"{', '.join(local_name(o) for o in related)}, none in this map; "
+        )
+    return None, ""
 
 
 def _infer(kb: Knowledge, action: Node, prop: URIRef, environment_members: Sequence[URIRef]) -> URIRef | None:
@@ -127,20 +223,21 @@ def task_network(
     _network(kb, recipe, links, robot, params, environment_members, 0, unannotated, [], bind=False)
     if unannotated:
         raise UnannotatedActionsError(str(recipe), list(dict.fromkeys(unannotated)))
-    missing: list[tuple[str, str]] = []  # (property, action) the bind pass cannot fill, for one error
+    missing: list[tuple[str, str, str]] = []  # (property, action, why) the bind pass cannot fill, for one error
     network = _network(kb, recipe, links, robot, params, environment_members, 0, [], missing, bind=True)
     if missing:
         specs = {s.prop: s for s in recipe_parameters(kb, recipe, environment_members)}
         problems = []
-        for prop in dict.fromkeys(p for p, _ in missing):
-            actions = ", ".join(dict.fromkeys(local_name(a) for p, a in missing if p == prop))
+        for prop in dict.fromkeys(p for p, _, _ in missing):
+            actions = ", ".join(dict.fromkeys(local_name(a) for p, a, _ in missing if p == prop))
+            why = "".join(dict.fromkeys(w for p, _, w in missing if p == prop and w))
             spec = specs.get(prop)
             wanted = (
                 f"a {spec.type_text()}; {spec.candidates_text()}" if spec else "a value (the recipe does not type it)"
             )
             problems.append(
                 f"{local_name(prop)} ({prop}) is not given and the map has no single individual that fits; "
-                f"{actions} need(s) {wanted}; pass --param {local_name(prop)}=IRI"
+                f"{why}{actions} need(s) {wanted}; pass --param {local_name(prop)}=IRI"
             )
         raise ParameterError.of(problems)
     return network
@@ -155,7 +252,7 @@ def _network(
     members: Sequence[URIRef],
     depth: int,
     unannotated: list[str],
-    missing: list[tuple[str, str]],
+    missing: list[tuple[str, str, str]],
     *,
     bind: bool,
 ) -> list[PlannedAction]:
@@ -193,7 +290,7 @@ def _bind(
     robot: URIRef,
     params: dict[str, URIRef],
     members: Sequence[URIRef],
-    missing: list[tuple[str, str]],
+    missing: list[tuple[str, str, str]],
 ) -> PlannedAction:
     by_var: dict[str, str] = {}
     for prop, var in link.mappings:
@@ -213,8 +310,11 @@ def _bind(
         prop = mapped
         p = URIRef(prop)
         value: Node | None = None
+        why = ""
         for r in kb.restrictions(action, p, "value"):
             value = r.filler
+        if value is None:
+            value, why = _designator_value(kb, action, p, members)
         if value is None and p == CORE.performedBy:
             value = robot
         if value is None:
@@ -222,7 +322,7 @@ def _bind(
         if value is None:
             value = _infer(kb, action, p, members)
         if value is None:
-            missing.append((prop, str(action)))
+            missing.append((prop, str(action), why))
             args.append(a)  # a placeholder: the network is refused with every missing value
             continue
         args.append(symbol(value))

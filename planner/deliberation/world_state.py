@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass
 
 from rdflib import Literal, URIRef
-from rdflib.namespace import OWL, RDF, RDFS
+from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
 from planner.owl.names import local_name, symbol
@@ -25,7 +25,7 @@ from planner.shop.terms import Term
 from .capabilities import kinematic_successors, sub_components
 from .errors import MapGeometryError, UnknownIdentifierError
 from .knowledge import Knowledge
-from .namespaces import CORE, KNOWROB, SRDL_COMP
+from .namespaces import CORE, KNOWROB, PLAN, SRDL_COMP
 
 _SKIP_PROPERTIES = {RDF.type, KNOWROB.describedInMap, OWL.sameAs, RDFS.seeAlso}
 _SKIP_TYPES = {KNOWROB.SemanticMapPerception, KNOWROB.RotationMatrix3D}
@@ -227,7 +227,8 @@ def build_initial_state(kb: Knowledge, robot: URIRef, environment: URIRef) -> In
     start = g.value(environment, CORE.robotStartRegion)
     if start is None:
         raise UnknownIdentifierError(
-            f"environment {environment} does not say where the robot starts (core:robotStartRegion); add it to the map"
+            f"environment {environment} does not say where the robot starts (core:robotStartRegion): add it to "
+            f"the map (or its overlay), or give the start region (--start REGION, the parameter core:robotStartRegion)"
         )
     model = robot_model(kb, robot)
     symmetric = set(g.subjects(RDF.type, OWL.SymmetricProperty)) | {CORE.adjacentTo}
@@ -252,6 +253,14 @@ def build_initial_state(kb: Knowledge, robot: URIRef, environment: URIRef) -> In
                 continue
             if isinstance(o, Literal) and not str(p).startswith(str(CORE)):
                 continue  # sizes and the like: geometry is the simulator's business
+            if p == CORE.staysOpenFor and g.value(m, PLAN.observedOpenFor) is not None:
+                observed = g.value(m, PLAN.observedOpenFor)  # observed in execution (learned facts) beats declared
+                try:
+                    o = Literal(float(observed.toPython()), datatype=XSD.double)  # type: ignore[union-attr]
+                except (AttributeError, TypeError, ValueError):
+                    raise MapGeometryError(
+                        f"door {m}: plan:observedOpenFor {observed} is not a number of seconds"
+                    ) from None
             facts.append((name_symbol(p), symbol(m), _value(o)))
             if p in symmetric and isinstance(o, URIRef):
                 facts.append((name_symbol(p), symbol(o), symbol(m)))

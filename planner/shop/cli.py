@@ -1,7 +1,13 @@
-"""``python -m planner shop DOMAIN PROBLEM``: plan from SHOP files on the command line.
+"""``python -m planner shop DOMAIN PROBLEM``: plan from SHOP files, or HDDL files (IPC 2020's
+``(define (domain ...))``, recognised by their text), on the command line.
 
-Exit status: 0 plans found, 1 no plan exists, 2 a limit (time, nodes, depth) stopped the search,
-3 bad input (the message names file, line and what is wrong).
+HDDL plans are printed in the IPC 2020 plan format (``--ipc`` asks for it with SHOP files too);
+``--check PLAN`` verifies an IPC 2020 plan file against the HDDL domain and problem instead of
+planning (as pandaPIparser's ``-V`` does).
+
+Exit status: 0 plans found (with --check: the plan is valid), 1 no plan exists (the plan is not
+valid), 2 a limit (time, nodes, depth) stopped the search, 3 bad input (the message names file, line
+and what is wrong).
 """
 
 from __future__ import annotations
@@ -12,7 +18,9 @@ import sys
 from typing import NoReturn, TextIO
 
 from .errors import ShopError
+from .hddl import Translation, ipc_plan, is_hddl, load
 from .loader import parse_domains, parse_problems
+from .model import Domain, Problem
 from .plan import Plan
 from .search import WHICH, find_plans
 
@@ -53,6 +61,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="print each plan as one JSON line as soon as it is found (memory stays bounded with --which all)",
     )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument(
+        "--ipc",
+        action="store_true",
+        help="print plans in the IPC 2020 plan format, with their decomposition (the default for HDDL files)",
+    )
+    parser.add_argument(
+        "--check",
+        metavar="PLAN",
+        help="verify the IPC 2020 plan in this file against the HDDL domain and problem (exit 0 valid, 1 not)",
+    )
     parser.add_argument("--tree", action="store_true", help="also print each plan's decomposition tree")
     parser.add_argument("--timeout", type=float, metavar="S", help="stop after S seconds of wall time (exit 2)")
     parser.add_argument(
@@ -78,9 +96,22 @@ def _read(path: str) -> str:
 def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None) -> int:
     out = out or sys.stdout
     err = err or sys.stderr
+    translation: Translation | None = None
+    domains: tuple[Domain, ...]
+    problems: tuple[Problem, ...]
     try:
-        domains = parse_domains(_read(args.domain), source=args.domain)
-        problems = parse_problems(_read(args.problem), source=args.problem)
+        domain_text = _read(args.domain)
+        problem_text = _read(args.problem)
+        if is_hddl(domain_text):
+            translation = load(domain_text, problem_text, args.domain, args.problem)
+            if getattr(args, "check", None):
+                return _check(translation, args.check, out)
+            domains, problems = (translation.domain,), (translation.problem,)
+        elif getattr(args, "check", None):
+            raise ShopError(f"--check needs an HDDL domain; {args.domain} is not HDDL", source=args.domain)
+        else:
+            domains = parse_domains(domain_text, source=args.domain)
+            problems = parse_problems(problem_text, source=args.problem)
         if args.problem_name:
             wanted = args.problem_name.lower()
             chosen = [p for p in problems if p.name == wanted]
@@ -101,6 +132,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None 
                 file=err,
             )
         streamed = 0
+        ipc = bool(getattr(args, "ipc", False)) or (translation is not None and not args.json and not args.jsonl)
 
         def emit(plan: Plan) -> None:
             nonlocal streamed
@@ -120,7 +152,7 @@ def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None 
             max_depth=args.max_depth,
             max_plans=args.max_plans,
             seed=args.seed,
-            trees=bool(args.tree),
+            trees=bool(args.tree) or ipc,
             on_plan=emit if args.jsonl else None,
         )
         if args.jsonl:
@@ -138,6 +170,15 @@ def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None 
         print(json.dumps({"stats": s.to_dict(), "limit": result.limit}), file=out)
     elif args.json:
         print(json.dumps(result.to_dict(tree=args.tree)), file=out)
+    elif ipc:
+        for plan in result.plans:
+            print(ipc_plan(plan), end="", file=out)
+        s = result.stats
+        print(
+            f";; problem {problem.name}: {s.plans_found} plan(s), {s.nodes_expanded} nodes expanded, "
+            f"{s.backtracks} backtracks, {s.seconds:.3f} s",
+            file=err,
+        )
     else:
         for i, plan in enumerate(result.plans, 1):
             if len(result.plans) > 1:
@@ -168,6 +209,17 @@ def run(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None 
             print(result.explanation.to_text(), file=err)
         return EXIT_NO_PLAN
     return EXIT_PLANS
+
+
+def _check(translation: Translation, path: str, out: TextIO) -> int:
+    from .validate import verify_hddl_plan
+
+    verdict = verify_hddl_plan(translation, _read(path), source=path)
+    if verdict.ok:
+        print(f"{path}: valid plan ({verdict.steps_checked} actions)", file=out)
+        return EXIT_PLANS
+    print(f"{path}: not a valid plan: {verdict.error}", file=out)
+    return EXIT_NO_PLAN
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -17,8 +17,9 @@ from dataclasses import dataclass
 from typing import Any, TypeAlias
 
 from .errors import ShopError
+from .hddl import GOAL, TOP, HddlMethod, IpcPlan, Translation, _closure, parse_ipc_plan
 from .lisp import eval_value, strip
-from .model import Axiom, Domain, Operator, Problem
+from .model import Atom, Axiom, Domain, Operator, Problem
 from .plan import Step
 from .terms import DottedList, Term, Var, format_term
 
@@ -250,8 +251,14 @@ def _holds(literal: Term, state: set[Term]) -> bool:
     return literal in state
 
 
-def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step | tuple[Term, ...]]) -> Validation:
-    """Replay ``steps`` (Step objects or (name, *args) tuples) from the problem's initial state."""
+def validate_plan(
+    domain: Domain,
+    problem: Problem,
+    steps: Iterable[Step | tuple[Term, ...]],
+    states: list[frozenset[Term]] | None = None,
+) -> Validation:
+    """Replay ``steps`` (Step objects or (name, *args) tuples) from the problem's initial state.
+    ``states``, if given, receives the state before every step (and, when all apply, the last one)."""
     state: set[Term] = set(problem.state)
     protections: dict[Term, int] = {}
     axioms: Axioms = {}
@@ -264,6 +271,8 @@ def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step | tuple
     for i, step in enumerate(steps):
         call = step.call() if isinstance(step, Step) else tuple(step)
         text = f"step {i} {format_term(call)}"
+        if states is not None:
+            states.append(frozenset(state))
         op = ops.get(call[0])
         if op is None:
             return Validation(False, i, f"{text}: no operator {call[0]}", frozenset(state))
@@ -300,4 +309,192 @@ def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step | tuple
                         False, i, f"{text}: protects {format_term(a[1])}, which does not hold", frozenset(state)
                     )
                 protections[a[1]] = protections.get(a[1], 0) + 1
+    if states is not None:
+        states.append(frozenset(state))
     return Validation(True, len(steps), None, frozenset(state))
+
+
+# ------------------------------------------------------------------------------- HDDL plan verifier
+
+
+def verify_hddl_plan(translation: Translation, plan: str | IpcPlan, source: str = "<plan>") -> Validation:
+    """Check an IPC 2020 plan against HDDL's semantics, as pandaPIparser's ``-V`` does: the actions,
+    in the order listed, are executable from the initial state and reach the problem's ``:goal``; the
+    decomposition (``root`` and every ``id task args -> method children``) is a tree over all of them
+    whose root is the problem's initial task network; each method is a method of its task, its
+    subtasks are its children (under one binding of its parameters, of their declared types), its
+    ordering constraints hold between the children's actions, and its precondition and constraints
+    hold in a state where it may be applied: between the actions of the tasks ordered before it and
+    its first action.  ``plan`` is the text or a parsed :class:`~planner.shop.hddl.IpcPlan`."""
+    try:
+        parsed = parse_ipc_plan(plan, source) if isinstance(plan, str) else plan
+    except ShopError as exc:
+        return Validation(False, 0, str(exc))
+    try:
+        return _HddlVerifier(translation, parsed).run()
+    except NotValidatable as exc:
+        return Validation(False, 0, f"cannot verify: {exc}")
+
+
+class _HddlVerifier:
+    def __init__(self, translation: Translation, plan: IpcPlan) -> None:
+        self.t = translation
+        self.plan = plan
+        self.axioms: Axioms = {}
+        for a in translation.domain.axioms:
+            self.axioms.setdefault(a.name, []).append(a)
+        self.position = {ident: i for i, (ident, _) in enumerate(plan.actions)}
+        self.states: list[frozenset[Term]] = []
+        self.leaves: dict[int, list[int]] = {}
+
+    def fail(self, message: str) -> Validation:
+        final = self.states[-1] if self.states else frozenset()
+        return Validation(False, len(self.plan.actions), message, final)
+
+    def run(self) -> Validation:
+        t, plan = self.t, self.plan
+        if len(plan.roots) == 1 and plan.decompositions.get(plan.roots[0], ((),))[0] == (TOP,):
+            # pandaPIparser's own output: "root N" and "N __top -> __top_method children"
+            top = plan.roots[0]
+            children = plan.decompositions[top][2]
+            rest = {k: v for k, v in plan.decompositions.items() if k != top}
+            plan = self.plan = IpcPlan(plan.actions, children, rest)
+        actions = {a.name: a for a in t.hddl_domain.actions}
+        steps = []
+        for ident, atom in plan.actions:
+            a = actions.get(str(atom[0]))
+            if a is None:
+                return self.fail(f"action {ident} {format_term(atom)}: the domain has no action {atom[0]}")
+            if len(a.params) != len(atom) - 1:
+                return self.fail(f"action {ident} {format_term(atom)}: {a.name} takes {len(a.params)} arguments")
+            steps.append(("!" + str(atom[0]), *atom[1:]))
+        v = validate_plan(t.domain, t.problem, steps, states=self.states)
+        if not v.ok:
+            return v
+        goal = next((op for op in t.domain.operators if op.name == GOAL), None)
+        if goal is not None and next(_prove(_conj(goal.precondition), v.final_state, {}, self.axioms), None) is None:
+            return self.fail("the problem's :goal does not hold after the last action")
+        # the decomposition: every id once, a tree under the root
+        used: dict[int, int] = {}
+        for ident in plan.roots:
+            used[ident] = used.get(ident, 0) + 1
+        for ident, (_, _, children) in plan.decompositions.items():
+            for c in children:
+                if c == ident:
+                    return self.fail(f"task {ident} is its own subtask")
+                used[c] = used.get(c, 0) + 1
+        known = set(self.position) | set(plan.decompositions)
+        for ident, n in used.items():
+            if ident not in known:
+                return self.fail(f"id {ident} is neither an action nor a decomposed task of the plan")
+            if n > 1:
+                return self.fail(f"id {ident} is the subtask of more than one task")
+        for ident in known:
+            if ident not in used:
+                what = "action" if ident in self.position else "task"
+                return self.fail(f"{what} {ident} is not part of the decomposition of the initial task network")
+        n = len(plan.actions)
+        for ident in plan.decompositions:
+            if self._leaves(ident, 0) is None:
+                return self.fail(f"task {ident}: the decomposition has a cycle")
+        error = self.check(self.t.top, (TOP,), plan.roots, 0, n, "the initial task network (root)")
+        if error:
+            return self.fail(error)
+        return Validation(True, n, None, v.final_state)
+
+    def _leaves(self, ident: int, depth: int) -> list[int] | None:
+        if ident in self.position:
+            return [self.position[ident]]
+        if ident in self.leaves:
+            return self.leaves[ident]
+        if depth > len(self.plan.decompositions):
+            return None
+        out: list[int] = []
+        for c in self.plan.decompositions[ident][2]:
+            sub = self._leaves(c, depth + 1)
+            if sub is None:
+                return None
+            out.extend(sub)
+        self.leaves[ident] = sorted(out)
+        return self.leaves[ident]
+
+    def task_of(self, ident: int) -> Atom:
+        if ident in self.position:
+            return self.plan.actions[self.position[ident]][1]
+        return self.plan.decompositions[ident][0]
+
+    def check(
+        self, method: HddlMethod, task: Atom, children: tuple[int, ...], lo: int, hi: int, what: str
+    ) -> str | None:
+        """Whether ``method`` decomposes ``task`` into ``children`` within the actions ``lo..hi``."""
+        b: Bindings = {}
+        if method.name != TOP:
+            head = _unify(tuple(method.task[1:]), tuple(task[1:]), {})
+            if head is None or len(method.task) != len(task):
+                return f"{what}: method {method.name} is for {format_term(method.task)}, not {format_term(task)}"
+            b = head
+        if len(children) != len(method.subtasks):
+            return f"{what}: method {method.name} has {len(method.subtasks)} subtasks, the plan gives {len(children)}"
+        leaves = {c: self.leaves.get(c) or self._leaves(c, 0) or [] for c in children}
+        pre = self.t.preconditions.get(method.name, ())
+        first = min((x for c in children for x in leaves[c]), default=None)
+        top = hi if first is None else first
+        ids = [tid for tid, _ in method.subtasks]
+        before = _closure(ids, method.ordering)
+        reason = [f"{what}: the subtasks of method {method.name} do not match its children"]
+
+        def orders_hold(assign: dict[str, int]) -> bool:
+            for a, c in before:
+                la, lc = leaves[assign[a]], leaves[assign[c]]
+                if la and lc and max(la) >= min(lc):
+                    reason[0] = f"{what}: method {method.name} orders {a} before {c}, the plan does not"
+                    return False
+            return True
+
+        def holds(bb: Bindings) -> bool:
+            for k in range(max(lo, 0), min(top, len(self.states) - 1) + 1):
+                if next(_prove(_conj(pre), self.states[k], bb, self.axioms), None) is not None:
+                    return True
+            reason[0] = f"{what}: the precondition of method {method.name} does not hold where it is applied"
+            return False
+
+        def match(i: int, bb: Bindings, assign: dict[str, int], free: list[int]) -> bool:
+            if i == len(ids):
+                if orders_hold(assign) and holds(bb):
+                    found.append(assign)
+                    return True
+                return False
+            tid, atom = method.subtasks[i]
+            for c in free:
+                got = self.task_of(c)
+                if got[0] != atom[0] or len(got) != len(atom):
+                    continue
+                b2 = _unify(tuple(atom[1:]), tuple(got[1:]), bb)
+                if b2 is None:
+                    continue
+                if match(i + 1, b2, {**assign, tid: c}, [x for x in free if x != c]):
+                    return True
+            return False
+
+        found: list[dict[str, int]] = []
+        if not match(0, b, {}, list(children)):
+            return reason[0]
+        assign = found[0]
+        # each compound child, inside the window its siblings leave it
+        for tid, c in assign.items():
+            if c in self.position:
+                continue
+            clo, chi = lo, hi
+            for other, oc in assign.items():
+                if (other, tid) in before and leaves[oc]:
+                    clo = max(clo, max(leaves[oc]) + 1)
+                if (tid, other) in before and leaves[oc]:
+                    chi = min(chi, min(leaves[oc]))
+            ctask, mname, grand = self.plan.decompositions[c]
+            sub = self.t.methods.get(mname)
+            if sub is None:
+                return f"task {c} {format_term(ctask)}: the domain has no method {mname}"
+            error = self.check(sub, ctask, grand, clo, chi, f"task {c} {format_term(ctask)}")
+            if error:
+                return error
+        return None

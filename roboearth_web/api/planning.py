@@ -27,6 +27,7 @@ from roboearth_web.knowledge import selectors as knowledge_selectors
 from roboearth_web.knowledge.models import Document
 from roboearth_web.knowledge.permissions import can_cancel_job, can_view, can_view_job, can_view_plan_run
 from roboearth_web.planning import selectors, services
+from roboearth_web.planning.learned import execution_report_create_saving_facts
 from roboearth_web.planning.models import ExecutionReport, PlanRun, SimulationRun
 from roboearth_web.planning.services import PlanRequestError
 
@@ -411,7 +412,8 @@ class PlanReportCreateApi(PlanningApi):
         serializer = ExecutionReportInputSerializer(data=request.data)
         serializer.is_valid(raise_exception=True)
         data = serializer.validated_data
-        report = services.execution_report_create(
+        report, overlay = execution_report_create_saving_facts(  # planning/learned.py: the opt-in save_facts
+            save_facts=data.get("save_facts", False),
             plan_run=run,
             steps=data["steps"],
             observed_facts=data["observed_facts"],
@@ -420,7 +422,10 @@ class PlanReportCreateApi(PlanningApi):
             notes=data["notes"],
             user=request.user,
         )
-        return Response(ExecutionReportSerializer(report_data(request, report)).data, status=status.HTTP_201_CREATED)
+        body = dict(ExecutionReportSerializer(report_data(request, report)).data)
+        if overlay is not None:
+            body["overlay_revision"] = {"document": overlay.document.slug, "number": overlay.number}
+        return Response(body, status=status.HTTP_201_CREATED)
 
 
 class RecipeFeasibilityApi(PlanningApi):

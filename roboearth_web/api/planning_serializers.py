@@ -193,6 +193,13 @@ class ExecutionReportInputSerializer(serializers.Serializer):
         help_text='facts the robot observed, each [predicate, argument, ...], e.g. ["on", "coke1", "bed1-top"]',
     )
     notes = serializers.CharField(required=False, allow_blank=True, max_length=5000, default="")
+    save_facts = serializers.BooleanField(
+        required=False,
+        default=False,
+        help_text="also save the measured facts (drive durations; observed [object-pose, OBJECT, x, y, z, qx, qy, "
+        "qz, qw] and [door-open-for, DOOR, seconds]) as a new revision of the map's overlay; needs the right to "
+        "change the map; facts that cannot be saved store no report either",
+    )
 
 
 class ReportStepSerializer(serializers.Serializer):

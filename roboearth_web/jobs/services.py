@@ -17,6 +17,11 @@ No job stays "running" without a live worker:
 - the time limit (``Job.time_limit``) is enforced in the process running the job, and by the worker
   pool (soft and hard limits sent with the task); cancel ends a queued or orphaned job at once and a
   running one within a heartbeat.
+
+Without a broker (the embedded default) jobs run in this process, in a small pool of threads
+(``JOBS_IN_PROCESS_WORKERS``), off the request thread: a submit answers at once. Every change of a job
+(created, started, progress, finished, cancelled, reaped) is pushed to the live pages
+(``roboearth_web.live.publish.job_changed``).
 """
 
 from __future__ import annotations
@@ -25,10 +30,12 @@ import logging
 import os
 import signal
 import socket
+import sys
 import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Protocol
 
 from django.conf import settings
@@ -123,6 +130,46 @@ def job_create(
     return job
 
 
+def _changed(job_id: int) -> None:
+    """Tell the live pages (best effort: a channel layer that is down never fails a job)."""
+    from roboearth_web.live.publish import job_changed
+
+    job_changed(job_id)
+
+
+_pool: ThreadPoolExecutor | None = None
+_pool_lock = threading.Lock()
+
+
+def _in_process_pool() -> ThreadPoolExecutor:
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            # The jobs' threads share the interpreter lock with the threads serving requests and the
+            # live pages' sockets; a CPU-bound job (physics, search) would hold them up 5 ms at each
+            # hand-over (CPython's default switch interval), which adds up to a lagging live view.
+            sys.setswitchinterval(min(sys.getswitchinterval(), 0.001))
+            workers = max(1, int(getattr(settings, "JOBS_IN_PROCESS_WORKERS", 2)))
+            _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="job")
+        return _pool
+
+
+def _runs_in_thread(task) -> bool:
+    return bool(task.app.conf.task_always_eager and getattr(settings, "JOBS_IN_PROCESS_THREADS", False))
+
+
+def _run_in_thread(task, job_id: int) -> None:
+    """An in-process job, in a thread of the pool: Celery's eager ``apply`` (the job knows it runs
+    in-process), its own database connection, closed at the end."""
+    try:
+        task.apply(args=[job_id], throw=False)
+    except BaseException:  # a thread's exception would be lost: the job's row says what happened
+        logger.exception("job %s: the in-process run failed", job_id)
+        job_fail_unfinished(job_id=job_id, error=INTERNAL_ERROR + ":\n" + traceback.format_exc(limit=20))
+    finally:
+        connections.close_all()
+
+
 def _broker_errors() -> tuple[type[BaseException], ...]:
     from kombu.exceptions import OperationalError
 
@@ -138,7 +185,12 @@ def _broker_errors() -> tuple[type[BaseException], ...]:
 
 
 def _enqueue(job: Job, task) -> None:
+    _changed(job.pk)
     limit = job.time_limit or job_time_limit(job.kind)
+    if _runs_in_thread(task):
+        Job.objects.filter(pk=job.pk, celery_task_id="").update(celery_task_id=f"in-process-{job.pk}")
+        _in_process_pool().submit(_run_in_thread, task, job.pk)
+        return
     try:
         # In-process mode the job runs inside apply_async(); the limits matter to real workers.
         async_result = task.apply_async(args=[job.pk], soft_time_limit=limit, time_limit=limit + _hard_grace())
@@ -151,6 +203,7 @@ def _enqueue(job: Job, task) -> None:
         Job.objects.filter(pk=job.pk, status=Job.Status.QUEUED).update(
             status=Job.Status.FAILED, error=reason, finished_at=timezone.now()
         )
+        _changed(job.pk)
         raise JobServiceUnavailable(reason) from exc
     Job.objects.filter(pk=job.pk, celery_task_id="").update(celery_task_id=async_result.id or "")
 
@@ -256,6 +309,8 @@ def job_report_progress(*, job_id: int, fraction: float, message: str = "", work
     if worker is not None:
         rows = rows.filter(status=Job.Status.RUNNING, worker=worker)
     updated = rows.update(progress=fraction, progress_message=message[:255], heartbeat_at=timezone.now())
+    if updated:
+        _changed(job_id)
     if not updated or Job.objects.filter(pk=job_id, cancel_requested=True).exists():
         raise JobCancelled()
 
@@ -269,6 +324,8 @@ def job_execute(*, job_id: int, work: Work, eager: bool = False) -> Job | None:
         jobs_reap()
     me = this_process()
     job = _job_start(job_id, me)
+    if job is not None:
+        _changed(job.pk)
     if job is None or job.status != Job.Status.RUNNING or job.worker != me:
         return job
     limit = _effective_limit(job)
@@ -371,16 +428,20 @@ def _finish(job: Job, me: str, status: str, *, error: str = "", result: Any = No
     if not updated:
         logger.warning("job %s: finished as %s, but it was no longer this worker's; left as it is", job.pk, status)
     job.refresh_from_db()
+    _changed(job.pk)
     return job
 
 
 def job_fail_unfinished(*, job_id: int, error: str) -> bool:
     """Mark a job that is not finished as failed (the worker killed the process running it)."""
-    return bool(
+    failed = bool(
         Job.objects.filter(pk=job_id, status__in=(Job.Status.QUEUED, Job.Status.RUNNING)).update(
             status=Job.Status.FAILED, error=error, finished_at=timezone.now()
         )
     )
+    if failed:
+        _changed(job_id)
+    return failed
 
 
 # --------------------------------------------------------------------------------------------
@@ -438,6 +499,7 @@ def jobs_reap(*, grace: float | None = None) -> list[int]:
         ):
             logger.warning("job %s (worker %s) reaped: %s", job.pk, job.worker, reason)
             reaped.append(job.pk)
+            _changed(job.pk)
     return reaped
 
 
@@ -457,6 +519,7 @@ def job_cancel(*, job: Job) -> Job:
             status=Job.Status.CANCELLED, finished_at=now, error="cancelled; the worker running it was already gone"
         )
         job.refresh_from_db()
+    _changed(job.pk)
     return job
 
 

@@ -4,6 +4,7 @@ worker is gone, so none shows "running" for ever."""
 
 from __future__ import annotations
 
+from csp.decorators import csp_update
 from django.contrib.auth.decorators import login_required
 from django.core.exceptions import PermissionDenied
 from django.http import HttpRequest, HttpResponse, JsonResponse
@@ -11,42 +12,23 @@ from django.shortcuts import redirect, render
 from django.views.decorators.http import require_POST
 
 from roboearth_web.knowledge.permissions import can_cancel_job, can_see_job_worker, check_can_view_job
+from roboearth_web.live.views import LIVE_VIEWER_CSP
 from roboearth_web.pages.document_access import Subject, access
 
 from . import selectors, services
 from .models import Job
-from .services import INTERNAL_ERROR, JobServiceUnavailable
+from .services import JobServiceUnavailable
 
 JOB = Subject(what="job", kwarg="pk", load=selectors.job_get, checks={"view": check_can_view_job})
 
 
 def shown_error(job: Job, user) -> str:
     """A job's error as this user may see it: a bug's traceback (server paths, code) is for staff."""
-    if job.error.startswith(INTERNAL_ERROR) and not getattr(user, "is_staff", False):
-        return INTERNAL_ERROR + " (an administrator can see the details on this job's page)"
-    return job.error
+    return selectors.job_error_shown(job, user)
 
 
 def _as_dict(job: Job, user) -> dict:
-    data = {
-        "id": job.pk,
-        "kind": job.kind,
-        "status": job.status,
-        "progress": job.progress,
-        "progress_message": job.progress_message,
-        "error": shown_error(job, user),
-        "result": job.result,
-        "created_by": job.created_by.get_username() if job.created_by else None,
-        "created_at": job.created_at.isoformat(),
-        "started_at": job.started_at.isoformat() if job.started_at else None,
-        "finished_at": job.finished_at.isoformat() if job.finished_at else None,
-        "attempts": job.attempts,
-        "time_limit": job.time_limit,
-    }
-    if can_see_job_worker(user):
-        data["worker"] = job.worker
-        data["heartbeat_at"] = job.heartbeat_at.isoformat() if job.heartbeat_at else None
-    return data
+    return selectors.job_summary(job, user)
 
 
 def _listed(request: HttpRequest) -> list[Job]:
@@ -57,17 +39,26 @@ def _listed(request: HttpRequest) -> list[Job]:
 
 
 def dashboard(request: HttpRequest) -> HttpResponse:
+    jobs = _listed(request)
+    labels = selectors.subject_labels(jobs, request.user)
     return render(
         request,
         "jobs/dashboard.html",
-        {"jobs": _listed(request), "statuses": Job.Status.choices, "show_worker": can_see_job_worker(request.user)},
+        {
+            "jobs": [(job, selectors.job_subjects(job, labels)) for job in jobs],
+            "statuses": Job.Status.choices,
+            "show_worker": can_see_job_worker(request.user),
+        },
     )
 
 
 def dashboard_json(request: HttpRequest) -> JsonResponse:
-    return JsonResponse({"jobs": [_as_dict(j, request.user) for j in _listed(request)]})
+    jobs = _listed(request)
+    labels = selectors.subject_labels(jobs, request.user)
+    return JsonResponse({"jobs": [selectors.job_summary(j, request.user, labels) for j in jobs]})
 
 
+@csp_update(LIVE_VIEWER_CSP)  # the live 3D viewer (meshcat) on a simulating job's page
 @access(JOB)
 def job_detail(request: HttpRequest, job: Job) -> HttpResponse:
     if not job.is_finished and services.jobs_reap():
@@ -80,6 +71,9 @@ def job_detail(request: HttpRequest, job: Job) -> HttpResponse:
         {
             "job": job,
             "error": shown_error(job, request.user),
+            "subjects": selectors.job_subjects(job, selectors.subject_labels([job], request.user)),
+            "result_rows": selectors.job_result_rows(job),
+            "replay": selectors.job_replay_url(job),
             "may_cancel": can_cancel_job(request.user, job),
             "show_worker": can_see_job_worker(request.user),
         },

@@ -2,15 +2,17 @@
 
 from django.urls import path
 
-from .views import discussions, document_settings, documents, revisions, roles
+from .views import discussions, document_settings, documents, map_facts, revisions, roles, start
 
 app_name = "pages"
 
 urlpatterns = [
-    path("", documents.document_list, name="document-list"),
+    path("", start.start, name="start"),
+    path("documents/", documents.document_list, name="document-list"),
     path("documents/new/", documents.document_upload, name="document-upload"),
     path("documents/<slug:slug>/", documents.document_detail, name="document-detail"),
     path("documents/<slug:slug>/download/", documents.document_download, name="document-download"),
+    path("documents/<slug:slug>/derived-facts/save/", map_facts.map_facts_save, name="map-facts-save"),
     path("documents/<slug:slug>/edit/", revisions.revision_edit, name="revision-edit"),
     path("documents/<slug:slug>/history/", revisions.revision_history, name="revision-history"),
     path("documents/<slug:slug>/diff/", revisions.revision_diff, name="revision-diff"),

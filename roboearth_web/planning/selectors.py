@@ -238,3 +238,51 @@ def execution_report_stamp() -> str:
 
     stamp = ExecutionReport.objects.aggregate(last=Max("pk"), count=Count("pk"))
     return f"{stamp['last']}:{stamp['count']}"
+
+
+def plan_form_options(*, user, task_iri: str) -> dict | None:
+    """What the plan form offers for recipe ``task_iri``, from the documents ``user`` may read: the robots
+    whose capabilities match the recipe (KnowRob's ``action_feasible_on_robot``), every semantic map, and
+    per map the recipe's typed parameters with the map's candidates (``Deliberation.parameters``), each
+    with its ``rdfs:label``. None when no readable document defines the recipe."""
+    from rdflib import URIRef
+    from rdflib.namespace import RDFS
+
+    from planner.deliberation.errors import DeliberationError
+    from planner.owl.names import local_name
+
+    recipe_docs = [d for d in documents_defining(iri=task_iri) if can_view(user, d)] if task_iri else []
+    if not recipe_docs:
+        return None
+    docs = [
+        d
+        for d in Document.objects.filter(
+            kind__in=("robot", "environment", "annotation"), current_revision__isnull=False
+        ).order_by("slug")
+        if can_view(user, d)
+    ]
+    revisions = [r for r in import_closure([*recipe_docs, *docs], with_source=False) if can_view(user, r.document)]
+
+    def options() -> dict:
+        sources = revision_sources(revisions)
+        kb = DELIBERATION.knowledge(sources)
+        task = URIRef(task_iri)
+
+        def label(iri) -> str:
+            return str(kb.graph.value(URIRef(str(iri)), RDFS.label) or local_name(str(iri)))
+
+        robots = []
+        for robot in robots_in(kb):
+            report = match(kb, task, robot)
+            robots.append({"iri": str(robot), "label": label(robot), "executable": report.executable})
+        environments, parameters = [], {}
+        for env in kb.instances(KNOWROB.SemanticEnvironmentMap):
+            environments.append({"iri": str(env), "label": label(env)})
+            try:
+                specs = DELIBERATION.parameters(task_iri, str(env), sources)
+            except DeliberationError:
+                specs = []
+            parameters[str(env)] = [s.to_dict() for s in specs if s.fixed is None and s.types]
+        return {"task": task_iri, "robots": robots, "environments": environments, "parameters": parameters}
+
+    return derived.cached("plan-form-options", f"{task_iri}|{derived.revisions_key(revisions)}", options)

@@ -26,8 +26,9 @@ from planner.deliberation.pipeline import DEFAULT as DELIBERATION
 from roboearth_web.jobs.models import Job
 from roboearth_web.jobs.services import JobError, Progress, job_create
 from roboearth_web.knowledge.models import Document, Revision
+from roboearth_web.knowledge.overlays import map_overlay_for
 from roboearth_web.knowledge.permissions import can_view, run_document_slugs
-from roboearth_web.knowledge.services import revision_graph
+from roboearth_web.live.publish import live_simulation
 
 from . import selectors
 from .models import ExecutionReport, PlanRun, SimulationRun
@@ -46,7 +47,7 @@ class PlanRequestError(ValueError):
 @dataclass(frozen=True)
 class PlanRequest:
     """What a plan request reads, decided once: exact revisions, each with its role ("task", "robot",
-    "environment", "annotation" or "import")."""
+    "environment", "overlay" (the map's overlay), "annotation" or "import")."""
 
     task_iri: str
     robot_iri: str
@@ -185,6 +186,11 @@ def plan_request_resolve(
     for document in annotations:
         roles.setdefault(document.pk, "annotation")
     named = list(dict.fromkeys([chosen[r] for r in ROLES] + annotations))
+    # the map's overlay (facts measured and derived since it was written) is read with it (overlays.py)
+    overlay = map_overlay_for(chosen["environment"])
+    if overlay is not None and overlay not in named and (user is None or can_view(user, overlay)):
+        roles.setdefault(overlay.pk, "overlay")
+        named.append(overlay)
     revisions = selectors.import_closure(named)
     if user is not None:
         private = [r for r in revisions if not can_view(user, r.document)]
@@ -253,16 +259,20 @@ def plan_run_create(
     return plan_request_run(plan_request_resolve(**request), progress=progress, time_limit=time_limit)
 
 
-def plan_job_create(*, time_limit: int | None = None, verify: bool = False, **request: Any) -> Job:
+def plan_job_create(
+    *, time_limit: int | None = None, verify: bool = False, max_replans: Any = None, **request: Any
+) -> Job:
     """Resolve and check the request now (``PlanRequestError``; ``request`` as for ``plan_run_create``),
-    then plan it in the background on the revisions resolved here. ``verify``: the same job then
-    executes the chosen plan in the simulator (plan and verify). Raises ``JobServiceUnavailable`` when
-    no worker can be reached."""
+    then plan it in the background on the revisions resolved here. ``verify``: a "plan-and-verify" job,
+    which then simulates the chosen plan, and on a failure replans from what was observed (up to
+    ``max_replans`` times, default 3, 0: never) or tries the next plan, until one succeeds
+    (``simulator.monitoring.verify_plans``). Raises ``JobServiceUnavailable`` when no worker can be reached."""
     from .tasks import plan_task
 
+    replans = replan_limit(max_replans)
     resolved = plan_request_resolve(**request)
     return job_create(
-        kind="plan",
+        kind="plan-and-verify" if verify else "plan",
         task=plan_task,
         user=resolved.user,
         documents=resolved.document_slugs,
@@ -274,6 +284,7 @@ def plan_job_create(*, time_limit: int | None = None, verify: bool = False, **re
             "params": resolved.params,
             "read": [[r.pk, role] for r, role in resolved.revisions],
             "verify": bool(verify),
+            "max_replans": replans,
         },
     )
 
@@ -318,22 +329,141 @@ def plan_job_work(job: Job, progress: Progress) -> dict[str, Any]:
         if "simulation_run" in result["verification"]:
             sim_url = reverse("planning:simulation-detail", args=[result["verification"]["simulation_run"]])
             result["links"].append(["Open the verifying simulation", sim_url])
+            result["replay"] = reverse("planning:simulation-replay", args=[result["verification"]["simulation_run"]])
     return result
 
 
 def _verify(run: PlanRun, job: Job, progress: Progress) -> dict[str, Any]:
-    """Plan and verify: the chosen plan executed in the simulator within the plan job. A plan that cannot
-    be simulated (a robot without a simulator model) is reported, not a failed plan job."""
+    """Plan and verify, within the plan job (``plan_run_verify``)."""
+    return plan_run_verify(
+        run,
+        user=job.created_by,
+        max_replans=job.params.get("max_replans"),
+        progress=progress,
+        live=lambda: live_simulation(job),
+    )
 
-    def report(k: int, n: int, step) -> None:
-        progress(0.95 + 0.05 * (k - 1) / max(n, 1), f"verifying: step {k} of {n}: ({' '.join(map(str, step))})")
+
+def plan_run_verify(
+    run: PlanRun,
+    *,
+    user=None,
+    max_replans: Any = None,
+    progress: Progress | None = None,
+    live: Callable[[], Any] | None = None,
+) -> dict[str, Any]:
+    """Plan and verify a plan run: ``simulator.monitoring.verify_plans`` (the loop: the chosen plan, on a
+    failure a replan from what was observed or the next plan, until one succeeds) with each attempt
+    executed and stored at once as a simulation run here, so nothing is lost if the job dies later. The
+    answer says "verified in simulation" with the simulated duration, or why no plan could be verified;
+    a plan that cannot be simulated (a robot without a simulator model) is reported, not raised. The plan
+    job (``verify``) and ``manage.py plan --verify`` call it."""
+    from simulator.monitoring import verify_plans
+
+    limit = replan_limit(max_replans)
+    sims: list[SimulationRun] = []
+
+    def attempt(index: int) -> _StoredAttempt:
+        def report(k: int, n: int, step) -> None:
+            if progress is not None:
+                where = f"plan {index + 1}, step {k} of {n}"
+                progress(0.95 + 0.05 * (k - 1) / max(n, 1), f"verifying: {where}: ({' '.join(map(str, step))})")
+
+        sim = simulation_run_create(
+            plan_run=run,
+            plan_index=index,
+            progress=report,
+            user=user,
+            live=live() if live is not None and not sims else None,
+            max_replans=limit,
+        )
+        sims.append(sim)
+        return _StoredAttempt(sim)
 
     try:
-        sim = simulation_run_create(plan_run=run, progress=report, user=job.created_by)
+        plans = [p["steps"] for p in run.plans]
+        verification = verify_plans("", "", plans, chosen=run.chosen, max_replans=limit, attempt=attempt)
     except PlanRequestError as exc:
-        return {"verified": False, "error": str(exc)}
-    failed = next((s for s in sim.report["steps"] if s["outcome"] == "failed"), None)
-    return {"verified": sim.success, "simulation_run": sim.pk, "failed_step": failed}
+        return {"verified": False, "error": str(exc), "mark": "not verified", "reason": str(exc)}
+    data = verification.to_dict()
+    for tried, sim in zip(data["attempts"], sims):
+        tried["simulation_run"] = sim.pk
+    last = sims[-1] if sims else None
+    if last is not None:
+        data["simulation_run"] = last.pk
+        data["failed_step"] = None if last.success else last.report.get("failed_step")
+        for sim in sims:  # each simulation page shows the verdict of the whole verification
+            sim.report["verification"] = data | {"this_attempt": sim.pk}
+            sim.save(update_fields=["report"])
+    return data
+
+
+@dataclass
+class _StoredAttempt:
+    """A stored simulation run as ``verify_plans`` sees an attempt."""
+
+    sim: SimulationRun
+
+    @property
+    def success(self) -> bool:
+        return bool(self.sim.success)
+
+    @property
+    def sim_time(self) -> float:
+        return float(self.sim.report.get("sim_time") or 0.0)
+
+    @property
+    def outcome(self) -> str:
+        return "succeeded" if self.sim.success else "failed"
+
+    @property
+    def reason(self) -> str:
+        return str((self.sim.report.get("monitoring") or {}).get("reason") or "")
+
+    @property
+    def replans(self) -> int:
+        return int((self.sim.report.get("monitoring") or {}).get("replans") or 0)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dict(self.sim.report.get("monitoring") or {})
+
+
+def replan_limit(value: Any) -> int:
+    """How often a simulation may replan after a failed step: ``None`` the default (3), 0 never; a
+    negative or non-whole number is a ``PlanRequestError``."""
+    from planner.deliberation.replanning import ReplanError, check_replan_limit
+    from simulator.monitoring import DEFAULT_REPLANS
+
+    try:
+        return check_replan_limit(DEFAULT_REPLANS if value is None or value == "" else value)
+    except ReplanError as exc:
+        raise PlanRequestError(str(exc)) from exc
+
+
+def _replanner(plan_run: PlanRun, limit: int):
+    """Replanning on exactly the knowledge the plan run read; None when there is nothing to replan
+    with (limit 0, or revisions that are gone)."""
+    from planner.deliberation.replanning import Replanner
+
+    if limit == 0:
+        return None
+    revisions = []
+    for read in plan_run.revisions:
+        revision = Revision.objects.filter(document__slug=read["slug"], number=read["number"]).first()
+        if revision is None:
+            return None
+        revisions.append(revision)
+    try:
+        return Replanner(
+            plan_run.task_iri,
+            plan_run.robot_iri,
+            plan_run.environment_iri,
+            selectors.revision_sources(revisions),
+            params=plan_run.params,
+            deliberation=DELIBERATION,
+        )
+    except DeliberationError:
+        return None
 
 
 # --------------------------------------------------------------------------------------------
@@ -362,34 +492,56 @@ def simulation_run_create(
     plan_index: int | None = None,
     user=None,
     progress: Callable[[int, int, tuple], None] | None = None,
+    live=None,
+    max_replans: Any = None,
 ) -> SimulationRun:
     """Execute plan ``plan_index`` (default: the chosen one) of ``plan_run`` in PyBullet on the exact
     environment revision it was planned on, and store the outcome. A plan that fails in simulation is a
     stored result; a plan that cannot be simulated at all (no plan, a robot without a simulator model)
-    raises ``PlanRequestError``."""
+    raises ``PlanRequestError``. Execution is monitored (``simulator.monitoring.execute_monitored``): a
+    failed step is replanned from what was observed, on the knowledge the plan run read, up to
+    ``max_replans`` times (default 3, 0: never); the report's ``monitoring`` lists the original plan,
+    each failure with its reason, each new plan and the outcome, in order."""
     from planner.owl.names import local_name
     from simulator.errors import SimulatorError
-    from simulator.execution import run_plan
+    from simulator.execution import RunOptions
+    from simulator.learned_facts import resting_sightings
+    from simulator.monitoring import execute_monitored
     from simulator.replay import write_replay_html
     from simulator.semantic_map import semantic_map_from_graph
+
+    from .learned import plan_run_environment_graph
 
     index = _simulation_index(plan_run, plan_index)
     revision = _environment_revision(plan_run)
     name = f"{revision.document.slug}@{revision.number}"
+    limit = replan_limit(max_replans)
     try:
-        report = run_plan(
-            semantic_map_from_graph(revision_graph(revision, slug=revision.document.slug), name),
+        monitored = execute_monitored(
+            semantic_map_from_graph(plan_run_environment_graph(plan_run, revision), name),  # + overlay (learned.py)
             local_name(plan_run.robot_iri),
             [tuple(s) for s in plan_run.plans[index]["steps"]],
-            progress=progress,
+            replanner=_replanner(plan_run, limit),
+            max_replans=limit,
+            options=RunOptions(
+                progress=progress,
+                **(live.callbacks() if live is not None else {}),  # the live viewer (roboearth_web/live)
+            ),
+            plan_label=f"plan {index + 1} of {len(plan_run.plans)}",
         )
+        report = monitored.report
     except SimulatorError as exc:
         raise PlanRequestError(f"cannot simulate plan run {plan_run.pk}: {exc}") from exc
+    finally:
+        if live is not None:
+            live.close()
     return SimulationRun.objects.create(
         plan_run=plan_run,
         plan_index=index,
-        success=report.success,
-        report=report.to_dict(),
+        success=monitored.success,
+        report=report.to_dict()
+        | {"perceived": resting_sightings(report)}  # what learned facts read
+        | {"monitoring": monitored.to_dict(), "failed_step": _failed_step(report)},
         replay_html=write_replay_html(report.recording, title=f"Plan run {plan_run.pk}, plan {index + 1}")
         if report.recording is not None
         else "",
@@ -397,14 +549,27 @@ def simulation_run_create(
     )
 
 
+def _failed_step(report) -> dict[str, Any] | None:
+    """The failed step that ended a run (not one a new plan recovered from), as the report stores it."""
+    step = report.failed_step
+    return step.to_dict() if step is not None else None
+
+
 def simulation_job_create(
-    *, plan_run: PlanRun, plan_index: int | None = None, user=None, time_limit: int | None = None
+    *,
+    plan_run: PlanRun,
+    plan_index: int | None = None,
+    user=None,
+    time_limit: int | None = None,
+    max_replans: Any = None,
 ) -> Job:
     """Simulate a plan run's plan in the background; who may see the job is who may see the run (the
-    caller checked that ``user`` may). Refuses at once what cannot be simulated (``PlanRequestError``)."""
+    caller checked that ``user`` may). Refuses at once what cannot be simulated (``PlanRequestError``).
+    ``max_replans``: how often a failed step may be replanned (default 3, 0: never; negative: refused)."""
     from .tasks import simulate_task
 
     index = _simulation_index(plan_run, plan_index)
+    replans = replan_limit(max_replans)
     _environment_revision(plan_run)
     return job_create(
         kind="simulate",
@@ -412,7 +577,14 @@ def simulation_job_create(
         user=user,
         documents=run_document_slugs(plan_run),
         time_limit=time_limit,
-        params={"plan_run": plan_run.pk, "plan_index": index},
+        params={
+            "plan_run": plan_run.pk,
+            "plan_index": index,
+            "max_replans": replans,
+            "task": plan_run.task_iri,
+            "robot": plan_run.robot_iri,
+            "environment": plan_run.environment_iri,
+        },
     )
 
 
@@ -428,17 +600,23 @@ def simulation_job_work(job: Job, progress: Progress) -> dict[str, Any]:
 
     try:
         sim = simulation_run_create(
-            plan_run=plan_run, plan_index=job.params.get("plan_index"), progress=report, user=job.created_by
+            plan_run=plan_run,
+            plan_index=job.params.get("plan_index"),
+            progress=report,
+            user=job.created_by,
+            live=live_simulation(job),
+            max_replans=job.params.get("max_replans"),
         )
     except PlanRequestError as exc:
         raise JobError(str(exc)) from exc
-    failed = next((s for s in sim.report["steps"] if s["outcome"] == "failed"), None)
+    failed = sim.report.get("failed_step")
     return {
         "simulation_run": sim.pk,
         "plan_run": plan_run.pk,
         "success": sim.success,
         "sim_time": sim.report["sim_time"],
         "failed_step": failed,
+        "replay": reverse("planning:simulation-replay", args=[sim.pk]),
         "links": [
             ["Open the simulation and its replay", reverse("planning:simulation-detail", args=[sim.pk])],
             ["Open the plan run", reverse("planning:run-detail", args=[plan_run.pk])],

@@ -27,7 +27,7 @@ from roboearth_web.knowledge.permissions import check_can_view_plan_run
 from roboearth_web.pages.document_access import Subject, access, document_page
 from roboearth_web.pages.page_cache import anonymous_page
 
-from . import selectors, services
+from . import learned, selectors, services
 from .forms import PlanRequestForm
 from .models import PlanRun, SimulationRun
 from .services import PlanRequestError
@@ -56,7 +56,9 @@ def recipe_page(request: HttpRequest, document: Document) -> HttpResponse:
 def _recipe_page(request: HttpRequest, document: Document) -> HttpResponse:
     feasibility = selectors.recipe_feasibility(document=document, user=request.user)
     executed = selectors.execution_report_counts(user=request.user, task_iris=feasibility)
-    form = PlanRequestForm(initial={"task": next(iter(feasibility), "")})
+    task = next(iter(feasibility), "")
+    options = selectors.plan_form_options(user=request.user, task_iri=task) if request.user.is_authenticated else None
+    form = PlanRequestForm(initial={"task": task}, options=options)
     return render(
         request,
         "planning/recipe.html",
@@ -76,7 +78,8 @@ def _recipe_page(request: HttpRequest, document: Document) -> HttpResponse:
 @require_POST
 @login_required
 def run_create(request: HttpRequest) -> HttpResponse:
-    form = PlanRequestForm(request.POST)
+    options = selectors.plan_form_options(user=request.user, task_iri=request.POST.get("task", "").strip())
+    form = PlanRequestForm(request.POST, options=options)
     error = ""
     if form.is_valid():
         try:
@@ -86,7 +89,7 @@ def run_create(request: HttpRequest) -> HttpResponse:
             run = services.plan_run_create(user=request.user, **form.request_kwargs())
             return redirect("planning:run-detail", pk=run.pk)
         except PlanRequestError as exc:
-            error = str(exc)
+            error = form.explain(exc)
         except JobServiceUnavailable as exc:
             return unavailable(request, exc)
     return render(
@@ -98,7 +101,9 @@ def run_create(request: HttpRequest) -> HttpResponse:
 
 
 def run_new(request: HttpRequest) -> HttpResponse:
-    form = PlanRequestForm(initial={k: request.GET.get(k, "") for k in ("task", "robot", "environment")})
+    initial = {k: request.GET.get(k, "") for k in ("task", "robot", "environment")}
+    options = selectors.plan_form_options(user=request.user, task_iri=initial["task"])
+    form = PlanRequestForm(initial=initial, options=options)
     return render(request, "planning/run_form.html", {"form": form, **selectors.plan_form_choices(user=request.user)})
 
 
@@ -150,7 +155,8 @@ def run_simulate(request: HttpRequest, run: PlanRun) -> HttpResponse:
 
 @access(SIMULATION)
 def simulation_detail(request: HttpRequest, sim: SimulationRun) -> HttpResponse:
-    return render(request, "planning/simulation_detail.html", {"sim": sim})
+    facts = learned.simulation_facts_offer(user=request.user, simulation_run=sim)  # saving measured facts
+    return render(request, "planning/simulation_detail.html", {"sim": sim, "facts": facts})
 
 
 @xframe_options_sameorigin  # the simulation page shows it in an iframe; the site default is DENY

@@ -21,6 +21,7 @@ DEBUG = env_bool("DJANGO_DEBUG", False)
 ALLOWED_HOSTS = [h for h in os.environ.get("DJANGO_ALLOWED_HOSTS", "127.0.0.1,localhost").split(",") if h]
 
 INSTALLED_APPS = [
+    "daphne",  # first: `manage.py runserver` serves the ASGI application (pages and the live websockets)
     "django.contrib.admin",
     "django.contrib.auth",
     "django.contrib.contenttypes",
@@ -41,6 +42,8 @@ INSTALLED_APPS = [
     "roboearth_web.api",
     "roboearth_web.planning",
     "roboearth_web.sparql",
+    "channels",
+    "roboearth_web.live",
 ]
 
 MIDDLEWARE = [
@@ -76,6 +79,7 @@ AXES_VERBOSE = False
 
 ROOT_URLCONF = "roboearth_web.urls"
 WSGI_APPLICATION = "roboearth_web.wsgi.application"
+ASGI_APPLICATION = "roboearth_web.asgi.application"
 # `manage.py test` runs the pytest suite (roboearth_web/test_runner.py)
 TEST_RUNNER = "roboearth_web.test_runner.PytestTestRunner"
 
@@ -101,6 +105,11 @@ DATABASES = {
         conn_max_age=int(os.environ.get("DATABASE_CONN_MAX_AGE", "0")),
     )
 }
+if DATABASES["default"]["ENGINE"].endswith("sqlite3"):
+    # the embedded default runs jobs in threads beside the requests: writers wait for each other (up to
+    # 20 s) instead of failing with "database is locked", and a transaction takes its write lock at once
+    # (a read lock upgraded later is what deadlocks under SQLite)
+    DATABASES["default"].setdefault("OPTIONS", {}).update({"timeout": 20, "transaction_mode": "IMMEDIATE"})
 DEFAULT_AUTO_FIELD = "django.db.models.BigAutoField"
 
 AUTH_PASSWORD_VALIDATORS = [
@@ -171,6 +180,27 @@ else:
     CELERY_TASK_ALWAYS_EAGER = True
     CELERY_TASK_STORE_EAGER_RESULT = True
     CELERY_TASK_EAGER_PROPAGATES = True
+# Live pages (roboearth_web/live): websockets through Django Channels. The channel layer carries what jobs
+# publish (job events, a simulation's scene and frames) to the sockets: Redis when REDIS_URL is set, so
+# that workers reach every ASGI server; otherwise the in-memory layer of the one process that serves the
+# site and runs the jobs in threads. LIVE_FRAME_RATE: frames per simulated second sent to live viewers.
+CHANNEL_LAYERS = {
+    "default": (
+        {
+            "BACKEND": "channels_redis.core.RedisChannelLayer",
+            "CONFIG": {"hosts": [os.environ.get("CHANNELS_REDIS_URL", REDIS_URL)], "capacity": 1000, "expiry": 30},
+        }
+        if REDIS_URL
+        else {"BACKEND": "channels.layers.InMemoryChannelLayer", "CONFIG": {"capacity": 1000, "expiry": 30}}
+    )
+}
+LIVE_ENABLED = env_bool("LIVE_ENABLED", True)
+LIVE_FRAME_RATE = float(os.environ.get("LIVE_FRAME_RATE", "12"))
+# In-process jobs (no REDIS_URL) run in a pool of threads of the web process, off the request thread: a
+# submit answers at once and the job's page follows it live. JOBS_IN_PROCESS_THREADS=0 runs them inside
+# the request instead (the test settings do, so that a test sees the job done when its POST returns).
+JOBS_IN_PROCESS_THREADS = env_bool("JOBS_IN_PROCESS_THREADS", True)
+JOBS_IN_PROCESS_WORKERS = int(os.environ.get("JOBS_IN_PROCESS_WORKERS", "2"))
 CELERY_TASK_DEFAULT_QUEUE = os.environ.get("CELERY_TASK_DEFAULT_QUEUE", "celery")
 CELERY_TASK_TRACK_STARTED = True
 CELERY_TASK_SERIALIZER = "json"

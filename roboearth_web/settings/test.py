@@ -21,6 +21,9 @@ if os.environ.get("ROBOEARTH_TEST_PHASE") != "worker":
     CELERY_TASK_ALWAYS_EAGER = True
     CELERY_TASK_STORE_EAGER_RESULT = True
     CELERY_TASK_EAGER_PROPAGATES = True
+    CHANNEL_LAYERS = {"default": {"BACKEND": "channels.layers.InMemoryChannelLayer", "CONFIG": {"capacity": 1000}}}
+# in-process jobs run inside the request that submits them, unless a test (tests/live) asks for threads
+JOBS_IN_PROCESS_THREADS = env_bool("JOBS_IN_PROCESS_THREADS", False)  # noqa: F405
 
 # The embedded SPARQL store (RocksDB) admits one process: each test process gets its own scratch copy
 # (tests/sparql gives each of its tests a fresh one).

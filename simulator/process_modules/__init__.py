@@ -9,8 +9,9 @@ from collections.abc import Callable
 from ..platforms import Platform
 from . import arm_motion, button, gripper, navigation, tray
 
-ProcessModule = Callable[..., None]
-"""Runs one operator: ``(ctx, *arguments)``, raising ``StepFailure`` with the reason when it cannot."""
+ProcessModule = Callable[..., str | None]
+"""Runs one operator: ``(ctx, *arguments)``, raising ``StepFailure`` with the reason when it cannot; it
+may return a note on what it did (a grasp's contacts, what a released object rests on)."""
 
 # Operator -> (capability, function). Argument order is the contract's.
 CONTRACT: dict[str, tuple[str, ProcessModule]] = {

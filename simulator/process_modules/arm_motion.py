@@ -166,9 +166,152 @@ def joints_of(arm: ArmSpec, ik: IkResult) -> dict[str, float]:
     return targets
 
 
-def go(ctx: ExecutionContext, arm: ArmSpec, ik: IkResult, *, what: str, speed: float = 1.0) -> None:
-    if not ctx.move_joints(joints_of(arm, ik), speed=speed):
+PATH_RESOLUTION = 0.05  # rad (m for a lift): joint-space spacing of the configurations checked on a motion
+PATH_PENETRATION = 0.005  # m: deeper than this into something counts as a collision on the way
+
+
+def path_obstacle(
+    ctx: ExecutionContext, arm: ArmSpec, targets: dict[str, float], *, ignore: Iterable[str] = ()
+) -> str | None:
+    """What the arm (or what it holds) would run into on the straight joint-space way to ``targets``:
+    configurations along it are set and the arm's links measured against the bodies near it (PyBullet's
+    broad phase), the robot's own other links included (self-collision); None when the way is free."""
+    robot, b = ctx.robot, ctx.bullet
+    names = list(targets)
+    start = np.array(robot.positions(names))
+    goal = np.array([targets[n] for n in names])
+    arm_links = robot.links_of(arm.gripper_links) | {robot.joint(n) for n in arm.joints}
+    skip = {ctx.world.bodies[n] for n in ignore if n in ctx.world.bodies}
+    held = [ctx.world.bodies[h.object] for a, h in ctx.holding.items() if a == arm.symbol]
+    skip |= {ctx.world.bodies[h.object] for h in ctx.holding.values()}
+    if not ctx.platform.planar_base:  # the stand-ins' box arms overlap the tray's slot (see _own_links)
+        skip |= {ctx.world.bodies[o] for o in ctx.on_tray if o in ctx.world.bodies}
+    own = _own_links(ctx)
+    saved = {n: float(v) for n, v in zip(names, start)}
+    # What the arm already touches where it is may be touched on the way out, not pushed into further.
+    depth_now: dict[int, float] = {}
+    lo, hi = ctx.world.aabb(robot.body, arm_links)
+    for body in ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=robot.body):
+        d = min((c[8] for c in b.getClosestPoints(robot.body, body, 0.0) if c[3] in arm_links), default=0.0)
+        if d < 0.0:
+            depth_now[body] = d
+    self_now: dict[int, float] = {}
+    for c in b.getClosestPoints(robot.body, robot.body, 0.0):
+        if c[3] in arm_links and c[4] in own:
+            self_now[c[4]] = min(self_now.get(c[4], 0.0), float(c[8]))
+    samples = max(1, int(math.ceil(float(np.max(np.abs(goal - start), initial=0.0)) / PATH_RESOLUTION)))
+    try:
+        for k in range(1, samples + 1):
+            q = start + (goal - start) * (k / samples)
+            for n, v in zip(names, q):
+                b.resetJointState(robot.body, robot.joint(n), float(v))
+            lo, hi = ctx.world.aabb(robot.body, arm_links)
+            near = ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=robot.body)
+            for body in near:
+                if body in skip:
+                    continue
+                allowed = depth_now.get(body, 0.0) - PATH_PENETRATION
+                for c in b.getClosestPoints(robot.body, body, 0.0):
+                    if c[3] in arm_links and c[8] < allowed:
+                        return ctx.world.info[body].name
+            for obj in held:  # what the hand carries, against the world
+                lo, hi = ctx.world.aabb(obj)
+                for body in ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=obj):
+                    if body not in skip and any(c[8] < -PATH_PENETRATION for c in b.getClosestPoints(obj, body, 0.0)):
+                        return ctx.world.info[body].name
+            for c in b.getClosestPoints(robot.body, robot.body, 0.0):
+                if c[3] in arm_links and c[4] in own and c[8] < self_now.get(c[4], 0.0) - PATH_PENETRATION:
+                    return f"{ctx.platform.name}'s own {robot.link_name(c[4])}"
+    finally:
+        for n, v in saved.items():
+            b.resetJointState(robot.body, robot.joint(n), v)
+    return None
+
+
+def _own_links(ctx: ExecutionContext) -> set[int]:
+    """The robot's links an arm must not run into: its tray (links next to the arm's shoulder, the
+    torso, always touch it in a URDF's collision shapes, so they are left out; so, for now, is the other
+    arm, which the paper's two-arm plan reaches past while it holds the drink)."""
+    robot = ctx.robot
+    own: set[int] = set()
+    tray = ctx.platform.tray
+    # The project's stand-in models' boxes overlap where a real robot's meshes do not: theirs unchecked.
+    if tray is not None and ctx.platform.planar_base:
+        own.add(robot.joint(tray.joint))
+    return own
+
+
+def go(
+    ctx: ExecutionContext, arm: ArmSpec, ik: IkResult, *, what: str, speed: float = 1.0, ignore: Iterable[str] = ()
+) -> None:
+    """The arm to the IK solution in joint space; when the straight way would run into something, by way
+    of a clear posture (lifted, then the arm's parking or reaching posture), else a failure naming it."""
+    targets = joints_of(arm, ik)
+    blocked = path_obstacle(ctx, arm, targets, ignore=ignore)
+    if blocked is not None:
+        route = _detour(ctx, arm, targets, ignore)
+        body = ctx.world.bodies.get(blocked)
+        movable = body is not None and ctx.world.info[body].kind == "dynamic"
+        if route is None and (movable or body is None):
+            # Something it would knock over or run into itself: a failure, not a push.
+            raise StepFailure(f"the way of {arm.symbol} to {what} is blocked by {blocked}")
+        # Furniture with no way round: the arm goes on and its motors stop it if the furniture does.
+        for via in route or ():
+            if not ctx.move_joints(via, speed=speed):
+                raise StepFailure(f"{arm.symbol} was stopped on its way round {blocked} to {what}")
+    if not ctx.move_joints(targets, speed=speed):
         raise StepFailure(f"{arm.symbol} was stopped on its way to {what} (something blocks the arm)")
+
+
+def _detour(
+    ctx: ExecutionContext, arm: ArmSpec, targets: dict[str, float], ignore: Iterable[str]
+) -> list[dict[str, float]] | None:
+    """One or two clear postures (the hand lifted, the parking or reaching posture) to go by when the
+    straight way to ``targets`` is blocked, each leg checked with :func:`path_obstacle`; None if none."""
+    vias = _via_postures(ctx, arm)
+    robot, b = ctx.robot, ctx.bullet
+    saved = {n: robot.positions([n])[0] for v in vias for n in v}
+
+    def at(config: dict[str, float] | None) -> None:
+        for n, v in (config or saved).items():
+            b.resetJointState(robot.body, robot.joint(n), v)
+
+    try:
+        first = [v for v in vias if path_obstacle(ctx, arm, v, ignore=ignore) is None]
+        for v in first:
+            at(v)
+            if path_obstacle(ctx, arm, targets, ignore=ignore) is None:
+                return [v]
+        for v in first:
+            for w in vias:
+                if w is v:
+                    continue
+                at(saved)
+                at(v)
+                if path_obstacle(ctx, arm, w, ignore=ignore) is None:
+                    at(w)
+                    if path_obstacle(ctx, arm, targets, ignore=ignore) is None:
+                        return [v, w]
+        return None
+    finally:
+        at(None)
+
+
+def _via_postures(ctx: ExecutionContext, arm: ArmSpec) -> list[dict[str, float]]:
+    out = []
+    p, r = ctx.tool_frame(arm)
+    now = ctx.robot.positions(arm.joints)
+    back = shoulder_position(ctx, arm) - p
+    back[2] = 0.0
+    back *= 0.3 / max(float(np.linalg.norm(back)), 1e-9)
+    for offset, rot in (((0.0, 0.0, 0.15), r), ((0.0, 0.0, 0.15), None), ((back[0], back[1], 0.15), None)):
+        up = ctx.robot.solve_ik(arm, p + np.array(offset), rot, use_lift=False, seed=now)
+        if up.ok(0.03, 0.2 if rot is not None else math.inf):
+            out.append(joints_of(arm, up))
+    for posture in (arm.park, arm.ready):
+        if posture:
+            out.append(dict(zip(arm.joints, posture)))
+    return out
 
 
 def go_straight(
@@ -181,6 +324,7 @@ def go_straight(
     final: IkResult,
     what: str,
     pieces: int = 5,
+    ignore: Iterable[str] = (),
 ) -> None:
     """The grasp point along a straight line (IK at each waypoint, seeded with the last), so that open
     fingers slide around an object instead of sweeping into it."""
@@ -190,30 +334,37 @@ def go_straight(
         ik = ctx.robot.solve_ik(arm, point, rot, seed=seed)
         if not ik.ok(0.01, 0.1):
             break
-        go(ctx, arm, ik, what=what, speed=0.5)
+        go(ctx, arm, ik, what=what, speed=0.5, ignore=ignore)
         seed = ik.joints
-    go(ctx, arm, final, what=what, speed=0.5)
+    go(ctx, arm, final, what=what, speed=0.5, ignore=ignore)
 
 
 def reach(ctx: ExecutionContext, arm: ArmSpec, target: npt.ArrayLike, *, what: str, ignore: Iterable[str] = ()) -> None:
     """Move the grasp point to ``target``: to the pre-pose in joint space, then in a straight line."""
     rot, ik, pre = plan_reach(ctx, arm, target, what=what, ignore=ignore)
-    go(ctx, arm, pre, what=what)
-    go_straight(ctx, arm, pre_pose(target, rot), np.asarray(target), rot, final=ik, what=what)
+    go(ctx, arm, pre, what=what)  # the object to grasp counts as an obstacle until the straight approach
+    go_straight(ctx, arm, pre_pose(target, rot), np.asarray(target), rot, final=ik, what=what, ignore=ignore)
     reached, _ = ctx.tool_frame(arm)
     miss = float(np.linalg.norm(reached - np.asarray(target)))
     if miss > 0.03:
         raise StepFailure(f"{arm.symbol} stopped {miss * 100:.0f} cm short of {what}")
 
 
-def retreat(ctx: ExecutionContext, arm: ArmSpec, distance: float = RETREAT_DISTANCE, up: float = 0.03) -> None:
+def retreat(
+    ctx: ExecutionContext,
+    arm: ArmSpec,
+    distance: float = RETREAT_DISTANCE,
+    up: float = 0.03,
+    *,
+    ignore: Iterable[str] = (),
+) -> None:
     """Back the hand out along its axis (and a little up), leaving what it let go of standing."""
     p, r = ctx.tool_frame(arm)
     rot = approach_rotation(r[:, 0]) if abs(r[2, 0]) < 0.5 else r
     target = p - rot[:, 0] * distance + np.array([0, 0, up])
     final = ctx.robot.solve_ik(arm, target, rot, use_lift=False, seed=ctx.robot.positions(arm.joints))
     if final.ok(0.03, 0.2):
-        go_straight(ctx, arm, p, target, rot, final=final, what="its retreat pose", pieces=3)
+        go_straight(ctx, arm, p, target, rot, final=final, what="its retreat pose", pieces=3, ignore=ignore)
 
 
 def park_arm(ctx: ExecutionContext, arm_symbol: str) -> None:

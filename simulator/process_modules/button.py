@@ -7,11 +7,12 @@ import math
 
 import numpy as np
 
+from ..world import PRESS_FORCE
 from .arm_motion import go, joints_of, plan_reach
 from .context import ExecutionContext, StepFailure
 
 
-def press_button(ctx: ExecutionContext, arm_symbol: str, button: str) -> None:
+def press_button(ctx: ExecutionContext, arm_symbol: str, button: str) -> str:
     arm = ctx.arm(arm_symbol)
     held = ctx.holding.get(arm.symbol)
     if held is not None:
@@ -30,9 +31,10 @@ def press_button(ctx: ExecutionContext, arm_symbol: str, button: str) -> None:
     toward[2] = 0
     toward /= max(np.linalg.norm(toward), 1e-9)
     face = centre + toward * (min(size[0], size[1]) / 2)
-    fingertip = 0.04  # the fingertips are this far beyond the grasp point
+    fingertip = arm.fingertip  # the fingertips are this far beyond the grasp point
     target = face - toward * (0.006 - fingertip)
     pressed_before = {d.name: d.pressed_at for d in doors}
+    ctx.world.press_force[body] = 0.0
     # Straight at the face; a little off square if the arm cannot (the fingertip still lands on it).
     _, ik, pre = plan_reach(
         ctx,
@@ -42,14 +44,22 @@ def press_button(ctx: ExecutionContext, arm_symbol: str, button: str) -> None:
         ignore=(button,) + tuple(d.name for d in doors),
         approach_yaw=math.atan2(-toward[1], -toward[0]),
     )
-    go(ctx, arm, pre, what=button)
+    go(ctx, arm, pre, what=button, ignore=(button,) + tuple(d.name for d in doors))
     # Into the button: the arm is meant to stop against it, so not getting all the way is success.
     ctx.move_joints(joints_of(arm, ik), speed=0.3)
     ctx.wait(0.2)
     go(ctx, arm, pre, what=f"the retreat from {button}")
     if doors and all(d.pressed_at == pressed_before[d.name] for d in doors):
         tip, _ = ctx.tool_frame(arm)
+        force = ctx.world.press_force.get(body, 0.0)
+        if force > 0.0:
+            raise StepFailure(
+                f"{arm.symbol} touched {button} but pushed with {force:.1f} N, below the "
+                f"{PRESS_FORCE:.0f} N that presses it"
+            )
         raise StepFailure(
             f"{arm.symbol} did not touch {button} (the grasp point stopped "
             f"{np.linalg.norm(tip - face) * 100:.0f} cm from its face)"
         )
+    force = ctx.world.press_force.get(body, 0.0)
+    return f"{arm.symbol} pressed {button} with {force:.0f} N (at least {PRESS_FORCE:.0f} N opens)"

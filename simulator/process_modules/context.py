@@ -13,6 +13,7 @@ import numpy.typing as npt
 from ..bullet import BulletClient
 from ..errors import SemanticMapError
 from ..geometry import FloatArray, Pose
+from ..navigation import OccupancyGrid
 from ..platforms import ArmSpec, Platform
 from ..robot import Robot
 from ..semantic_map import Size
@@ -44,6 +45,7 @@ class ExecutionContext:
     on_tray: set[str] = field(default_factory=set)
     region: str | None = None
     deadline_wall: float | None = None  # time.monotonic() after which a run gives up
+    nav_grids: tuple[OccupancyGrid, OccupancyGrid] | None = None  # (grown by the base's radius, bare)
 
     @property
     def platform(self) -> Platform:
@@ -127,4 +129,4 @@ class ExecutionContext:
 
     def tool_frame(self, arm: ArmSpec) -> tuple[FloatArray, FloatArray]:
         """Position and rotation matrix of the arm's grasp point."""
-        return self.robot.link_pose(arm.tool_link)
+        return self.robot.tool_pose(arm)

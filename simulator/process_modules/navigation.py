@@ -62,13 +62,58 @@ def move_to(ctx: ExecutionContext, robot: str, source: str, target: str) -> None
         raise StepFailure(
             f"{target} is not adjacent to {source} in the topological map, nor reached through a door passage"
         )
-    points = waypoints(ctx, source, target)
+    through_door = m.passage_between(source, target) is not None
+    points = route(ctx, waypoints(ctx, source, target), source, target, fixed=(1,) if through_door else ())
     yaw_goal = m.regions[target].pose.yaw
     drive(ctx, points, yaw_goal, target=target)
     ctx.region = target
 
 
 OBSTACLE_KINDS = ("static", "door", "button")
+
+
+def base_radius(ctx: ExecutionContext) -> float:
+    """The robot's radius for path planning: how far it extends horizontally from its base's centre,
+    parked arms included (``_reach``), plus the safety field's distance."""
+    return _reach(ctx)[0] + SAFETY_DISTANCE
+
+
+def route(
+    ctx: ExecutionContext, points: list[FloatArray], source: str, target: str, *, fixed: tuple[int, ...] = ()
+) -> list[FloatArray]:
+    """The waypoints with each leg that the occupancy grid (``simulator.navigation``) has blocked
+    replaced by an A* path around what is in the way; a leg nothing gets through is a failure naming
+    the obstacle. A leg the grid has free stays straight (as do the leg through a door, between the
+    points on either side of it, and tight squeezes the grid cannot resolve but the bodies themselves
+    leave open: the safety field decides those)."""
+    from ..navigation import build_grid, plan_path
+
+    if ctx.nav_grids is None:
+        radius = base_radius(ctx)
+        ctx.nav_grids = (build_grid(ctx.world, radius), build_grid(ctx.world, 0.02))
+    grid, bare = ctx.nav_grids
+    x, y, _ = ctx.robot.base_pose()
+    here = np.array([x, y])
+    out: list[FloatArray] = []
+    for k, point in enumerate(points):
+        blocked = None if k in fixed else grid.blocked_along(here, point, clear=grid.radius)
+        if blocked is None or not (grid.inside(here) and grid.inside(point)):
+            out.append(point)
+        else:
+            path = plan_path(grid, here, point)
+            if path is not None:
+                out.extend(path)
+            else:
+                raw = bare.blocked_along(here, point)
+                if raw is not None:
+                    raise StepFailure(
+                        f"no way for {ctx.platform.robot_symbol} from {source} to {target}: the passage is "
+                        f"blocked by {raw} (no path round it on the map's occupancy grid, obstacles grown by "
+                        f"the base's {grid.radius:.2f} m radius)"
+                    )
+                out.append(point)
+        here = np.asarray(point, dtype=float)
+    return out
 
 
 def obstacles(ctx: ExecutionContext) -> list[int]:

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import FloatArray
+from ..geometry import FloatArray, rotation_from_quaternion
 from ..platforms import TraySpec
 from .arm_motion import GRIP_ABOVE_CENTRE, go, reach
 from .context import ExecutionContext, StepFailure
-from .gripper import attach, detach
+from .gripper import at_rest, attach, detach, supports_of
 
 
 def _tray(ctx: ExecutionContext, symbol: str) -> TraySpec:
@@ -36,8 +36,57 @@ def move_tray(ctx: ExecutionContext, tray_symbol: str, config: str) -> None:
         raise StepFailure(
             f"{tray.symbol} carries {', '.join(sorted(ctx.on_tray))}: take it off before stowing the tray"
         )
-    if not ctx.move_joints({tray.joint: tray.configurations[config]}, speed=0.8):
+    goal = tray.configurations[config]
+    blocked = tray_sweep_obstacle(ctx, tray, goal)
+    if blocked is not None:
+        _back_away(ctx, tray, goal, blocked)
+    if not ctx.move_joints({tray.joint: goal}, speed=0.8):
         raise StepFailure(f"{tray.symbol} was blocked on its way to {config}")
+
+
+def tray_sweep_obstacle(ctx: ExecutionContext, tray: TraySpec, goal: float) -> tuple[str, FloatArray] | None:
+    """What the tray would hit turning to ``goal`` (the first body, and the point of contact), checking
+    its configurations every 0.05 rad against the bodies its broad-phase box meets."""
+    robot, b, world = ctx.robot, ctx.bullet, ctx.world
+    j = robot.joint(tray.joint)
+    (start,) = robot.positions([tray.joint])
+    n = max(1, int(np.ceil(abs(goal - start) / 0.05)))
+    try:
+        for k in range(1, n + 1):
+            b.resetJointState(robot.body, j, start + (goal - start) * k / n)
+            lo, hi = world.aabb(robot.body, [j])
+            for body in world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=robot.body):
+                if body in {world.bodies.get(o) for o in ctx.on_tray}:
+                    continue
+                for c in b.getClosestPoints(robot.body, body, 0.0, linkIndexA=j):
+                    if c[8] < -0.005:
+                        return world.info[body].name, np.array(c[6])
+    finally:
+        b.resetJointState(robot.body, j, start)
+    return None
+
+
+def _back_away(ctx: ExecutionContext, tray: TraySpec, goal: float, blocked: tuple[str, FloatArray]) -> None:
+    """Move the base away from what the tray would hit (up to 0.3 m, staying in its region), or fail."""
+    from .navigation import ARRIVAL_TOLERANCE, drive
+
+    name, point = blocked
+    x, y, yaw = ctx.robot.base_pose()
+    away = np.array([x, y]) - point[:2]
+    away /= max(float(np.linalg.norm(away)), 1e-9)
+    region = ctx.world.map.regions.get(ctx.region or "")
+    centre = np.array(region.pose.position[:2]) if region is not None else np.array([x, y])
+    for step in (0.1, 0.2, 0.3):
+        here = np.array([x, y]) + away * step
+        if float(np.linalg.norm(here - centre)) >= ARRIVAL_TOLERANCE:
+            break
+        try:
+            drive(ctx, [here], yaw, target=ctx.region or "its place")
+        except StepFailure:
+            break
+        if tray_sweep_obstacle(ctx, tray, goal) is None:
+            return
+    raise StepFailure(f"the way of {tray.symbol} is blocked by {name} (the base could not back away from it)")
 
 
 def slot_position(ctx: ExecutionContext, tray: TraySpec, obj: str) -> FloatArray:
@@ -58,11 +107,16 @@ def put_on_tray(ctx: ExecutionContext, arm_symbol: str, obj: str, tray_symbol: s
         raise StepFailure(f"{tray.symbol} is not raised: move it to tray-up before putting {obj} on it")
     reach(ctx, arm, held.tool_for(slot_position(ctx, tray, obj)), what=f"the top of {tray.symbol}")
     detach(ctx, arm)
-    p, r = ctx.robot.link_pose(tray.link)
-    pos, _ = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(obj))
-    local = r.T @ (np.array(pos) - p)
-    if not (0.0 <= local[0] <= 0.28 and abs(local[1]) <= 0.15 and 0.0 < local[2] < 0.12):
-        raise StepFailure(f"{obj} did not stay on {tray.symbol} after {arm.symbol} let go")
+    # Physics decides: the object stands at rest, upright, carried by the tray's own link.
+    tray_link = ctx.bullet.getJointInfo(ctx.robot.body, ctx.robot.joint(tray.joint))[12].decode()
+    upright = rotation_from_quaternion(ctx.bullet.getBasePositionAndOrientation(ctx.body_of(obj))[1])[2, 2] > 0.9
+    under = supports_of(ctx, obj) if at_rest(ctx, obj) else []
+    if f"{ctx.platform.name}'s {tray_link}" not in under or not upright:
+        pos, _ = ctx.bullet.getBasePositionAndOrientation(ctx.body_of(obj))
+        raise StepFailure(
+            f"{obj} did not stay on {tray.symbol} after {arm.symbol} let go (at ({pos[0]:.2f}, {pos[1]:.2f}, "
+            f"{pos[2]:.2f}), {'upright' if upright else 'fallen over'}, resting on {' and '.join(under) or 'nothing'})"
+        )
     ctx.on_tray.add(obj)
 
 

@@ -23,6 +23,24 @@ STANDINS = """
 (defun location (description) (list :location description))
 (defvar *steps* nil)
 (defun achieve-operator (form) (push form *steps*))
+;; CRAM's failure handling (cram_language/src/tasks/failures.lisp), without its logging hooks and
+;; error envelopes: RETRY re-runs the body, DO-RETRY counts down a counter of WITH-RETRY-COUNTERS
+(define-condition plan-failure (serious-condition) ())
+(defmacro with-failure-handling (clauses &body body)
+  (let ((tag (gensym "WFH")))
+    `(block nil
+       (tagbody ,tag
+          (flet ((retry () (go ,tag)))
+            (declare (ignorable (function retry)))
+            (handler-bind ,(mapcar (lambda (c) `(,(first c) (lambda ,(second c) ,@(cddr c)))) clauses)
+              (return (progn ,@body))))))))
+(defmacro with-retry-counters (definitions &body body)
+  (let ((counters (mapcar (lambda (d) (cons (first d) (gensym (symbol-name (first d))))) definitions)))
+    `(let ,(mapcar (lambda (c) (list (cdr c) (second (assoc (car c) definitions)))) counters)
+       (macrolet ((do-retry (counter &body forms)
+                    (let ((name (cdr (assoc counter ',counters))))
+                      `(when (> ,name 0) (decf ,name) ,@forms))))
+         ,@body))))
 """
 
 

@@ -129,15 +129,19 @@ ROBOEARTH_SERVE = "http://www.roboearth.org/kb/roboearth.owl#ServeADrink"
 
 
 def test_a_real_recipe_with_unannotated_actions_prints_the_verdict_then_one_error_naming_them_all():
+    # without the generic KnowRob annotations (fixtures/annotations/htn-knowrob.owl), which annotate them
+    paper_only = [p for p in knowledge_paths() if p.name != "annotations"]
+    paper_only += sorted(p for p in (REPO / "fixtures" / "annotations").glob("*.owl") if p.name != "htn-knowrob.owl")
     proc = planner(
         "instantiate",
         *("--task", ROBOEARTH_SERVE, "--robot", AMIGO, "--environment", WORLD_MAP),
-        *("--kb", *map(str, knowledge_paths()), *map(str, CORPUS_RECIPES)),
+        *("--kb", *map(str, paper_only), *map(str, CORPUS_RECIPES)),
     )
     assert proc.returncode == 3
     assert proc.stdout.strip() == "amigo-robot1 can execute ServeADrink"
     assert proc.stderr.count("error:") == 1
-    assert "OpenGripperForHandover, ReachToHandoverPose" in proc.stderr and "no HTN method" in proc.stderr
+    # in the order the recipe states its steps (it has no ordering constraints)
+    assert "ReachToHandoverPose, OpenGripperForHandover" in proc.stderr and "no HTN method" in proc.stderr
 
 
 @pytest.mark.parametrize(

@@ -198,7 +198,8 @@ def test_every_search_of_a_request_shares_one_deadline(paper_sources, monkeypatc
     """On no plan, the search for the failing recipe task used to run once per prefix of the task
     list, each with the whole time limit.  Now the plan search, the explanation and the prefix
     searches of one request get the same deadline (the request's start plus its limit), and the
-    prefixes are bisected: here 3 tasks, 2 prefix searches."""
+    prefixes are bisected: here 3 tasks, 2 prefix searches. Planning with time adds one search without
+    time (the first plan, to say which door window, if any, it would miss), under the same deadline."""
     import planner.deliberation.pipeline as pipeline
 
     calls = []
@@ -211,7 +212,7 @@ def test_every_search_of_a_request_shares_one_deadline(paper_sources, monkeypatc
     sources = [s for s in paper_sources if not s.name.endswith("paper-world.owl")] + [_world_without_the_door_passage()]
     result = Deliberation().instantiate(TASK, AMIGO, WORLD_MAP, sources, params=PARAMS, time_limit=60)
     assert result.explanation["failing_task"] == "(carry-while-moving amigo-robot1 coke1 bed1-top)"
-    assert [(n, explain) for n, _, explain in calls] == [(3, True), (1, False), (2, False)]
+    assert [(n, explain) for n, _, explain in calls] == [(3, True), (3, False), (1, False), (2, False)]
     deadlines = {deadline for _, deadline, _ in calls}
     assert len(deadlines) == 1 and None not in deadlines
 

@@ -1,7 +1,7 @@
 """A robot's whole conversation with the site, through the stdlib robot client (roboearth_web/robot_client.py)
-against a live server, with a real Celery worker on Redis and PostgreSQL: get a token, check that the
-Care-O-bot can transport a drink, request the paper's plan, wait for it, fetch the CPL, request a
-simulation, wait, report its own execution; the recipe page then counts it."""
+against a real ASGI server (daphne in its own process), with a real Celery worker on Redis and PostgreSQL:
+get a token, check that the Care-O-bot can transport a drink, request the paper's plan, wait for it, fetch
+the CPL, request a simulation, wait, report its own execution; the recipe page then counts it."""
 
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ from tests.paper import COB, KB, TASK, WORLD
 pytestmark = [pytest.mark.worker, pytest.mark.django_db(transaction=True)]
 
 
-def test_the_care_o_bot_plans_simulates_and_reports_over_the_api(celery_worker, live_server, paper_documents, client):
-    robot = RobotClient(live_server.url)
+def test_the_care_o_bot_plans_simulates_and_reports_over_the_api(celery_worker, daphne_server, paper_documents, client):
+    robot = RobotClient(daphne_server.url)
     with pytest.raises(ApiError) as refused:
         robot.obtain_token("researcher", "wrong password")
     assert refused.value.status == 400

@@ -84,8 +84,8 @@ def test_a_plan_run_page_passes_the_csp(site, live_server):
     page = site
     _visit(page, f"{live_server.url}/plan/recipe/transport-drink/")
     page.locator("table.feasibility tr", has_text="cob3-4-robot1").locator("text=plan for this robot").click()
-    page.fill("#id_environment", KB + "paper-world.owl#paper-world-map")
-    page.fill("#id_params", f"toLocation={KB}paper-world.owl#bed1-top")
+    page.select_option("#id_environment", KB + "paper-world.owl#paper-world-map")  # the plan form's lists
+    page.select_option("#id_param_toLocation", f"{KB}paper-world.owl#bed1-top")
     page.click("#plan-form button.primary")
     page.wait_for_selector("#plans")
     assert "/plan/runs/" in page.url

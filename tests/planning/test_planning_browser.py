@@ -23,8 +23,8 @@ def test_plan_simulate_and_replay_in_the_browser(chromium, live_server, django_u
     assert "yes" in cob_row.inner_text()
     cob_row.locator("text=plan for this robot").click()
     assert page.input_value("#id_robot") == KB + "cob3-4.owl#cob3-4-robot1"
-    page.fill("#id_environment", KB + "paper-world.owl#paper-world-map")
-    page.fill("#id_params", f"toLocation={KB}paper-world.owl#bed1-top")
+    page.select_option("#id_environment", KB + "paper-world.owl#paper-world-map")  # the plan form's lists
+    page.select_option("#id_param_toLocation", f"{KB}paper-world.owl#bed1-top")
     page.click("#plan-form button.primary")
 
     page.wait_for_selector("#plans")

@@ -167,7 +167,9 @@ def test_a_run_can_be_time_limited(paper_world):
     assert report.failed_step.reason == "the run exceeded its wall-clock time limit"
 
 
-def test_an_obstacle_in_the_way_blocks_the_base(paper_world, tmp_path):
+def test_an_obstacle_in_the_way_is_driven_around(paper_world, tmp_path):
+    """A table between the start region and the cabinet: the base plans a path round it (it used to be
+    blocked by it; a passage nothing gets through: test_sim_navigation)."""
     import rdflib
     from rdflib import RDF, Literal, Namespace
     from rdflib.namespace import XSD
@@ -191,7 +193,7 @@ def test_an_obstacle_in_the_way_blocks_the_base(paper_world, tmp_path):
     report = run_plan(
         cluttered, "cob3-4", [("!move-to", "cob3-4-robot1", "start-region", "cabinet1-reachable-space")], record=False
     )
-    assert "blocked by table9" in report.failed_step.reason
+    assert report.steps[0].outcome == "done", report.steps[0].reason
 
 
 def test_plan_symbols_can_be_mapped_to_the_iris_they_stand_for(paper_world):

@@ -103,8 +103,7 @@ def test_a_plan_naming_a_part_the_real_robot_lacks_is_refused(real, paper_world)
 
 def test_the_real_amigo_executes_its_paper_plan_to_success(real, paper_world):
     """Meshes, its own 7-joint arm chains for IK, its revolute fingers, its torso, the planar base: the
-    whole two-arm plan, the drink ending on the bed. (The real Care-O-bot does not get there yet: its
-    forearm lies on the cabinet top in every IK solution for the drink.)"""
+    whole two-arm plan, the drink ending on the bed (the real Care-O-bot's: test_sim_real_cob)."""
     from simulator.plan_input import read_plan
     from tests.simulator.conftest import DATA
 

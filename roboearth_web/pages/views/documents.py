@@ -14,7 +14,7 @@ from django.views.decorators.http import require_http_methods
 
 from planner.owl.formats import FORMATS as RDF_FORMATS
 from planner.owl.formats import UnknownFormatError, format_from_accept, format_named, requested_format
-from roboearth_web.knowledge import derived, exceptions, selectors, services
+from roboearth_web.knowledge import derived, exceptions, map_facts, selectors, services
 
 from ..document_access import document_page, revision_or_404, user_may
 from ..forms import DocumentUploadForm, SearchForm, max_upload_bytes
@@ -92,6 +92,10 @@ def _document_detail(request, document, revision):
             "formats": RDF_FORMATS,
             "can_edit": user_may("edit", request.user, document),
             "tab": "document",
+            # a semantic map: the facts derived from its geometry (None for other documents)
+            "map_facts": map_facts.map_facts_page(document=document, user=request.user)
+            if document.kind == "environment"
+            else None,
         },
     )
 

@@ -1,6 +1,8 @@
 """python manage.py plan --task IRI --robot IRI --environment IRI [--param property=IRI ...]
-[--use ROLE=SLUG ...] [--json] [--cpl-out FILE] [--shop-out DIR]: the deliberation pipeline on the knowledge base's
-documents (their current revisions, which the stored plan run records)."""
+[--use ROLE=SLUG ...] [--json] [--cpl-out FILE] [--shop-out DIR] [--verify [--replans N]]: the deliberation pipeline
+on the knowledge base's documents (their current revisions, which the stored plan run records); ``--verify``
+then simulates the chosen plan, replanning or trying the next plan on a failure, until one is verified
+(each attempt a stored simulation run). Exit 1 when the robot cannot, there is no plan, or none is verified."""
 
 import json
 from pathlib import Path
@@ -8,7 +10,13 @@ from pathlib import Path
 from django.core.management.base import BaseCommand, CommandError
 
 from planner.deliberation.parameters import ParameterSyntaxError, parse_assignments
-from roboearth_web.planning.services import PlanRequestError, parse_use, plan_run_create
+from roboearth_web.planning.services import (
+    PlanRequestError,
+    parse_use,
+    plan_run_create,
+    plan_run_verify,
+    replan_limit,
+)
 
 
 class Command(BaseCommand):
@@ -36,6 +44,12 @@ class Command(BaseCommand):
         parser.add_argument("--json", action="store_true", help="print the result as JSON")
         parser.add_argument("--cpl-out", type=Path, help="write the CRAM plan to this file")
         parser.add_argument("--shop-out", type=Path, help="write domain.lisp and problem.lisp to this folder")
+        parser.add_argument(
+            "--verify",
+            action="store_true",
+            help="plan and verify: simulate the chosen plan; on a failure replan or try the next plan",
+        )
+        parser.add_argument("--replans", default=None, metavar="N", help="with --verify: replans per plan (default 3)")
 
     def handle(self, *args, **opts):
         try:
@@ -43,6 +57,7 @@ class Command(BaseCommand):
         except ParameterSyntaxError as exc:
             raise CommandError(f"--param: {exc}") from exc
         try:
+            replans = replan_limit(opts["replans"])
             run = plan_run_create(
                 task_iri=opts["task"],
                 robot_iri=opts["robot"],
@@ -58,11 +73,17 @@ class Command(BaseCommand):
             opts["shop_out"].mkdir(parents=True, exist_ok=True)
             (opts["shop_out"] / "domain.lisp").write_text(run.domain_text)
             (opts["shop_out"] / "problem.lisp").write_text(run.problem_text)
+        verification = plan_run_verify(run, max_replans=replans) if opts["verify"] and run.plans else None
         if opts["json"]:
-            self.stdout.write(json.dumps(run.result | {"plan_run": run.pk, "revisions": run.revisions}, indent=2))
+            extra = {"verification": verification} if verification is not None else {}
+            self.stdout.write(
+                json.dumps(run.result | {"plan_run": run.pk, "revisions": run.revisions} | extra, indent=2)
+            )
         else:
             self.stdout.write(self._text(run))
-        if not run.executable:
+            if verification is not None:
+                self.stdout.write(verification_text(verification))
+        if not run.executable or (verification is not None and not verification["verified"]):
             raise SystemExit(1)
 
     def _text(self, run) -> str:
@@ -78,3 +99,23 @@ class Command(BaseCommand):
         for step in plans[run.chosen]["steps"]:
             lines.append("  (" + " ".join(str(s) for s in step) + ")")
         return "\n".join(lines)
+
+
+def verification_text(verification: dict) -> str:
+    """The verdict of plan and verify for a person: "verified in simulation" with the plan, the simulated
+    duration and the simulation run, or why no plan could be verified; then each attempt."""
+    if verification.get("verified"):
+        head = (
+            f"verified in simulation: plan {verification['plan_index'] + 1}, "
+            f"{verification['sim_time']:.1f} s simulated (simulation run {verification.get('simulation_run')})"
+        )
+    else:
+        head = "not verified: " + str(verification.get("reason") or verification.get("error") or "")
+    lines = [head]
+    for a in verification.get("attempts", []):
+        why = f": {a['reason']}" if a.get("reason") else ""
+        lines.append(
+            f"  plan {a['plan_index'] + 1}: {a['outcome']} after {a['replans']} replan(s), "
+            f"{a['sim_time']:.1f} s simulated (simulation run {a.get('simulation_run')}){why}"
+        )
+    return "\n".join(lines)

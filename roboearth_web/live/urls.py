@@ -1,0 +1,8 @@
+from django.urls import path
+
+from . import views
+
+app_name = "live"
+urlpatterns = [
+    path("meshcat.js", views.meshcat_viewer_js, name="meshcat-js"),
+]

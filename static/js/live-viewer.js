@@ -1,0 +1,115 @@
+// The live 3D viewer: meshcat's own browser viewer (served by the site at /live/meshcat.js, the file the
+// recorded replays inline), fed over the job's websocket. The worker sends the scene once (meshcat
+// commands, msgpack, base64) and then frames: {time, poses: {node: [x, y, z, qx, qy, qz, qw]}, sent}
+// holding the nodes that moved; each pose becomes a set_transform of /meshcat/world/<node>.
+// window.liveViewer tells tests and curious people what arrived (frames, simulated time, latency).
+(function () {
+  "use strict";
+
+  var loading = null;
+
+  function loadMeshcat(src) {
+    if (window.MeshCat) return Promise.resolve();
+    if (!loading) {
+      loading = new Promise(function (resolve, reject) {
+        var script = document.createElement("script");
+        script.src = src;
+        script.onload = function () { resolve(); };
+        script.onerror = function () { reject(new Error("cannot load the meshcat viewer")); };
+        document.head.appendChild(script);
+      });
+    }
+    return loading;
+  }
+
+  function bytes(b64) {
+    var bin = window.atob(b64), out = new Uint8Array(bin.length);
+    for (var i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+    return out;
+  }
+
+  // A pose as the column-major 4x4 matrix three.js (and meshcat's set_transform) expects.
+  function matrix(p) {
+    var x = p[3], y = p[4], z = p[5], w = p[6];
+    var n = Math.sqrt(x * x + y * y + z * z + w * w) || 1;
+    x /= n; y /= n; z /= n; w /= n;
+    return new Float32Array([
+      1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w), 0,
+      2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w), 0,
+      2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y), 0,
+      p[0], p[1], p[2], 1
+    ]);
+  }
+
+  function LiveViewer(container, meshcatSrc) {
+    this.container = container;
+    this.meshcatSrc = meshcatSrc;
+    this.viewer = null;
+    this.ready = false;
+    this.pending = [];      // frames that came while the viewer was loading
+    this.frames = 0;        // frames applied
+    this.time = 0;          // simulated time of the last frame
+    this.firstTime = null;  // simulated time of the first frame received
+    this.latency = null;    // seconds between the worker sending the last frame and the page applying it
+    this.maxLatency = 0;
+    this.poses = {};        // the last pose of every node
+    this.onupdate = null;
+  }
+
+  LiveViewer.prototype.scene = function (commands) {
+    var self = this;
+    self.ready = false;
+    return loadMeshcat(self.meshcatSrc).then(function () {
+      if (!self.viewer) {
+        self.viewer = new window.MeshCat.Viewer(self.container);
+      }
+      for (var i = 0; i < commands.length; i++) self.viewer.handle_command_bytearray(bytes(commands[i]));
+      self.ready = true;
+      var pending = self.pending;
+      self.pending = [];
+      self.apply(pending);
+    });
+  };
+
+  LiveViewer.prototype.apply = function (frames) {
+    if (!this.ready) {
+      Array.prototype.push.apply(this.pending, frames);
+      return;
+    }
+    var now = Date.now() / 1000;
+    for (var i = 0; i < frames.length; i++) {
+      var frame = frames[i], poses = frame.poses || {};
+      for (var name in poses) {
+        if (!Object.prototype.hasOwnProperty.call(poses, name)) continue;
+        var pose = poses[name];
+        if (!Array.isArray(pose) || pose.length !== 7) continue;
+        this.viewer.handle_command({type: "set_transform", path: "/meshcat/world/" + name, matrix: matrix(pose)});
+        this.poses[name] = pose;
+      }
+      if (typeof frame.time === "number") {
+        this.time = frame.time;
+        if (this.firstTime === null && !frame.catch_up) this.firstTime = frame.time;
+      }
+      if (!frame.catch_up) {
+        this.frames += 1;
+        if (typeof frame.sent === "number") {
+          this.latency = Math.max(0, now - frame.sent);
+          this.maxLatency = Math.max(this.maxLatency, this.latency);
+        }
+      }
+    }
+    if (this.onupdate) this.onupdate(this);
+  };
+
+  // Where the viewer shows node `name` now (its three.js object's world position), for tests.
+  LiveViewer.prototype.position = function (name) {
+    if (!this.viewer) return null;
+    var node = this.viewer.scene_tree.find(("meshcat/world/" + name).split("/"));
+    if (!node || !node.object) return null;
+    node.object.updateMatrixWorld(true);
+    var e = node.object.matrix.elements;
+    return [e[12], e[13], e[14]];
+  };
+
+  window.LiveViewer = LiveViewer;
+})();
