@@ -25,6 +25,7 @@ urlpatterns = [
     path("jobs/", include("roboearth_web.jobs.urls")),
     path("live/", include("roboearth_web.live.urls")),
     path("plan/", include("roboearth_web.planning.urls")),
+    path("", include("roboearth_web.accounts.urls")),  # sign-up, profile, watching, recent changes
     path("", include("roboearth_web.pages.urls")),
 ]
 

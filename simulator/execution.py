@@ -27,7 +27,7 @@ from .platforms import Platform, platform_named
 from .process_modules import ARITY, CONTRACT, SIGNATURES, operators_for
 from .process_modules.context import ExecutionContext, StepFailure
 from .process_modules.gripper import resting_on
-from .recording import FrameStreamer, LiveFrame, Recorder, Recording, snapshot
+from .recording import FrameStreamer, LiveFrame, Recorder, Recording, snapshot, step_marks
 from .robot import Robot
 from .semantic_map import SemanticMap, read_semantic_map
 from .srdl_reader import platform_from_srdl
@@ -585,6 +585,8 @@ class ExecutionSession:
             self.recorder.recording if self.recorder else None,
             self.platform.model_description,
         )
+        if self.recorder is not None:  # the replay's captions and time line
+            self.recorder.recording.steps = step_marks(self.reports, len(self.reports) + self.unrun)
         report.observed = self.observe() if failed is not None else None
         report.error = self.error
         report.recovered = tuple(self.recovered)

@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, TypedDict
+from typing import TYPE_CHECKING, Protocol, TypedDict
 
 from .bullet import BulletClient
 
@@ -41,12 +41,25 @@ class Node:
     shapes: tuple[VisualShape, ...]
 
 
+@dataclass(frozen=True)
+class StepMark:
+    """One plan step on the recording's time line: when it ran (simulated seconds) and how it ended."""
+
+    number: int  # 1-based
+    total: int  # steps in the plan (run or not)
+    step: tuple[str, ...]  # ("!press-button", "amigo-arm-left", "button1")
+    started_at: float
+    ended_at: float
+    outcome: str  # "done" | "failed"
+
+
 @dataclass
 class Recording:
     nodes: list[Node]
     times: list[float] = field(default_factory=list)
     frames: list[dict[str, NodePose]] = field(default_factory=list)
     rate: float = 10.0
+    steps: list[StepMark] = field(default_factory=list)  # the plan's steps, for captions and a time line
 
     @property
     def duration(self) -> float:
@@ -104,6 +117,10 @@ def scene_nodes(world: World) -> tuple[list[Node], list[tuple[str, int, int]]]:
         elif -1 in shapes:
             nodes.append(Node(info.name, tuple(shapes[-1])))
             sources.append((info.name, body, -1))
+        elif len(shapes) == 1:  # a jointed body shown by its one moving link (a door's leaf)
+            ((link, vs),) = shapes.items()
+            nodes.append(Node(info.name, tuple(vs)))
+            sources.append((info.name, body, link))
     return nodes, sources
 
 
@@ -178,3 +195,24 @@ class FrameStreamer:
 
     def __call__(self, world: World) -> None:
         self.sampler(world)
+
+
+class _StepLike(Protocol):
+    @property
+    def step(self) -> tuple[str, ...]: ...
+    @property
+    def outcome(self) -> str: ...
+    @property
+    def sim_time(self) -> float: ...
+    @property
+    def started_at(self) -> float: ...
+
+
+def step_marks(reports: Sequence[_StepLike], total: int) -> list[StepMark]:
+    """The time line of a run's step reports (``execution.StepReport``); ``total``: the plan's steps,
+    including those not run after a failure."""
+    total = max(total, len(reports))
+    return [
+        StepMark(k, total, tuple(r.step), round(r.started_at, 3), round(r.started_at + r.sim_time, 3), r.outcome)
+        for k, r in enumerate(reports, 1)
+    ]

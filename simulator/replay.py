@@ -3,12 +3,19 @@
 No meshcat server is started: a ``Visualizer`` is given a window object that only records the msgpack
 commands it is sent, and the page is meshcat's own viewer (``main.min.js``, inlined, so it works
 offline) followed by a script that feeds it those commands synchronously, in order. The same commands
-can be streamed to a live viewer over a websocket."""
+can be streamed to a live viewer over a websocket.
+
+The page is made to be read: the camera starts on the robot and follows it (an overview of the whole
+map is one click away), each plan step's caption shows while it plays ("step 7 of 14: press-button
+button1 with the right arm"), a time line under the scene marks the steps (failed ones in red), a floor
+slab lies under everything, and meshcat's axes marker and grid are hidden."""
 
 from __future__ import annotations
 
 import base64
 import html
+import json
+import re
 import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -24,9 +31,56 @@ with warnings.catch_warnings():  # meshcat's server module imports a deprecated 
     from meshcat.animation import Animation, AnimationClip
 
 from .geometry import FloatArray, rotation_from_quaternion
-from .recording import Recording, VisualShape
+from .recording import Recording, StepMark, VisualShape
 
 VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+FOLLOW_OFFSET = (-1.3, -2.2, 1.4)  # m: the camera behind-left of and above the robot, the robot large in frame
+FOLLOW_HEIGHT = 0.7  # m: the camera looks at the robot's middle, not its feet
+OVERVIEW_OFFSET = (0.0, -7.5, 8.0)  # m: from the south and above, the whole experiment in view
+GROUND_MARGIN = 3.0  # m of ground slab beyond everything the scene shows
+GROUND_COLOUR = (0.45, 0.45, 0.43, 1.0)
+_ARM = re.compile(r"(?:^|[-_])(?:arm[-_]?(left|right)|(left|right)[-_]?arm)(?:$|[-_])", re.IGNORECASE)
+
+
+def caption(mark: StepMark) -> str:
+    """What a person reads while a step plays: ``step 7 of 14: press-button button1 with the left arm``
+    (the operator without its ``!``, its arguments, an arm named as the left or right arm, the robot
+    itself left out)."""
+    op, *args = mark.step or ("?",)
+    words, arm = [], None
+    for arg in args:
+        m = _ARM.search(arg)
+        if m:
+            arm = (m.group(1) or m.group(2)).lower()
+        elif "robot" not in arg.lower():
+            words.append(arg)
+    text = f"step {mark.number} of {mark.total}: {op.lstrip('!')}"
+    if words:
+        text += " " + (" to ".join(words) if op == "!move-to" and len(words) == 2 else " ".join(words))
+    if arm:
+        text += f" with the {arm} arm"
+    if mark.outcome == "failed":
+        text += " (failed)"
+    return text
+
+
+def robot_node(recording: Recording) -> str | None:
+    """The node the follow camera keeps in view: the robot's base link (``<robot>/base``)."""
+    names = [n.name for n in recording.nodes] or (list(recording.frames[0]) if recording.frames else [])
+    bases = [n for n in names if n.endswith("/base")]
+    return bases[0] if bases else None
+
+
+def _targets(recording: Recording) -> tuple[tuple[float, float, float], tuple[float, float, float] | None]:
+    """The overview's target (the middle of the scene) and the follow camera's (the robot at the start)."""
+    firsts = list(recording.frames[0].values()) if recording.frames else [(0.0, 0.0, 0.0)]
+    xs, ys = [p[0] for p in firsts], [p[1] for p in firsts]
+    overview = ((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, 0.0)
+    base = robot_node(recording)
+    if base is None or not recording.frames or base not in recording.frames[0]:
+        return overview, None
+    x, y, _ = recording.frames[0][base][:3]
+    return overview, (float(x), float(y), FOLLOW_HEIGHT)
 
 
 class CommandCapture:
@@ -78,11 +132,16 @@ def scene_commands(
     recording: Recording,
     *,
     animate: bool = True,
+    view: str = "follow",
     camera_target: tuple[float, float, float] | None = None,
-    camera_offset: tuple[float, float, float] = (0.0, -7.5, 8.0),
+    camera_offset: tuple[float, float, float] | None = None,
 ) -> list[bytes]:
-    """meshcat commands that build the scene (objects, first poses, camera) and, if ``animate``, play the
-    recording. Without the animation it is the start of a live view that ``frame_commands`` then moves."""
+    """meshcat commands that build the scene (objects, first poses, ground, camera) and, if ``animate``,
+    play the recording. Without the animation it is the start of a live view that ``frame_commands``
+    then moves. ``view``: "follow" frames the robot where it starts (the default; "overview" when the
+    scene has no robot), "overview" the whole scene; ``camera_target``/``camera_offset`` override."""
+    if view not in ("follow", "overview"):
+        raise ValueError(f"view must be 'follow' or 'overview', not {view!r}")
     capture = CommandCapture()
     vis = meshcat.Visualizer(window=capture)
     root = vis["world"]
@@ -98,21 +157,40 @@ def scene_commands(
         first = recording.frames[0]
         for name, pose in first.items():
             root[name].set_transform(_matrix(pose[:3], pose[3:]))
+        _ground(recording, root)
         if animate:
             vis.set_animation(animation(recording, root.path), play=True, repetitions=1)
-    # The viewer's orbit controls look at the origin: shift the scene so that its middle is there, and
-    # look from the south and above, the whole experiment in view. The grid would sit mid-scene: hidden.
-    if camera_target is None:
-        firsts = list(recording.frames[0].values()) if recording.frames else [(0.0, 0.0, 0.0)]
-        xs, ys = [p[0] for p in firsts], [p[1] for p in firsts]
-        camera_target = ((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2, 0.0)
+    # The viewer's orbit controls look at the origin: shift the scene so that what is looked at (the
+    # robot, or the scene's middle) is there. meshcat's grid would sit mid-scene and its axes marker at
+    # the origin, on the robot: both hidden.
+    overview, follow = _targets(recording)
+    if view == "follow" and follow is not None:
+        target, offset = follow, FOLLOW_OFFSET
+    else:
+        target, offset = overview, OVERVIEW_OFFSET
+    target = camera_target or target
+    offset = camera_offset or offset
     shift = np.eye(4)
-    shift[:3, 3] = [-c for c in camera_target]
+    shift[:3, 3] = [-c for c in target]
     root.set_transform(shift)
     vis["/Grid"].set_property("visible", False)
-    ox, oy, oz = camera_offset
+    vis["/Axes"].set_property("visible", False)
+    ox, oy, oz = offset
     vis["/Cameras/default/rotated/<object>"].set_property("position", [ox, oz, -oy])
     return capture.commands
+
+
+def _ground(recording: Recording, root: Any) -> None:
+    """A slab under everything the first frame places (and a margin), just below the world's floor: no
+    gap under a wall at the map's edge, nothing seen from below."""
+    points = np.array([p[:3] for p in recording.frames[0].values()], dtype=float)
+    lo, hi = points.min(axis=0) - GROUND_MARGIN, points.max(axis=0) + GROUND_MARGIN
+    size = [float(hi[0] - lo[0]), float(hi[1] - lo[1]), 0.01]
+    m = np.eye(4)
+    m[:3, 3] = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, -0.015]
+    slab = root["replay-ground"]
+    slab.set_object(mg.Box(size), _material(GROUND_COLOUR))
+    slab.set_transform(m)
 
 
 def frame_commands(poses: Mapping[str, Sequence[float]]) -> list[bytes]:
@@ -157,18 +235,60 @@ def _key(clip: AnimationClip, frame: int, pose: Sequence[float]) -> None:
     clip.set_property(frame, "quaternion", "quaternion", [float(v) for v in pose[3:]])
 
 
-def write_replay_html(recording: Recording, *, title: str = "Simulation replay") -> str:
-    """A self-contained page: meshcat's viewer plus the scene and its animation (plays on load)."""
-    commands = scene_commands(recording)
+def _script_json(value: Any) -> str:
+    """JSON safe inside a <script> element."""
+    return json.dumps(value).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def write_replay_html(recording: Recording, *, title: str = "Simulation replay", view: str = "follow") -> str:
+    """A self-contained page: meshcat's viewer plus the scene and its animation (plays on load), the
+    step captions, a time line of the steps and a follow / overview switch."""
+    commands = scene_commands(recording, view=view)
     encoded = ",\n".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in commands)
     viewer_js = VIEWER_JS.read_text(encoding="utf-8").replace("</script>", "<\\/script>")
+    overview, follow = _targets(recording)
+    robot = robot_node(recording)
+    duration = max(recording.duration, max((m.ended_at for m in recording.steps), default=0.0))
+    config = {
+        "duration": duration,
+        "steps": [
+            {"start": m.started_at, "end": m.ended_at, "caption": caption(m), "failed": m.outcome == "failed"}
+            for m in recording.steps
+        ],
+        "robot": robot.split("/") if follow is not None and robot is not None else None,
+        "view": view if follow is not None else "overview",
+        "follow": {"target": follow, "offset": FOLLOW_OFFSET},
+        "overview": {"target": overview, "offset": OVERVIEW_OFFSET},
+    }
     return f"""<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8"><title>{html.escape(title)}</title>
-<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+<style>
+body {{ margin: 0; font-family: sans-serif; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#replay-caption {{ position: absolute; left: 50%; top: 12px; transform: translateX(-50%); max-width: 80vw;
+  padding: 6px 14px; border-radius: 6px; background: rgba(0, 0, 0, 0.72); color: #fff; font-size: 18px;
+  pointer-events: none; }}
+#replay-caption:empty {{ display: none; }}
+#replay-timeline {{ position: absolute; left: 12px; right: 12px; bottom: 12px; height: 18px;
+  background: rgba(0, 0, 0, 0.45); border-radius: 4px; }}
+#replay-timeline .step {{ position: absolute; top: 2px; bottom: 2px; background: #4f8fd6;
+  border-left: 2px solid #fff; box-sizing: border-box; }}
+#replay-timeline .step.failed {{ background: #d64f4f; }}
+#replay-cursor {{ position: absolute; top: -3px; bottom: -3px; width: 3px; background: #ffd84a; }}
+#replay-views {{ position: absolute; left: 12px; bottom: 40px; }}
+#replay-views button {{ font-size: 14px; padding: 3px 8px; }}
+#replay-views button[aria-pressed="true"] {{ font-weight: bold; }}
+</style>
 </head>
 <body>
 <div id="meshcat-pane"></div>
+<div id="replay-views" role="group" aria-label="Camera">
+<button type="button" data-view="follow">Follow the robot</button>
+<button type="button" data-view="overview">Overview</button>
+</div>
+<div id="replay-caption" role="status" aria-live="polite"></div>
+<div id="replay-timeline" role="img" aria-label="Time line of the plan steps"><div id="replay-cursor"></div></div>
 <script>{viewer_js}</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
@@ -183,6 +303,79 @@ window.meshcatViewer = viewer;
 {encoded}
   ];
   for (var i = 0; i < commands.length; i++) viewer.handle_command_bytearray(bytes(commands[i]));
+  var config = {_script_json(config)};
+  var caption = document.getElementById("replay-caption");
+  var timeline = document.getElementById("replay-timeline");
+  var cursor = document.getElementById("replay-cursor");
+  var span = config.duration > 0 ? config.duration : 1;
+  config.steps.forEach(function (s) {{
+    var mark = document.createElement("div");
+    mark.className = "step" + (s.failed ? " failed" : "");
+    mark.style.left = (100 * s.start / span) + "%";
+    mark.style.width = Math.max(0.2, 100 * (s.end - s.start) / span) + "%";
+    mark.title = s.caption;
+    timeline.appendChild(mark);
+  }});
+  if (!config.steps.length) timeline.style.display = "none";
+  var root = viewer.scene_tree.find(["meshcat", "world"]).object;
+  var base = config.robot ? viewer.scene_tree.find(["meshcat", "world"].concat(config.robot)).object : null;
+  var view = config.view, shown = -1, clock = 0;
+  function place(name) {{
+    var o = config[name].offset, t = config[name].target;
+    viewer.camera.position.set(o[0], o[2], -o[1]);
+    viewer.controls.target.set(0, 0, 0);
+    viewer.controls.update();
+    root.position.set(-t[0], -t[1], -t[2]);
+    viewer.set_dirty();
+  }}
+  function setView(name) {{
+    if (name === "follow" && !base) name = "overview";
+    view = name;
+    document.querySelectorAll("#replay-views button").forEach(function (b) {{
+      b.setAttribute("aria-pressed", String(b.dataset.view === view));
+    }});
+    place(view);
+  }}
+  document.querySelectorAll("#replay-views button").forEach(function (b) {{
+    b.addEventListener("click", function () {{ setView(b.dataset.view); }});
+  }});
+  function now() {{
+    var a = viewer.animator;
+    if (a && a.playing) clock = a.time;  // after the end meshcat rewinds: the clock stays at the end
+    return clock;
+  }}
+  function stepAt(t) {{
+    var k = -1;
+    for (var i = 0; i < config.steps.length; i++) if (config.steps[i].start <= t + 1e-6) k = i;
+    return config.steps.length ? Math.max(k, 0) : -1;
+  }}
+  function tick() {{
+    var t = now(), k = stepAt(t);
+    if (k !== shown) {{
+      shown = k;
+      caption.textContent = k >= 0 ? config.steps[k].caption : "";
+    }}
+    cursor.style.left = (100 * Math.min(t, span) / span) + "%";
+    if (view === "follow" && base) {{
+      var p = base.position, z = config.follow.target[2];
+      root.position.set(root.position.x + (-p.x - root.position.x) * 0.15,
+                        root.position.y + (-p.y - root.position.y) * 0.15, -z);
+      viewer.set_dirty();
+    }}
+    requestAnimationFrame(tick);
+  }}
+  window.replayConfig = config;
+  window.replaySetView = setView;
+  window.replayCaption = function () {{ return caption.textContent; }};
+  window.replayShowTime = function (t) {{  // pause and show the scene, caption and camera at time t
+    var a = viewer.animator;
+    if (a.playing) a.pause();
+    a.seek(t);
+    clock = t;
+    if (view === "follow" && base) root.position.set(-base.position.x, -base.position.y, -config.follow.target[2]);
+  }};
+  setView(view);
+  tick();
   window.replayDuration = {recording.duration!r};
   window.replayReady = true;
 }})();

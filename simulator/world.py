@@ -1,6 +1,7 @@
-"""The PyBullet world built from a semantic map: floor, walls, furniture as boxes, doors that open when
-their button is touched and close again after the time the map gives, manipulable objects as dynamic
-bodies. The world owns simulated time: everything that moves advances through ``World.step``."""
+"""The PyBullet world built from a semantic map: floor, walls, furniture as boxes, doors as jointed
+bodies (a leaf on a prismatic joint, driven by its motor with a force limit) that open when their button
+is pressed and close again after the map's ``staysOpenFor``, manipulable objects as dynamic bodies.
+The world owns simulated time: everything that moves advances through ``World.step``."""
 
 from __future__ import annotations
 
@@ -19,6 +20,9 @@ from .semantic_map import FLOOR_TYPES, IGNORED_TYPES, Door, MapObject, SemanticM
 
 TIME_STEP = 1.0 / 120.0  # s: coarse but stable for boxes, a can and position-controlled arms
 DOOR_SPEED = 0.5  # m/s, a sliding door's leaf
+DOOR_MASS = 10.0  # kg, the leaf
+DOOR_FORCE = 200.0  # N: the most the door's motor pushes its leaf with (a person can hold it back)
+DOOR_END_TOLERANCE = 1e-3  # m: the leaf counts as at an end stop this close to it
 Colour = tuple[float, float, float, float]
 COLOURS: dict[str, Colour] = {
     "wall": (0.85, 0.85, 0.8, 1.0),
@@ -48,8 +52,10 @@ def solid_size(obj: MapObject) -> Size:
 
 @dataclass
 class DoorMechanism:
-    """A sliding door: opens on a touch of its button, starts closing ``stays_open_for`` seconds after the
-    last touch, and waits while something stands in its way (as real automatic doors do)."""
+    """A sliding door: a fixed frame (the body's base, at the closed pose) and the leaf on a prismatic
+    joint (link 0). Its motor drives the leaf at ``DOOR_SPEED`` with at most ``DOOR_FORCE``: open on a
+    press of its button, closing ``stays_open_for`` seconds (the map's ``core:staysOpenFor``) after the
+    last press, and holding still while something stands in its way (as real automatic doors do)."""
 
     name: str
     body: int
@@ -59,10 +65,15 @@ class DoorMechanism:
     opened: FloatArray
     orientation: Quaternion
     stays_open_for: float
-    opening: float = 0.0  # 0 closed .. 1 open
+    opening: float = 0.0  # 0 closed .. 1 open, read from the joint
     pressed_at: float | None = None
     touching: bool = False
     events: list[tuple[float, str]] = field(default_factory=list)  # (simulated time, what happened)
+    joint: int = 0  # the leaf's prismatic joint
+
+    @property
+    def travel(self) -> float:
+        return float(np.linalg.norm(self.opened - self.closed))
 
     @property
     def state(self) -> str:
@@ -76,24 +87,39 @@ class DoorMechanism:
         self.pressed_at = t
         self.events.append((t, "pressed"))
 
-    def update(self, bullet: BulletClient, t: float, dt: float, obstacles: list[int]) -> None:
-        travel = float(np.linalg.norm(self.opened - self.closed))
-        rate = DOOR_SPEED * dt / max(travel, 1e-6)
+    def drive(self, bullet: BulletClient, t: float, dt: float, obstacles: list[int]) -> None:
+        """Command the motor for the coming step: towards open while the window lasts, else towards
+        closed unless something is in the way; never past an end stop."""
+        travel = self.travel
+        position = self.opening * travel
         wants_open = self.pressed_at is not None and t < self.pressed_at + self.stays_open_for
+        target = travel if wants_open else 0.0
+        if not wants_open and self.opening > 0 and any(bullet.getClosestPoints(self.body, b, 0.02) for b in obstacles):
+            target = position  # blocked: hold
+        velocity = float(np.clip((target - position) / dt, -DOOR_SPEED, DOOR_SPEED))
+        bullet.setJointMotorControl2(
+            self.body, self.joint, bullet.VELOCITY_CONTROL, targetVelocity=velocity, force=DOOR_FORCE
+        )
+
+    def sense(self, bullet: BulletClient, t: float) -> None:
+        """Read the leaf's joint after a step: its opening, and the events of reaching an end stop."""
+        travel = self.travel
+        position = float(bullet.getJointState(self.body, self.joint)[0])
         before = self.opening
-        if wants_open:
-            self.opening = min(1.0, self.opening + rate)
-        elif self.opening > 0:
-            blocked = any(bullet.getClosestPoints(self.body, b, 0.02) for b in obstacles)
-            if not blocked:
-                self.opening = max(0.0, self.opening - rate)
-        if self.opening != before:
-            pos = self.closed + (self.opened - self.closed) * self.opening
-            bullet.resetBasePositionAndOrientation(self.body, pos.tolist(), self.orientation)
-            if self.opening >= 1.0 > before:
-                self.events.append((t, "open"))
-            if self.opening <= 0.0 < before:
-                self.events.append((t, "closed"))
+        if position >= travel - DOOR_END_TOLERANCE:
+            self.opening = 1.0
+        elif position <= DOOR_END_TOLERANCE:
+            self.opening = 0.0
+        else:
+            self.opening = position / max(travel, 1e-6)
+        if self.opening >= 1.0 > before:
+            self.events.append((t, "open"))
+        if self.opening <= 0.0 < before:
+            self.events.append((t, "closed"))
+
+    def leaf_position(self, bullet: BulletClient) -> FloatArray:
+        """Where the leaf's centre is now (the body's base stays at the closed pose)."""
+        return np.array(bullet.getLinkState(self.body, self.joint)[4], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -220,6 +246,7 @@ class World:
                     "which has no pose or size in the map"
                 )
             door.button_body = self.bodies[door.button]
+        self._free_door_slides()
 
     def _colour(self, obj: MapObject) -> Colour:
         for t in obj.types:
@@ -301,16 +328,15 @@ class World:
         self._add(obj.name, body, "dynamic", obj.types)
 
     def _door(self, obj: MapObject, door: Door) -> None:
+        b = self.bullet
         pose, size = obj.placed()
         col, vis = self._box_shapes(obj, self._colour(obj))
-        body = self.bullet.createMultiBody(0, col, vis, pose.position, pose.orientation)
-        self._add(obj.name, body, "door", obj.types)
         rot = pose.matrix()[:3, :3]
         axis_index = int(np.argmax(size[:2]))
         axis = rot[:, axis_index]
         closed = np.array(pose.position)
         # Slide into the wall that continues the door's long axis (a pocket door); else towards -axis.
-        direction = -axis
+        sign = -1.0
         best = math.inf
         for other in self.map.objects.values():
             if other.pose is None or other.name == obj.name or not any("wall" in t.lower() for t in other.types):
@@ -319,14 +345,52 @@ class World:
             along = float(rel @ axis)
             off = float(np.linalg.norm(rel[:2] - along * axis[:2]))
             if off < 0.3 and abs(along) < best:
-                best, direction = abs(along), (axis if along > 0 else -axis)
-        opened = closed + direction * size[axis_index]
-        self.doors[obj.name] = DoorMechanism(
+                best, sign = abs(along), (1.0 if along > 0 else -1.0)
+        opened = closed + sign * axis * size[axis_index]
+        local_axis = [0.0, 0.0, 0.0]
+        local_axis[axis_index] = sign
+        # The frame (base, no shape, fixed) and the leaf (link 0) on a prismatic joint along the slide.
+        body = b.createMultiBody(
+            0,
+            -1,
+            -1,
+            pose.position,
+            pose.orientation,
+            linkMasses=[DOOR_MASS],
+            linkCollisionShapeIndices=[col],
+            linkVisualShapeIndices=[vis],
+            linkPositions=[[0.0, 0.0, 0.0]],
+            linkOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkInertialFramePositions=[[0.0, 0.0, 0.0]],
+            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkParentIndices=[0],
+            linkJointTypes=[b.JOINT_PRISMATIC],
+            linkJointAxis=[local_axis],
+        )
+        b.changeDynamics(body, 0, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
+        self._add(obj.name, body, "door", obj.types)
+        mechanism = DoorMechanism(
             obj.name, body, door.button, None, closed, opened, pose.orientation, door.stays_open_for
         )
+        self.doors[obj.name] = mechanism
         if door.initially_open:
-            self.doors[obj.name].opening = 1.0
-            self.bullet.resetBasePositionAndOrientation(body, opened.tolist(), pose.orientation)
+            b.resetJointState(body, 0, mechanism.travel)
+            mechanism.opening = 1.0
+        b.setJointMotorControl2(body, 0, b.VELOCITY_CONTROL, targetVelocity=0.0, force=DOOR_FORCE)
+
+    def _free_door_slides(self) -> None:
+        """The leaf slides into its wall pocket and along the floor: no contacts with the walls and
+        furniture its travel sweeps (nor the floor), which would jam it; the robot and objects still
+        collide with it."""
+        b = self.bullet
+        floor = self.bodies["floor"]
+        for door in self.doors.values():
+            lo, hi = self.aabb(door.body)
+            shift = door.opened - door.closed
+            lo, hi = np.minimum(lo, lo + shift) - 0.05, np.maximum(hi, hi + shift) + 0.05
+            for other in [floor, *self.in_box(lo, hi, ("static", "button", "door", "part"), exclude=door.body)]:
+                for link in range(-1, b.getNumJoints(door.body)):
+                    b.setCollisionFilterPair(door.body, other, link, -1, 0)
 
     # --- running -------------------------------------------------------------------------------------
 
@@ -352,10 +416,12 @@ class World:
         movers = self.kinds("robot", "dynamic")
         for _ in range(n):
             for door in self.doors.values():
-                door.update(b, self.time, self.dt, movers)
+                door.drive(b, self.time, self.dt, movers)
             b.stepSimulation()
             self.time += self.dt
             self.steps += 1
+            for door in self.doors.values():
+                door.sense(b, self.time)
             if self.robot is not None:
                 for door in self.doors.values():
                     if door.button_body is None:
@@ -382,6 +448,11 @@ class World:
         return box
 
     def object_pose(self, name: str) -> Pose:
+        """Where the body ``name`` is now; for a door, its leaf (the jointed body's base stays put)."""
+        if name in self.doors:
+            state = self.bullet.getLinkState(self.doors[name].body, self.doors[name].joint)
+            (x, y, z), (qx, qy, qz, qw) = state[4], state[5]
+            return Pose((x, y, z), (qx, qy, qz, qw))
         (x, y, z), (qx, qy, qz, qw) = self.bullet.getBasePositionAndOrientation(self.bodies[name])
         return Pose((x, y, z), (qx, qy, qz, qw))
 

@@ -44,6 +44,8 @@ class Document(models.Model):
     # package:// or file:// paths resolve by it.
     file_name = models.CharField(max_length=255, blank=True, default="", db_index=True)
     is_public = models.BooleanField(default=True)
+    # Archived: hidden from lists and planning choices, kept with every revision, still readable by URL.
+    archived_at = models.DateTimeField(null=True, blank=True, db_index=True)
     current_revision = models.ForeignKey("Revision", null=True, blank=True, on_delete=models.SET_NULL, related_name="+")
     created_at = models.DateTimeField(auto_now_add=True)
     updated_at = models.DateTimeField(auto_now=True)

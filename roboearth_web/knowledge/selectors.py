@@ -17,8 +17,11 @@ from .services import revision_graph, source_parse
 _REVISION_TEXT = ("source", "added_triples", "removed_triples")
 
 
-def document_list(*, user, kind: str | None = None, q: str | None = None) -> QuerySet[Document]:
-    """Documents ``user`` may see, optionally of one kind and matching ``q``.
+def document_list(
+    *, user, kind: str | None = None, q: str | None = None, include_archived: bool = False
+) -> QuerySet[Document]:
+    """Documents ``user`` may see, optionally of one kind and matching ``q``; archived ones only with
+    ``include_archived``.
 
     ``q`` matches (case-insensitively, as a substring) the title, slug, description, ontology IRI,
     and the IRIs and rdfs:labels of the classes, individuals and properties the current revision
@@ -37,6 +40,8 @@ def document_list(*, user, kind: str | None = None, q: str | None = None) -> Que
         if user is not None and user.is_authenticated:
             visible |= Q(owner=user) | Q(Exists(DocumentRole.objects.filter(document=OuterRef("pk"), user=user)))
         documents = documents.filter(visible)
+    if not include_archived:
+        documents = documents.filter(archived_at__isnull=True)
     if kind:
         documents = documents.filter(kind=kind)
     if q and q.strip():

@@ -15,6 +15,7 @@ from django.conf import settings
 from django.core.exceptions import PermissionDenied
 from django.db import IntegrityError, transaction
 from django.db.models import Q
+from django.utils import timezone
 from django.utils.text import slugify
 
 from planner.owl.cache import parse_cached
@@ -513,6 +514,37 @@ def role_revoke(*, document: Document, user, revoked_by) -> None:
         raise InvalidInputError(f"{user} owns {document.slug!r}; the owner's role cannot be revoked", field="user")
     DocumentRole.objects.filter(document=document, user=user).delete()
     document._role_cache = {}
+
+
+# --------------------------------------------------------------------------------------------
+# ownership and archiving (owners only; no revision is ever deleted)
+
+
+@transaction.atomic
+def document_transfer(*, document: Document, new_owner, by) -> Document:
+    """Make ``new_owner`` the document's owner; the previous owner keeps an editor role."""
+    check_can_admin(by, document)
+    if new_owner is None or not new_owner.is_active:
+        raise InvalidInputError("choose an active user to own the document", field="new_owner")
+    if new_owner.pk == document.owner_id:
+        raise InvalidInputError(f"{new_owner} already owns {document.slug!r}", field="new_owner")
+    previous = document.owner
+    DocumentRole.objects.filter(document=document, user=new_owner).delete()
+    Document.objects.filter(pk=document.pk).update(owner=new_owner, updated_at=timezone.now())  # new page-cache stamp
+    document.owner = new_owner
+    DocumentRole.objects.update_or_create(
+        document=document, user=previous, defaults={"role": "editor", "granted_by": by}
+    )
+    document._role_cache = {}
+    return document
+
+
+def document_set_archived(*, document: Document, archived: bool, by) -> Document:
+    """Archive (hide from lists and planning choices, keep every revision) or bring back a document."""
+    check_can_admin(by, document)
+    document.archived_at = timezone.now() if archived else None
+    Document.objects.filter(pk=document.pk).update(archived_at=document.archived_at, updated_at=timezone.now())
+    return document
 
 
 # --------------------------------------------------------------------------------------------

@@ -2,7 +2,7 @@
 
 from django.urls import path
 
-from .views import discussions, document_settings, documents, map_facts, revisions, roles, start
+from .views import discussions, document_settings, documents, entities, map_facts, revisions, roles, start
 
 app_name = "pages"
 
@@ -24,6 +24,9 @@ urlpatterns = [
     path("documents/<slug:slug>/settings/", document_settings.document_settings, name="document-settings"),
     path("documents/<slug:slug>/roles/", roles.document_roles, name="document-roles"),
     path("documents/<slug:slug>/roles/revoke/", roles.document_role_revoke, name="document-role-revoke"),
+    path("documents/<slug:slug>/entity/", entities.entity_detail, name="entity-detail"),
+    path("documents/<slug:slug>/entity/edit/", entities.entity_edit, name="entity-edit"),
+    path("documents/<slug:slug>/classes/", entities.class_tree, name="class-tree"),
     path("documents/<slug:slug>/discussions/", discussions.thread_list, name="thread-list"),
     path("documents/<slug:slug>/discussions/<int:thread_id>/", discussions.thread_detail, name="thread-detail"),
     path("documents/<slug:slug>/discussions/<int:thread_id>/status/", discussions.thread_status, name="thread-status"),

@@ -124,7 +124,9 @@ def recipe_feasibility(*, document: Document, user=None) -> dict[str, list[Robot
     private axiom never decides a verdict someone else sees."""
     robots = [
         d
-        for d in Document.objects.filter(kind="robot", current_revision__isnull=False).order_by("slug")
+        for d in Document.objects.filter(
+            kind="robot", current_revision__isnull=False, archived_at__isnull=True
+        ).order_by("slug")
         if user is None or can_view(user, d)
     ]
     closure = import_closure([document, *robots], with_source=False)  # sources are read only to derive
@@ -169,7 +171,9 @@ def plan_form_choices(*, user) -> dict[str, list[str]]:
     plan form's suggestions."""
     docs = [
         d
-        for d in Document.objects.filter(kind__in=("robot", "environment"), current_revision__isnull=False)
+        for d in Document.objects.filter(
+            kind__in=("robot", "environment"), current_revision__isnull=False, archived_at__isnull=True
+        )
         if can_view(user, d)
     ]
     revisions = [r for r in import_closure(docs, with_source=False) if can_view(user, r.document)]
@@ -257,7 +261,7 @@ def plan_form_options(*, user, task_iri: str) -> dict | None:
     docs = [
         d
         for d in Document.objects.filter(
-            kind__in=("robot", "environment", "annotation"), current_revision__isnull=False
+            kind__in=("robot", "environment", "annotation"), current_revision__isnull=False, archived_at__isnull=True
         ).order_by("slug")
         if can_view(user, d)
     ]

@@ -44,6 +44,7 @@ INSTALLED_APPS = [
     "roboearth_web.sparql",
     "channels",
     "roboearth_web.live",
+    "roboearth_web.accounts",
 ]
 
 MIDDLEWARE = [
@@ -93,6 +94,7 @@ TEMPLATES = [
                 "django.template.context_processors.request",
                 "django.contrib.auth.context_processors.auth",
                 "django.contrib.messages.context_processors.messages",
+                "roboearth_web.accounts.context.accounts",
             ],
         },
     },
@@ -134,6 +136,8 @@ LOGIN_REDIRECT_URL = "/"
 LOGOUT_REDIRECT_URL = "/"
 
 # Knowledge base limits.
+# Who may make an account: "open" (anyone), "approval" (inactive until staff approve it), "closed".
+KB_SIGNUP = os.environ.get("KB_SIGNUP", "open")
 KB_MAX_UPLOAD_BYTES = int(os.environ.get("KB_MAX_UPLOAD_BYTES", str(5 * 1024 * 1024)))
 KB_MAX_TRIPLES = int(os.environ.get("KB_MAX_TRIPLES", "500000"))
 

@@ -121,6 +121,27 @@ def test_a_second_request_on_unchanged_knowledge_skips_parsing_and_compiling(pap
     assert not d.instantiate(TASK, COB, WORLD_MAP, edited, params=PARAMS).cached
 
 
+def test_a_refused_request_is_refused_again_from_the_cache_with_the_same_message(paper_sources, monkeypatch):
+    import planner.deliberation.pipeline as pipeline
+    from planner.deliberation.errors import ParameterError
+
+    calls = []
+    real = pipeline.with_map_facts
+    monkeypatch.setattr(pipeline, "with_map_facts", lambda *a, **k: calls.append(1) or real(*a, **k))
+    d = Deliberation()
+    wrong = {"knowrob:toLocation": "http://roboearth-deliberation.org/kb/paper-world.owl#coke1"}  # not a place
+    with pytest.raises(ParameterError) as first:
+        d.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=wrong)
+    with pytest.raises(ParameterError) as again:
+        d.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=wrong)
+    assert str(again.value) == str(first.value) and again.value.report is not None
+    assert len(calls) == 1  # the second refusal did none of the work
+    d.clear()
+    with pytest.raises(ParameterError):
+        d.instantiate(TASK, COB, WORLD_MAP, paper_sources, params=wrong)
+    assert len(calls) == 2
+
+
 def test_sources_can_be_name_bytes_format_triples(deliberation, paper_sources):
     triples = [(s.name, s.data, None) for s in paper_sources]
     result = deliberation.instantiate(TASK, COB, WORLD_MAP, triples, params=PARAMS)

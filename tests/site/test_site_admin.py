@@ -9,6 +9,7 @@ from django.contrib.auth.models import Group
 from django.urls import reverse
 from rest_framework.authtoken.models import Token
 
+from roboearth_web.accounts.models import Watch
 from roboearth_web.jobs.models import Job
 from roboearth_web.knowledge import services
 from roboearth_web.planning.models import PlanRun, SimulationRun
@@ -22,6 +23,7 @@ def _one_of_everything(client, root) -> None:
     Token.objects.create(user=root)
     document = make_document(owner=root)  # a document, its revision, entities, imports and owner role
     services.thread_create(document=document, author=root, title="t", body="b")  # a thread and a comment
+    Watch.objects.create(user=root, document=document)
     Job.objects.create(kind="plan", params={"task": "t"}, created_by=root)
     run = PlanRun.objects.create(
         task_iri="http://x#T", robot_iri="http://x#R", environment_iri="http://x#E", result={"plans": []}
