@@ -7,5 +7,6 @@ COPY requirements.lock ./
 RUN pip install --no-cache-dir --require-hashes -r requirements.lock
 COPY . .
 RUN pip install --no-cache-dir --no-deps . \
+    && python tools/vendor_js.py \
     && DJANGO_SETTINGS_MODULE=roboearth_web.settings.base python manage.py collectstatic --noinput -v 0
 EXPOSE 8000

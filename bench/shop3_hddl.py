@@ -148,8 +148,11 @@ def _ipc_text(line: str) -> str:
     return "\n".join(out) + "\n"
 
 
+HEAP_MB = 2048  # SBCL's --dynamic-space-size; --heap sets it
+
+
 def sbcl_command(sbcl: str, script: Path) -> list[str]:
-    return [sbcl, "--dynamic-space-size", "2048", "--noinform", "--non-interactive", "--load", str(script)]
+    return [sbcl, "--dynamic-space-size", str(HEAP_MB), "--noinform", "--non-interactive", "--load", str(script)]
 
 
 def check_shop3(sbcl: str, shop3: Path, deps: list[Path], work: Path) -> str:
@@ -268,7 +271,7 @@ def run_domain(
             why = "wall-clock guard" if killed else "SBCL died"
             tail = errfile.read_bytes().decode("utf-8", "replace") + buf.decode("utf-8", "replace")
             if "Heap exhausted" in tail:
-                why = "heap exhausted (2 GB dynamic space)"
+                why = f"heap exhausted ({HEAP_MB / 1024:g} GB dynamic space)"
             elif "Control stack exhausted" in tail:
                 why = "control stack exhausted"
             results[current] = Outcome("timeout" if killed else "crashed", detail=why)
@@ -372,11 +375,17 @@ def _main(argv: list[str] | None) -> int:
     ap.add_argument("--hddl", type=Path, required=True, help="a checkout of panda-planner-dev/ipc2020-domains")
     ap.add_argument("--limit", type=float, default=10.0, help="CPU seconds per problem (default 10)")
     ap.add_argument("--sbcl", default="sbcl", help="the SBCL executable (default: sbcl on PATH)")
+    ap.add_argument("--heap", type=int, default=2048, help="SBCL's heap (--dynamic-space-size) in MB (default 2048)")
     ap.add_argument("--only", default="", help="comma-separated domain folders to run (default: all)")
     ap.add_argument("--ours", action="store_true", help="also run the project's planner (depth-first) on each problem")
     ap.add_argument("--markdown", action="store_true")
     ap.add_argument("--verbose", action="store_true", help="print every problem's outcome")
     args = ap.parse_args(argv)
+    if args.heap < 256:
+        print(f"--heap {args.heap}: at least 256 MB", file=sys.stderr)
+        return MISSING
+    global HEAP_MB
+    HEAP_MB = args.heap
 
     sbcl = shutil.which(args.sbcl)
     if sbcl is None:

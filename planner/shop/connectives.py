@@ -173,6 +173,13 @@ def _one_var(goal: Goal) -> Goal:
 
 
 def compile_forall(goal: Goal, scope: Scope, _mode: Mode, ctx: Context, where: str) -> Solver:
+    """``(forall (?vars) bounds conditions)``: every answer of the bounds satisfies the conditions.
+
+    The variable list opens no scope of its own, as in SHOP3, whose prover substitutes every binding
+    made so far into the goals left (a plain tree walk) and never reads the list: a quantified ``?x``
+    is the clause's ``?x`` (same slot), so an inner ``(exists (?x) ...)`` under a bound ``?x`` tests
+    that value instead of shadowing it (SHOP3 4.3.1's results, tests/shop/test_shop_features.py).
+    The bounds' bindings are undone when the quantifier is done, in both."""
     goal = _one_var(goal)
     if len(goal) != 4 or not isinstance(goal[1], tuple):
         raise ShopError(f"(forall (?vars) bounds conditions) expected, got {format_term(goal)}{where}")
@@ -196,6 +203,8 @@ def compile_forall(goal: Goal, scope: Scope, _mode: Mode, ctx: Context, where: s
 
 
 def compile_exists(goal: Goal, scope: Scope, _mode: Mode, ctx: Context, where: str) -> Solver:
+    """``(exists (?vars) bounds condition)``: some answer of the bounds satisfies the condition;
+    scoped as :func:`compile_forall` (no shadowing, as in SHOP3) and binding nothing outside."""
     goal = _one_var(goal)
     if len(goal) != 4 or not isinstance(goal[1], tuple):
         raise ShopError(f"(exists (?vars) bounds condition) expected, got {format_term(goal)}{where}")

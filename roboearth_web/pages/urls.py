@@ -2,7 +2,17 @@
 
 from django.urls import path
 
-from .views import discussions, document_settings, documents, entities, map_facts, revisions, roles, start
+from .views import (
+    discussions,
+    document_settings,
+    documents,
+    entities,
+    map_facts,
+    recipe_editor,
+    revisions,
+    roles,
+    start,
+)
 
 app_name = "pages"
 
@@ -27,6 +37,13 @@ urlpatterns = [
     path("documents/<slug:slug>/entity/", entities.entity_detail, name="entity-detail"),
     path("documents/<slug:slug>/entity/edit/", entities.entity_edit, name="entity-edit"),
     path("documents/<slug:slug>/classes/", entities.class_tree, name="class-tree"),
+    path("documents/<slug:slug>/recipe/edit/", recipe_editor.recipe_edit, name="recipe-edit"),
+    path("documents/<slug:slug>/recipe/verdict/", recipe_editor.recipe_verdict, name="recipe-verdict"),
+    path(
+        "documents/<slug:slug>/recipe/action-classes/",
+        recipe_editor.recipe_action_classes,
+        name="recipe-action-classes",
+    ),
     path("documents/<slug:slug>/discussions/", discussions.thread_list, name="thread-list"),
     path("documents/<slug:slug>/discussions/<int:thread_id>/", discussions.thread_detail, name="thread-detail"),
     path("documents/<slug:slug>/discussions/<int:thread_id>/status/", discussions.thread_status, name="thread-status"),

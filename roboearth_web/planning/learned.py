@@ -111,6 +111,44 @@ def _learn(
     return facts, facts.turtle(map_overlay_namespace(map_document), observed_at=observed_at)
 
 
+def _facts_save(
+    *,
+    user,
+    plan_run: PlanRun,
+    plan_index: int,
+    data: Any,
+    run: tuple[str, int, Any],
+    label: str,
+    message: str,
+    default_message: str,
+    include: Iterable[str] | None = None,
+) -> Revision:
+    """What a run measured (``data``: a simulator report's shape), as a new revision of its map's
+    overlay with the run's provenance (``run``: kind, pk, when). The one home of both saves below."""
+    if user is None or not user.is_authenticated:
+        raise PermissionDenied("log in to save measured facts")
+    revision, map_document = _map_of(plan_run)
+    if not can_view(user, map_document):
+        raise PermissionDenied(f"document {map_document.slug!r} is private; ask its owner for a viewer role")
+    kind, pk, when = run
+    facts, turtle = _learn(
+        plan_run,
+        plan_index,
+        data,
+        observed_at=when.timestamp(),
+        map_document=map_document,
+        revision=revision,
+        include=include,
+    )
+    return map_overlay_save(
+        user=user,
+        map_document=map_document,
+        turtle=turtle,
+        provenance={"run": run_iri(kind, pk), "label": label, "time": when},
+        message=(message or "").strip() or f"{default_message}: {facts.summary()}",
+    )
+
+
 def simulation_facts_save(
     *, user, simulation_run: SimulationRun, message: str = "", include: Iterable[str] | None = None
 ) -> Revision:
@@ -120,31 +158,17 @@ def simulation_facts_save(
     not read the run or may not change the map / its overlay; InvalidInputError when there is nothing
     to save or the facts do not fit the map (nothing stored)."""
     plan_run = simulation_run.plan_run
-    if user is None or not user.is_authenticated:
-        raise PermissionDenied("log in to save measured facts")
-    revision, map_document = _map_of(plan_run)
-    if not can_view(user, map_document):
-        raise PermissionDenied(f"document {map_document.slug!r} is private; ask its owner for a viewer role")
-    facts, turtle = _learn(
-        plan_run,
-        simulation_run.plan_index,
-        simulation_run.report,
-        observed_at=simulation_run.created_at.timestamp(),
-        map_document=map_document,
-        revision=revision,
-        include=include,
-    )
     robot = local_name(plan_run.robot_iri)
-    return map_overlay_save(
+    return _facts_save(
         user=user,
-        map_document=map_document,
-        turtle=turtle,
-        provenance={
-            "run": run_iri("simulation", simulation_run.pk),
-            "label": f"simulation run {simulation_run.pk} of plan run {plan_run.pk} ({robot})",
-            "time": simulation_run.created_at,
-        },
-        message=(message or "").strip() or f"Measured in simulation run {simulation_run.pk}: {facts.summary()}",
+        plan_run=plan_run,
+        plan_index=simulation_run.plan_index,
+        data=simulation_run.report,
+        run=("simulation", simulation_run.pk, simulation_run.created_at),
+        label=f"simulation run {simulation_run.pk} of plan run {plan_run.pk} ({robot})",
+        message=message,
+        default_message=f"Measured in simulation run {simulation_run.pk}",
+        include=include,
     )
 
 
@@ -157,30 +181,20 @@ def execution_report_facts_save(*, user, report: ExecutionReport, message: str =
     plan_run = report.plan_run
     if user is None or not user.is_authenticated:
         raise PermissionDenied("log in to save measured facts")
-    revision, map_document = _map_of(plan_run)
     try:
         data = robot_report_data(report.steps, report.observed_facts)
     except LearnedFactsError as exc:
         raise InvalidInputError(str(exc), field="observed_facts") from None
-    facts, turtle = _learn(
-        plan_run,
-        report.plan_index,
-        data,
-        observed_at=report.created_at.timestamp(),
-        map_document=map_document,
-        revision=revision,
-    )
     robot = local_name(plan_run.robot_iri)
-    return map_overlay_save(
+    return _facts_save(
         user=user,
-        map_document=map_document,
-        turtle=turtle,
-        provenance={
-            "run": run_iri("execution-report", report.pk),
-            "label": f"execution report {report.pk} of plan run {plan_run.pk} ({robot})",
-            "time": report.created_at,
-        },
-        message=(message or "").strip() or f"Measured by {robot} (execution report {report.pk}): {facts.summary()}",
+        plan_run=plan_run,
+        plan_index=report.plan_index,
+        data=data,
+        run=("execution-report", report.pk, report.created_at),
+        label=f"execution report {report.pk} of plan run {plan_run.pk} ({robot})",
+        message=message,
+        default_message=f"Measured by {robot} (execution report {report.pk})",
     )
 
 

@@ -5,6 +5,7 @@ from datetime import timedelta
 from pathlib import Path
 
 import dj_database_url
+from csp.constants import NONCE
 
 BASE_DIR = Path(__file__).resolve().parent.parent.parent
 
@@ -284,12 +285,14 @@ SPECTACULAR_SETTINGS = {
 }
 
 # Content-Security-Policy (django-csp) for every page: scripts, styles and everything else from the
-# site itself only; no inline script or style anywhere (static/js/kb.js does what pages script).
+# site itself only; no inline script or style anywhere (static/js/kb.js does what pages script). The only
+# inline elements are the code editor's import map (JSON, not code) and CodeMirror's <style> element,
+# which carry the request's nonce; NONCE is dropped from the header on pages that use none.
 CONTENT_SECURITY_POLICY = {
     "DIRECTIVES": {
         "default-src": ["'self'"],
-        "script-src": ["'self'"],
-        "style-src": ["'self'"],
+        "script-src": ["'self'", NONCE],
+        "style-src": ["'self'", NONCE],
         "img-src": ["'self'", "data:"],
         "font-src": ["'self'"],
         "connect-src": ["'self'"],

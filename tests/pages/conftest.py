@@ -10,6 +10,24 @@ from pages_sources import KNOWROB, TEST_BOT_TTL
 
 
 @pytest.fixture(scope="session")
+def vendored_js():
+    """The code editor's JavaScript packages in static/vendor/ (tools/vendor_js.py, a no-op when they
+    are up to date; the registry is reachable where tests run). A failed download or integrity check
+    fails the test with the script's message."""
+    import importlib.util
+    import sys
+
+    script = Path(__file__).resolve().parents[2] / "tools" / "vendor_js.py"
+    spec = importlib.util.spec_from_file_location("vendor_js", script)
+    vendor_js = sys.modules.setdefault("vendor_js", importlib.util.module_from_spec(spec))
+    spec.loader.exec_module(vendor_js)
+    try:
+        vendor_js.vendor(vendor_js.load_packages())
+    except vendor_js.VendorError as error:
+        pytest.fail(f"static/vendor/ is incomplete ({error}); run: python tools/vendor_js.py", pytrace=False)
+
+
+@pytest.fixture(scope="session")
 def corpus_path(corpus_dir):
     def path(name: str) -> Path:
         found = corpus_dir / "owl" / name

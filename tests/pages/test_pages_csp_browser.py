@@ -11,7 +11,7 @@ from roboearth_web.knowledge import services
 from roboearth_web.knowledge.corpus import fixture_files, fixture_kind
 from tests.paper import KB
 
-pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True)]
+pytestmark = [pytest.mark.browser, pytest.mark.django_db(transaction=True), pytest.mark.usefixtures("vendored_js")]
 
 WATCH_CSP = """
 window.__cspViolations = [];

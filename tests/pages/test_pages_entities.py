@@ -109,6 +109,28 @@ class TestEntityPage:
         client.force_login(owner)
         assert "Secret user" in client.get(entity_url("test-bot", TEST_BOT)).content.decode()
 
+    def test_archived_documents_are_not_listed_as_users(self, client, test_bot, owner):
+        user_ttl = (
+            "@prefix bot: <http://example.org/kb/test-bot.owl#> .\n"
+            "@prefix ex: <http://example.org/kb/users.owl#> .\n"
+            "ex:old a bot:TestBot .\n"
+        )
+        old = services.document_create(
+            owner=owner,
+            kind="ontology",
+            slug="old-bot-user",
+            title="Old user",
+            source=user_ttl,
+            format="turtle",
+            message="m",
+        )
+        client.force_login(owner)
+        assert "Old user" in client.get(entity_url("test-bot", TEST_BOT)).content.decode()
+        services.document_set_archived(document=old, archived=True, by=owner)
+        assert "Old user" not in client.get(entity_url("test-bot", TEST_BOT)).content.decode()
+        services.document_set_archived(document=old, archived=False, by=owner)
+        assert "Old user" in client.get(entity_url("test-bot", TEST_BOT)).content.decode()
+
     def test_private_document_entities_stay_private(self, client, owner, stranger):
         services.document_create(
             owner=owner,
@@ -282,6 +304,7 @@ class TestEntityEdit:
 
 @pytest.mark.browser
 @pytest.mark.django_db(transaction=True)
+@pytest.mark.usefixtures("vendored_js")
 def test_entity_editor_numbers_lines_and_jumps_to_the_error(chromium, live_server, django_user_model):
     user = django_user_model.objects.create_user("ada", password="pw-ada-123")
     services.document_create(
@@ -291,6 +314,7 @@ def test_entity_editor_numbers_lines_and_jumps_to_the_error(chromium, live_serve
     page = context.new_page()
     errors: list[str] = []
     page.on("console", lambda message: errors.append(message.text) if message.type == "error" else None)
+    numbers = ".cm-editor .cm-lineNumbers .cm-gutterElement:visible"  # CodeMirror (static/js/editor.js)
     try:
         page.goto(f"{live_server.url}/accounts/login/")
         page.fill("#id_username", "ada")
@@ -298,24 +322,32 @@ def test_entity_editor_numbers_lines_and_jumps_to_the_error(chromium, live_serve
         page.click("form.stacked button.primary")
         page.wait_for_load_state("load")
         page.goto(live_server.url + entity_url("test-bot", TEST_BOT, edit=True))
+        page.wait_for_selector(".cm-editor .cm-content")
         text = page.input_value("#id_statements")
-        assert page.text_content(".line-numbers").split() == [str(i) for i in range(1, text.count("\n") + 2)]
+        shown = [n for n in page.locator(numbers).all_inner_texts() if n.strip()]
+        assert shown == [str(i) for i in range(1, text.count("\n") + 2)]
         broken = text + "bot:TestBot bot:weight 12 kg .\n"
-        page.fill("#id_statements", broken)
-        assert page.text_content(".line-numbers").split()[-1] == str(broken.count("\n") + 1)  # follows typing
+        page.click(".cm-editor .cm-content")
+        page.keyboard.press("Control+End")
+        page.keyboard.type("bot:TestBot bot:weight 12 kg .")  # typed key by key into CodeMirror
+        page.keyboard.press("Enter")
+        assert page.locator(numbers).all_inner_texts()[-1] == str(broken.count("\n") + 1)  # follows typing
         page.fill("#id_message", "weight")
         page.click("#entity-edit-form button.primary")
         page.wait_for_load_state("load")
+        page.wait_for_selector(".cm-editor .cm-content")
         error_line = int(page.get_attribute("#parse-error", "data-line"))
         assert error_line == broken.splitlines().index("bot:TestBot bot:weight 12 kg .") + 1
         caret_line = page.evaluate("""() => {
-            const editor = document.querySelector('#id_statements');
-            if (document.activeElement !== editor) return 0;
-            return editor.value.slice(0, editor.selectionStart).split('\\n').length;
+            const editor = document.querySelector('.cm-editor');
+            if (!editor.contains(document.activeElement)) return 0;
+            return parseInt(editor.querySelector('.cm-activeLineGutter').textContent, 10);
         }""")
         assert caret_line == error_line
         page.goto(f"{live_server.url}/documents/test-bot/edit/")  # the document's own editor is numbered too
-        assert page.text_content(".line-numbers").split()[-1] == str(page.input_value("#id_source").count("\n") + 1)
+        page.wait_for_selector(".cm-editor .cm-content")
+        last = [n for n in page.locator(numbers).all_inner_texts() if n.strip()][-1]
+        assert last == str(page.input_value("#id_source").count("\n") + 1)
         # no CSP refusal, no script error (the 400 of the refused save itself is reported as a failed load)
         assert [e for e in errors if not e.startswith("Failed to load resource")] == []
     finally:

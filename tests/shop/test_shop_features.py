@@ -6,6 +6,8 @@ import time
 
 import pytest
 import shop_cases
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from planner.shop import (
     ShopError,
@@ -126,6 +128,148 @@ def test_forall_exists_imply_or_not():
     # method sees (item ?x) answers newest fact first here -- unlike a plain (item ?x) precondition
     assert [p[1][0][1] for p in plans_of(run("((or-test))", "all"))] == ["c", "b", "a"]
     assert plans_of(run("((not-test))", "all")) == [(1.0, [("!visit", "c")])]
+
+
+# ---------------------------------------------- quantifiers that reuse a variable name: SHOP3's scoping
+#
+# SHOP3 gives a quantifier's variable list no scope of its own: its prover substitutes every binding
+# made so far into the goals still to prove (``apply-substitution``, a plain tree walk), and
+# ``standard-satisfiers-for-forall``/``-exists`` never read the list.  An inner ``(exists (?x) ...)``
+# under an outer ``?x`` therefore tests the outer value; it does not shadow it.  The expected results
+# below are SHOP3 4.3.1's on SBCL 2.2.9 (``find-plans :which :first``, run 2026-12-16 on this machine
+# kind); the property compares the planner with a substitution evaluator written here.
+
+QUANT_STATE = "((p a) (p b) (q c))"
+QUANT_CASES = [
+    # (precondition, SHOP3 plans it, what a logic with shadowing would say)
+    ("((forall (?x) ((p ?x)) ((exists (?x) ((q ?x)) ((q ?x))))))", False, True),
+    ("((exists (?x) ((p ?x)) ((exists (?x) ((q ?x)) ((q ?x))))))", False, True),
+    ("((p ?x) (exists (?x) ((q ?x)) ((q ?x))))", False, True),
+    ("((forall (?x) ((p ?x)) ((forall (?x) ((q ?x)) ((p ?x))))))", True, False),
+    # the quantifier's binding is undone after it: ?x is free again for (p ?x)
+    ("((exists (?x) ((q ?x)) ((q ?x))) (p ?x))", True, True),
+]
+
+
+def _quant_plans(precondition, state, subtask="(!ok done)", which="first"):
+    d = parse_domain(
+        f"(defdomain quant ((:operator (!ok ?v) () () ()) (:method (t) {precondition} ({subtask}))))",
+        "quant.lisp",
+    )
+    (p,) = parse_problems(f"(defproblem pq quant {state} ((t)))", "pq.lisp")
+    return find_plans(d, p, which=which).plans
+
+
+def _read(text):
+    """A tiny s-expression reader for the reference: nested tuples of lower-case strings."""
+    stack: list[list] = [[]]
+    for tok in text.replace("(", " ( ").replace(")", " ) ").split():
+        if tok == "(":
+            stack.append([])
+        elif tok == ")":
+            done = tuple(stack.pop())
+            stack[-1].append(done)
+        else:
+            stack[-1].append(tok.lower())
+    (form,) = stack[0]
+    return form
+
+
+@pytest.mark.parametrize(("pre", "shop3", "shadowing"), QUANT_CASES)
+def test_a_reused_quantifier_variable_is_substituted_as_shop3_does(pre, shop3, shadowing):
+    assert bool(_quant_plans(pre, QUANT_STATE)) is shop3
+    assert bool(_ref_sat(_read(pre), {}, _read(QUANT_STATE))) is shop3
+    # the cases tell the two readings apart (but the last, where both agree)
+    assert bool(_ref_sat(_read(pre), {}, _read(QUANT_STATE), shadow=True)) is shadowing
+
+
+def test_the_quantifier_binding_does_not_leak():
+    pre = "((exists (?x) ((q ?x)) ((q ?x))) (p ?x))"
+    assert sorted(p.steps[0].call()[1] for p in _quant_plans(pre, QUANT_STATE, "(!ok ?x)", "all")) == ["a", "b"]
+
+
+def _ref_sat(goal, b, facts, shadow=False):
+    """Every binding (a dict) that proves ``goal`` from ``facts`` extending ``b``, by substitution:
+    quantifier variable lists are ignored, as in SHOP3's prover (``shadow``: a quantifier's variables
+    are new ones inside it, the reading SHOP3 does not have)."""
+    if not goal:
+        return [b]
+    if isinstance(goal[0], tuple):  # a goal list: prove goal by goal
+        out = []
+        for b1 in _ref_sat(goal[0], b, facts, shadow):
+            out += _ref_sat(goal[1:], b1, facts, shadow)
+        return out
+    head = goal[0]
+    if head == "and":
+        return _ref_sat(goal[1:], b, facts, shadow)
+    if head == "or":
+        return [b1 for g in goal[1:] for b1 in _ref_sat(g, b, facts, shadow)]
+    if head == "not":
+        return [] if _ref_sat(goal[1], b, facts, shadow) else [b]
+    if head in ("forall", "exists"):
+        inner = {k: v for k, v in b.items() if k not in goal[1]} if shadow else b
+        cases = [bool(_ref_sat(goal[3], b2, facts, shadow)) for b2 in _ref_sat(goal[2], inner, facts, shadow)]
+        return [b] if (all(cases) if head == "forall" else any(cases)) else []
+    out = []
+    for fact in facts:
+        if len(fact) != len(goal) or fact[0] != head:
+            continue
+        b1 = dict(b)
+        for arg, val in zip(goal[1:], fact[1:]):
+            arg = b1.get(arg, arg)
+            if arg.startswith("?"):
+                b1[arg] = val
+            elif arg != val:
+                break
+        else:
+            out.append(b1)
+    return out
+
+
+_VARS = ("?x", "?y")
+_ARG = st.sampled_from([*_VARS, "a", "b"])
+_ATOM = st.one_of(
+    st.builds(lambda a: f"(p {a})", _ARG),
+    st.builds(lambda a: f"(q {a})", _ARG),
+    st.builds(lambda a, c: f"(r {a} {c})", _ARG, _ARG),
+)
+_FORMULA = st.recursive(
+    _ATOM,
+    lambda sub: st.one_of(
+        st.builds(lambda f: f"(not {f})", sub),
+        st.builds(lambda f, g: f"(and {f} {g})", sub, sub),
+        st.builds(lambda f, g: f"(or {f} {g})", sub, sub),
+        st.builds(
+            lambda q, v, f, g: f"({q} ({v}) ({f}) ({g}))",
+            st.sampled_from(["forall", "exists"]),
+            st.sampled_from(_VARS),
+            sub,
+            sub,
+        ),
+    ),
+    max_leaves=6,
+)
+_FACT = st.one_of(
+    st.builds(lambda c: f"(p {c})", st.sampled_from("abc")),
+    st.builds(lambda c: f"(q {c})", st.sampled_from("abc")),
+    st.builds(lambda c, e: f"(r {c} {e})", st.sampled_from("abc"), st.sampled_from("abc")),
+)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(formula=_FORMULA, facts=st.lists(_FACT, max_size=6, unique=True), outer=st.booleans())
+def test_nested_quantifiers_agree_with_a_substitution_evaluator(formula, facts, outer):
+    """Random nested quantifiers over ?x and ?y, reusing the names, under an outer binding of ?x
+    (``(p ?x)`` first: the values of ?x planned with are those the reference proves) or none (a plan
+    exactly when the reference proves the formula)."""
+    state = "(" + " ".join(facts) + ")"
+    if outer:
+        pre = f"((p ?x) {formula})"
+        got = {p.steps[0].call()[1] for p in _quant_plans(pre, state, "(!ok ?x)", "all")}
+        assert got == {b["?x"] for b in _ref_sat(_read(pre), {}, _read(state))}
+    else:
+        pre = f"({formula})"
+        assert bool(_quant_plans(pre, state)) == bool(_ref_sat(_read(pre), {}, _read(state)))
 
 
 def test_setof_assign_call_eval():

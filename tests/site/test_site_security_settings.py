@@ -24,7 +24,7 @@ NAMES = (
 )
 SHOW = (
     "import json, django; django.setup(); from django.conf import settings as s; "
-    f"print(json.dumps({{k: getattr(s, k, None) for k in {NAMES!r}}}))"
+    f"print(json.dumps({{k: getattr(s, k, None) for k in {NAMES!r}}}, default=repr))"
 )
 
 

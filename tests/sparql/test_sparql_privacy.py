@@ -119,3 +119,17 @@ def test_the_page_keeps_it_private_too(client: Client, people):
     assert response.status_code == 200
     assert b"public words" in response.content
     assert b"secret" not in response.content and b"nightingale" not in response.content
+
+
+def test_an_archived_document_leaves_the_answers_until_restored(client: Client, people):
+    from roboearth_web.knowledge.services import document_set_archived
+
+    _, bob, secret = people
+    client.force_login(bob)
+    query = "SELECT * { ?s ?p ?o }"
+    assert _sees_secret(client, query)
+    document_set_archived(document=secret, archived=True, by=bob)
+    assert not _sees_secret(client, query)
+    assert not _sees_secret(client, f"SELECT * FROM <{SECRET}> {{ ?s ?p ?o }}")
+    document_set_archived(document=secret, archived=False, by=bob)
+    assert _sees_secret(client, query)
