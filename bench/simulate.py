@@ -14,7 +14,11 @@ Then, with ``--real``, the same plans on the real corpus URDFs (``fixtures/corpu
 all): the real-time factor of the run (URDF loading included) against the target >= 10x, and how far the
 plan got.  Usage::
 
-    .venv/bin/python bench/simulate.py [--repeat N] [--markdown] [--series-only] [--real]
+    .venv/bin/python bench/simulate.py [--repeat N] [--markdown] [--series-only] [--real] [--code DIR]
+
+``--code DIR`` imports ``simulator`` (and ``planner``) from DIR instead of this checkout (e.g. an older
+revision unpacked with ``git archive REV simulator planner | tar -x -C DIR``), so that old and new code
+are measured on the same machine under the same load; maps, plans and URDFs still come from here.
 """
 
 from __future__ import annotations
@@ -30,6 +34,8 @@ from machine import describe  # bench/machine.py, beside this script
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+if "--code" in sys.argv[:-1]:  # before the imports below: the code measured comes from there
+    sys.path.insert(0, str(Path(sys.argv[sys.argv.index("--code") + 1]).resolve()))
 
 from simulator.clutter import with_boxes  # noqa: E402
 from simulator.execution import run_plan  # noqa: E402
@@ -141,6 +147,7 @@ def main(argv=None) -> int:
     ap.add_argument("--markdown", action="store_true", help="print a Markdown table")
     ap.add_argument("--series-only", action="store_true", help="only the scale series")
     ap.add_argument("--real", action="store_true", help="also run the paper plans on the real corpus URDFs")
+    ap.add_argument("--code", type=Path, default=REPO, help="directory holding the simulator package to measure")
     args = ap.parse_args(argv)
     world_map = read_semantic_map(REPO / "fixtures" / "environment" / "paper-world.owl")
     if not args.series_only:
@@ -151,7 +158,7 @@ def main(argv=None) -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(
         f"\nmachine: {describe(f'load average {load:.2f}')}; median of {args.repeat} run(s) per robot, "
-        "1/120 s physics steps"
+        f"1/120 s physics steps; code from {args.code}"
     )
     return 0 if ok else 1
 

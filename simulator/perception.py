@@ -1,5 +1,6 @@
 """Passive perception: while the robot works, every object inside its camera's view cone with a clear
-line of sight (a ray test hits the object itself first) is published as a detection."""
+line of sight (a ray test hits the object itself first) is published as a detection. A door is seen
+where its leaf is (the jointed body's base stays at the closed pose while the leaf slides)."""
 
 from __future__ import annotations
 
@@ -77,7 +78,7 @@ class PassivePerception:
             }
         if not self._candidates:
             return
-        poses = [self._fixed.get(body) or b.getBasePositionAndOrientation(body) for body, _ in self._candidates]
+        poses = [self._fixed.get(body) or _pose_of(world, body, info) for body, info in self._candidates]
         rays = np.array([p for p, _ in poses], dtype=float) - eye
         dist = np.linalg.norm(rays, axis=1)
         seen = (dist >= 1e-6) & (dist <= self.max_range)
@@ -96,3 +97,13 @@ class PassivePerception:
             self.detections.append(d)
             if self.callback is not None:
                 self.callback(d)
+
+
+def _pose_of(world: World, body: int, info: BodyInfo) -> tuple[Sequence[float], Sequence[float]]:
+    """Where a body is now: a door's leaf (its link on the prismatic joint), else the body's base."""
+    door = world.doors.get(info.name) if info.kind == "door" else None
+    if door is not None and door.body == body:
+        state = world.bullet.getLinkState(body, door.joint)
+        return tuple(state[4]), tuple(state[5])
+    position, orientation = world.bullet.getBasePositionAndOrientation(body)
+    return tuple(position), tuple(orientation)

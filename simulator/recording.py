@@ -1,28 +1,34 @@
 """Records the poses of all bodies (every link of the robot) over simulated time, and streams them to a
 frame callback at its own rate. A recording also keeps what each node looks like (its visual shapes), so
-that ``simulator.replay`` can rebuild the scene for meshcat without PyBullet."""
+that ``simulator.replay`` can rebuild the scene for meshcat without PyBullet, and, for a replay people
+can read, each door's state over time ("closed", "opening", "open until t=90 s", "closing") and where
+the robot's grippers touch something (objects, buttons, furniture) at each frame."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Protocol, TypedDict
+from typing import TYPE_CHECKING, NotRequired, Protocol, TypedDict
 
 from .bullet import BulletClient
 
 if TYPE_CHECKING:
-    from .world import World
+    from .world import DoorMechanism, World
 
 NodePose = tuple[float, float, float, float, float, float, float]
 """A node's frame in the world: x, y, z, qx, qy, qz, qw."""
 
 
 class LiveFrame(TypedDict):
-    """What a frame callback receives: simulated time and each node's pose, rounded for the wire."""
+    """What a frame callback receives: simulated time and each node's pose, rounded for the wire; each
+    door's state, label and colour (``{"door1": ["open", "open until t=75 s", "3fb950"]}``) and where the grippers touch
+    something (``[[x, y, z], ...]``), for a live view that shows them as the replay does."""
 
     time: float
     poses: dict[str, list[float]]
+    doors: NotRequired[dict[str, list[str]]]
+    contacts: NotRequired[list[list[float]]]
 
 
 @dataclass(frozen=True)
@@ -53,6 +59,61 @@ class StepMark:
     outcome: str  # "done" | "failed"
 
 
+Point = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class DoorChange:
+    """A door's state from ``time`` on: ``state`` is "closed", "opening", "open" or "closing"; ``label``
+    what a person reads ("open until t=90 s")."""
+
+    time: float
+    state: str
+    label: str
+
+
+DOOR_COLOURS = {"closed": 0x8C5A33, "opening": 0xF0B429, "open": 0x3FB950, "closing": 0xE8743B}
+"""The colour a door's leaf is shown in, by state (replays and the live view)."""
+MAX_CONTACTS = 8  # contact points kept per frame (the replay shows as many markers)
+CONTACT_GRID = 0.01  # m: contact points closer than this count as one
+CONTACT_KINDS = frozenset({"dynamic", "button", "door", "static"})
+"""What a gripper's touch is recorded on: objects, buttons, doors and furniture (not the floor, not the
+robot itself)."""
+
+
+def door_state(door: DoorMechanism, t: float) -> DoorChange:
+    """The door's state at simulated time ``t`` as the replay shows it."""
+    until = door.pressed_at + door.stays_open_for if door.pressed_at is not None else None
+    wants_open = until is not None and t < until
+    if door.opening >= 1.0:
+        state, label = "open", f"open until t={until:.0f} s" if wants_open and until is not None else "open"
+    elif door.opening <= 0.0 and not wants_open:
+        state, label = "closed", "closed"
+    else:
+        state = label = "opening" if wants_open else "closing"
+    return DoorChange(round(t, 4), state, label)
+
+
+def gripper_contacts(world: World) -> tuple[Point, ...]:
+    """Where the robot's gripper links touch something of ``CONTACT_KINDS`` now (the points on the
+    gripper), one point per centimetre cell, at most ``MAX_CONTACTS``."""
+    robot = world.robot
+    if robot is None or not world.gripper_links:
+        return ()
+    info, links = world.info, world.gripper_links
+    seen: dict[tuple[int, int, int], Point] = {}
+    for c in world.bullet.getContactPoints(robot.body):
+        other = c[2]
+        if c[3] not in links or other == robot.body or other not in info or info[other].kind not in CONTACT_KINDS:
+            continue
+        x, y, z = (float(v) for v in c[5])
+        cell = (round(x / CONTACT_GRID), round(y / CONTACT_GRID), round(z / CONTACT_GRID))
+        seen.setdefault(cell, (round(x, 3), round(y, 3), round(z, 3)))
+        if len(seen) >= MAX_CONTACTS:
+            break
+    return tuple(seen[k] for k in sorted(seen))
+
+
 @dataclass
 class Recording:
     nodes: list[Node]
@@ -60,6 +121,8 @@ class Recording:
     frames: list[dict[str, NodePose]] = field(default_factory=list)
     rate: float = 10.0
     steps: list[StepMark] = field(default_factory=list)  # the plan's steps, for captions and a time line
+    doors: dict[str, list[DoorChange]] = field(default_factory=dict)  # door -> its state's changes, in time
+    contacts: list[tuple[Point, ...]] = field(default_factory=list)  # per frame: where the grippers touch
 
     @property
     def duration(self) -> float:
@@ -180,7 +243,20 @@ class Recorder:
         self.recording.frames.append(poses)
 
     def __call__(self, world: World) -> None:
+        frames = len(self.recording.frames)
         self.sampler(world)
+        if len(self.recording.frames) > frames:  # a frame was taken: the doors and contacts with it
+            self._annotate(world)
+
+    def _annotate(self, world: World) -> None:
+        rec = self.recording
+        t = rec.times[-1]
+        for door in world.doors.values():
+            changes = rec.doors.setdefault(door.name, [])
+            now = door_state(door, world.time)
+            if not changes or (changes[-1].state, changes[-1].label) != (now.state, now.label):
+                changes.append(DoorChange(t, now.state, now.label))
+        rec.contacts.append(gripper_contacts(world))
 
 
 class FrameStreamer:
@@ -188,12 +264,23 @@ class FrameStreamer:
 
     def __init__(self, world: World, callback: Callable[[LiveFrame], None], rate: float) -> None:
         self.callback = callback
+        self.world = world
         self.sampler = PoseSampler(world, rate, self._send)
 
     def _send(self, t: float, poses: dict[str, NodePose]) -> None:
-        self.callback({"time": round(t, 4), "poses": {k: [round(v, 5) for v in p] for k, p in poses.items()}})
+        frame: LiveFrame = {"time": round(t, 4), "poses": {k: [round(v, 5) for v in p] for k, p in poses.items()}}
+        world = self.world
+        if world.doors:
+            frame["doors"] = {
+                d.name: [state.state, state.label, f"{DOOR_COLOURS[state.state]:06x}"]
+                for d in world.doors.values()
+                for state in (door_state(d, t),)
+            }
+        frame["contacts"] = [list(p) for p in gripper_contacts(world)]
+        self.callback(frame)
 
     def __call__(self, world: World) -> None:
+        self.world = world
         self.sampler(world)
 
 

@@ -7,8 +7,10 @@ can be streamed to a live viewer over a websocket.
 
 The page is made to be read: the camera starts on the robot and follows it (an overview of the whole
 map is one click away), each plan step's caption shows while it plays ("step 7 of 14: press-button
-button1 with the right arm"), a time line under the scene marks the steps (failed ones in red), a floor
-slab lies under everything, and meshcat's axes marker and grid are hidden."""
+button1 with the right arm"), a time line under the scene marks the steps (failed ones in red), each
+door's leaf is coloured by its state and labelled ("door1: open until t=90 s"), small markers show where
+the grippers touch an object, a button or furniture while they touch it, a floor slab lies under
+everything, and meshcat's axes marker and grid are hidden."""
 
 from __future__ import annotations
 
@@ -31,7 +33,7 @@ with warnings.catch_warnings():  # meshcat's server module imports a deprecated 
     from meshcat.animation import Animation, AnimationClip
 
 from .geometry import FloatArray, rotation_from_quaternion
-from .recording import Recording, StepMark, VisualShape
+from .recording import DOOR_COLOURS, MAX_CONTACTS, Recording, StepMark, VisualShape
 
 VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 FOLLOW_OFFSET = (-1.3, -2.2, 1.4)  # m: the camera behind-left of and above the robot, the robot large in frame
@@ -39,6 +41,9 @@ FOLLOW_HEIGHT = 0.7  # m: the camera looks at the robot's middle, not its feet
 OVERVIEW_OFFSET = (0.0, -7.5, 8.0)  # m: from the south and above, the whole experiment in view
 GROUND_MARGIN = 3.0  # m of ground slab beyond everything the scene shows
 GROUND_COLOUR = (0.45, 0.45, 0.43, 1.0)
+CONTACT_COLOUR = 0xFF2BD6  # the contact markers: magenta, seen through what is in front of them
+CONTACT_RADIUS = 0.018  # m
+CONTACTS_NODE = "replay-contacts"
 _ARM = re.compile(r"(?:^|[-_])(?:arm[-_]?(left|right)|(left|right)[-_]?arm)(?:$|[-_])", re.IGNORECASE)
 
 
@@ -158,6 +163,7 @@ def scene_commands(
         for name, pose in first.items():
             root[name].set_transform(_matrix(pose[:3], pose[3:]))
         _ground(recording, root)
+        _contact_markers(root)
         if animate:
             vis.set_animation(animation(recording, root.path), play=True, repetitions=1)
     # The viewer's orbit controls look at the origin: shift the scene so that what is looked at (the
@@ -191,6 +197,32 @@ def _ground(recording: Recording, root: Any) -> None:
     slab = root["replay-ground"]
     slab.set_object(mg.Box(size), _material(GROUND_COLOUR))
     slab.set_transform(m)
+
+
+def _contact_markers(root: Any) -> None:
+    """``MAX_CONTACTS`` small spheres, hidden; the page shows and places them where the grippers touch."""
+    material = mg.MeshBasicMaterial(color=CONTACT_COLOUR, depthTest=False)
+    for k in range(MAX_CONTACTS):
+        marker = root[CONTACTS_NODE][f"c{k}"]
+        marker.set_object(mg.Sphere(CONTACT_RADIUS), material)
+        marker.set_property("visible", False)
+
+
+def door_track(recording: Recording) -> dict[str, list[list[Any]]]:
+    """Each door's state changes as the page reads them: ``[[time, state, label], ...]``."""
+    return {name: [[c.time, c.state, c.label] for c in changes] for name, changes in recording.doors.items()}
+
+
+def contact_track(recording: Recording) -> list[list[Any]]:
+    """The contact points where they change: ``[[time, [[x, y, z], ...]], ...]`` (an empty list when the
+    grippers stop touching), so a long run without contacts costs nothing."""
+    out: list[list[Any]] = []
+    previous: tuple[Any, ...] | None = None
+    for t, points in zip(recording.times, recording.contacts):
+        if points != previous:
+            out.append([t, [list(p) for p in points]])
+            previous = points
+    return out
 
 
 def frame_commands(poses: Mapping[str, Sequence[float]]) -> list[bytes]:
@@ -259,6 +291,10 @@ def write_replay_html(recording: Recording, *, title: str = "Simulation replay",
         "view": view if follow is not None else "overview",
         "follow": {"target": follow, "offset": FOLLOW_OFFSET},
         "overview": {"target": overview, "offset": OVERVIEW_OFFSET},
+        "doors": door_track(recording),
+        "doorColours": DOOR_COLOURS,
+        "contacts": contact_track(recording),
+        "contactsNode": CONTACTS_NODE,
     }
     return f"""<!DOCTYPE html>
 <html>
@@ -279,6 +315,10 @@ body {{ margin: 0; font-family: sans-serif; }}
 #replay-views {{ position: absolute; left: 12px; bottom: 40px; }}
 #replay-views button {{ font-size: 14px; padding: 3px 8px; }}
 #replay-views button[aria-pressed="true"] {{ font-weight: bold; }}
+#replay-doors {{ position: absolute; right: 12px; top: 30px; margin: 0; padding: 4px 10px; list-style: none;
+  border-radius: 6px; background: rgba(0, 0, 0, 0.6); color: #fff; font-size: 15px; pointer-events: none; }}
+#replay-doors:empty {{ display: none; }}
+#replay-doors .swatch {{ display: inline-block; width: 10px; height: 10px; margin-right: 6px; border-radius: 2px; }}
 </style>
 </head>
 <body>
@@ -288,6 +328,7 @@ body {{ margin: 0; font-family: sans-serif; }}
 <button type="button" data-view="overview">Overview</button>
 </div>
 <div id="replay-caption" role="status" aria-live="polite"></div>
+<ul id="replay-doors" aria-label="Doors"></ul>
 <div id="replay-timeline" role="img" aria-label="Time line of the plan steps"><div id="replay-cursor"></div></div>
 <script>{viewer_js}</script>
 <script>
@@ -320,6 +361,58 @@ window.meshcatViewer = viewer;
   var root = viewer.scene_tree.find(["meshcat", "world"]).object;
   var base = config.robot ? viewer.scene_tree.find(["meshcat", "world"].concat(config.robot)).object : null;
   var view = config.view, shown = -1, clock = 0;
+  // Doors: a line each ("door1: open until t=90 s"), the leaf coloured by its state.
+  var doorList = document.getElementById("replay-doors"), doors = [];
+  Object.keys(config.doors).sort().forEach(function (name) {{
+    var item = document.createElement("li");
+    var swatch = document.createElement("span"), text = document.createElement("span");
+    swatch.className = "swatch";
+    item.dataset.door = name;
+    item.appendChild(swatch);
+    item.appendChild(text);
+    doorList.appendChild(item);
+    var node = viewer.scene_tree.find(["meshcat", "world", name]);
+    doors.push({{name: name, changes: config.doors[name], item: item, swatch: swatch, text: text,
+                object: node ? node.object : null, shown: null}});
+  }});
+  function latest(changes, t) {{
+    var k = -1;
+    for (var i = 0; i < changes.length; i++) if (changes[i][0] <= t + 1e-6) k = i;
+    return k;
+  }}
+  function showDoors(t) {{
+    doors.forEach(function (d) {{
+      var k = Math.max(latest(d.changes, t), 0), change = d.changes[k];
+      if (!change || d.shown === k) return;
+      d.shown = k;
+      var colour = config.doorColours[change[1]];
+      d.item.dataset.state = change[1];
+      d.text.textContent = d.name + ": " + change[2];
+      d.swatch.style.background = "#" + ("000000" + colour.toString(16)).slice(-6);
+      if (d.object) d.object.traverse(function (o) {{
+        if (o.material && o.material.color) o.material.color.setHex(colour);
+      }});
+      viewer.set_dirty();
+    }});
+  }}
+  // Contacts: markers where the grippers touch something, while they touch it.
+  var markers = [], shownContacts = -2;
+  var markerNodes = viewer.scene_tree.find(["meshcat", "world", config.contactsNode]).children;
+  for (var m = 0; markerNodes["c" + m]; m++) {{
+    markerNodes["c" + m].object.renderOrder = 999;
+    markers.push(markerNodes["c" + m].object);
+  }}
+  function showContacts(t) {{
+    var k = latest(config.contacts, t);
+    if (k === shownContacts) return;
+    shownContacts = k;
+    var points = k >= 0 ? config.contacts[k][1] : [];
+    markers.forEach(function (o, i) {{
+      o.visible = i < points.length;
+      if (o.visible) o.position.set(points[i][0], points[i][1], points[i][2]);
+    }});
+    viewer.set_dirty();
+  }}
   function place(name) {{
     var o = config[name].offset, t = config[name].target;
     viewer.camera.position.set(o[0], o[2], -o[1]);
@@ -356,6 +449,8 @@ window.meshcatViewer = viewer;
       caption.textContent = k >= 0 ? config.steps[k].caption : "";
     }}
     cursor.style.left = (100 * Math.min(t, span) / span) + "%";
+    showDoors(t);
+    showContacts(t);
     if (view === "follow" && base) {{
       var p = base.position, z = config.follow.target[2];
       root.position.set(root.position.x + (-p.x - root.position.x) * 0.15,
@@ -367,12 +462,23 @@ window.meshcatViewer = viewer;
   window.replayConfig = config;
   window.replaySetView = setView;
   window.replayCaption = function () {{ return caption.textContent; }};
+  window.replayDoorStates = function () {{
+    return doors.map(function (d) {{ return d.text.textContent; }});
+  }};
+  window.replayContacts = function () {{  // the contact markers shown now, where they are
+    return markers.filter(function (o) {{ return o.visible; }}).map(function (o) {{
+      return [o.position.x, o.position.y, o.position.z];
+    }});
+  }};
   window.replayShowTime = function (t) {{  // pause and show the scene, caption and camera at time t
     var a = viewer.animator;
     if (a.playing) a.pause();
     a.seek(t);
     clock = t;
     if (view === "follow" && base) root.position.set(-base.position.x, -base.position.y, -config.follow.target[2]);
+    showDoors(t);
+    showContacts(t);
+    viewer.set_dirty();
   }};
   setView(view);
   tick();

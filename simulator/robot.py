@@ -164,6 +164,8 @@ class Robot:
                     localInertiaDiagonal=[max(i, platform.min_link_inertia) for i in inertia],
                 )
         self.dof_column = {j: k for k, j in enumerate(self.movable)}
+        # Each joint's motor effort, read once: ``set_joints`` runs at every physics step of a motion.
+        self.efforts: dict[int, float] = {j: self._effort(j) for j in self.movable}
         for arm in platform.arms:
             self.set_joints(dict(zip(arm.joints, arm.park)), reset=True)
             self.set_joints({f: arm.finger_closed for f in arm.finger_joints}, reset=True)
@@ -184,7 +186,7 @@ class Robot:
                 j,
                 bullet.POSITION_CONTROL,
                 targetPosition=self.bullet.getJointState(self.body, j)[0],
-                force=self._effort(j),
+                force=self.efforts[j],
             )
 
     # --- joints -------------------------------------------------------------------------------------
@@ -194,6 +196,10 @@ class Robot:
         given = self.platform.efforts.get(info[1].decode())
         return given if given is not None else max(float(info[10]), self.platform.min_effort)
 
+    def _force(self, j: int) -> float:
+        force = self.efforts.get(j)
+        return force if force is not None else self._effort(j)
+
     def joint(self, name: str) -> int:
         try:
             return self.joint_index[name]
@@ -201,17 +207,44 @@ class Robot:
             raise RobotModelError(f"{self.platform.urdf}: no joint named {name!r}") from None
 
     def positions(self, names: Iterable[str]) -> tuple[float, ...]:
-        return tuple(float(self.bullet.getJointState(self.body, self.joint(n))[0]) for n in names)
+        joints = [self.joint(n) for n in names]
+        if not joints:
+            return ()
+        return tuple(float(s[0]) for s in self.bullet.getJointStates(self.body, joints))
 
     def set_joints(self, targets: dict[str, float], *, reset: bool = False, max_velocity: float | None = None) -> None:
+        if not reset and not max_velocity:
+            # The common case, at every physics step of a motion: one call for all the joints, with the
+            # same command ``setJointMotorControl2`` gives (its default gains, target velocity 0).
+            joints = [self.joint(n) for n in targets]
+            if joints:
+                n = len(joints)
+                self.bullet.setJointMotorControlArray(
+                    self.body,
+                    joints,
+                    self.bullet.POSITION_CONTROL,
+                    targetPositions=[float(v) for v in targets.values()],
+                    targetVelocities=[0.0] * n,
+                    forces=[self._force(j) for j in joints],
+                    positionGains=[0.1] * n,
+                    velocityGains=[1.0] * n,
+                )
+            return
         for name, value in targets.items():
             j = self.joint(name)
             if reset:
                 self.bullet.resetJointState(self.body, j, value)
             kwargs = {"maxVelocity": max_velocity} if max_velocity else {}
             self.bullet.setJointMotorControl2(
-                self.body, j, self.bullet.POSITION_CONTROL, targetPosition=value, force=self._effort(j), **kwargs
+                self.body, j, self.bullet.POSITION_CONTROL, targetPosition=value, force=self._force(j), **kwargs
             )
+
+    def reset_joints(self, joints: Sequence[int], values: Iterable[float]) -> None:
+        """Put the joints (indices) at ``values`` at once, at rest, not through physics (one PyBullet call,
+        where ``resetJointState`` per joint costs a round trip each)."""
+        if joints:
+            zero = [[0.0]] * len(joints)  # at rest, as ``resetJointState`` leaves a joint
+            self.bullet.resetJointStatesMultiDof(self.body, list(joints), [[float(v)] for v in values], zero)
 
     def all_positions(self) -> list[float]:
         return [float(s[0]) for s in self.bullet.getJointStates(self.body, self.movable)]
@@ -286,10 +319,12 @@ class Robot:
         best_q, best_err, best_score = q.copy(), (math.inf, math.inf), math.inf
         clash = None
         stalled = 0
+        q_all = self.all_positions()  # only the chain's joints change below: kept up to date here
         try:
             for _ in range(iterations):
-                for j, v in zip(dofs, q):
-                    self.bullet.resetJointState(self.body, j, float(v))
+                self.reset_joints(dofs, q)
+                for c, v in zip(cols, q):
+                    q_all[c] = float(v)
                 p, r = self.link_pose(tool)
                 if offset is not None:
                     r = r @ offset
@@ -303,7 +338,6 @@ class Robot:
                     stalled += 1
                 if (err[0] < 0.002 and err[1] < 0.01) or stalled > 20:
                     break
-                q_all = self.all_positions()
                 zero = [0.0] * len(q_all)
                 lin, ang = self.bullet.calculateJacobian(self.body, tool, [0, 0, 0], q_all, zero, zero)
                 jl = np.array(lin)[:, cols]
@@ -328,13 +362,11 @@ class Robot:
                     free[pushing] = 0.0
                 q = np.clip(q + np.clip(dq, -0.3, 0.3), lower, upper)
             if collision_bodies is not None:
-                for j, v in zip(dofs, best_q):
-                    self.bullet.resetJointState(self.body, j, float(v))
+                self.reset_joints(dofs, best_q)
                 links = self.links_of(arm.gripper_links) | {self.joint(n) for n in arm.joints}
                 clash = self.collisions(links, collision_bodies)
         finally:
-            for j, v in saved.items():
-                self.bullet.resetJointState(self.body, j, v)
+            self.reset_joints(list(saved), saved.values())
         return IkResult(tuple(float(v) for v in best_q[: len(chain)]), lift_value, *best_err, clash)
 
     def collisions(self, links: set[int], bodies: Iterable[int], margin: float = 0.005) -> int | None:

@@ -215,10 +215,16 @@ _NOT_OBJECTS = frozenset(
 )
 
 
-def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> SemanticMap:
-    """The semantic map in ``graph``; ``source`` names it in error messages."""
+def semantic_map_from_graph(
+    graph: rdflib.Graph, source: str = "<graph>", *, knowrob_axes: bool | None = None
+) -> SemanticMap:
+    """The semantic map in ``graph``; ``source`` names it in error messages. ``knowrob_axes``: whether
+    sizes follow KnowRob (depth along x); by default, whether ``graph`` has no ``core:`` term. Pass it
+    when ``graph`` is a KnowRob map plus facts derived for it (``map_geometry``, in ``core:`` terms): the
+    map's own document decides (``uses_knowrob_axes``), not the derived facts."""
     t = _Triples(graph)
-    knowrob_axes = not _in_core_vocabulary(graph)
+    if knowrob_axes is None:
+        knowrob_axes = uses_knowrob_axes(graph)
 
     # Latest SemanticMapPerception of each object wins.
     poses: dict[Node, Pose] = {}
@@ -309,10 +315,27 @@ def semantic_map_from_graph(graph: rdflib.Graph, source: str = "<graph>") -> Sem
     for s in t.subjects_with("robotStartRegion"):
         start = symbol(t.values(s, "robotStartRegion")[0])
 
-    return SemanticMap(source, objects, regions, frozenset(adjacency), tuple(passages), doors, symbolic, start)
+    # Sorted by name: an RDF graph's triples come in no fixed order, and the order bodies are added to the
+    # physics world in changes its contact solving; the same map must give the same run every time.
+    return SemanticMap(
+        source,
+        dict(sorted(objects.items())),
+        dict(sorted(regions.items())),
+        frozenset(adjacency),
+        tuple(sorted(passages, key=lambda p: p.name)),
+        dict(sorted(doors.items())),
+        dict(sorted(symbolic.items())),
+        start,
+    )
 
 
 CORE_NAMESPACE = "http://roboearth-deliberation.org/kb/core.owl#"
+
+
+def uses_knowrob_axes(graph: rdflib.Graph) -> bool:
+    """Whether a map document's sizes follow KnowRob (depth along x, width along y): it has no ``core:``
+    term (see ``_in_core_vocabulary``)."""
+    return not _in_core_vocabulary(graph)
 
 
 def _in_core_vocabulary(graph: rdflib.Graph) -> bool:

@@ -6,6 +6,7 @@ The world owns simulated time: everything that moves advances through ``World.st
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -71,8 +72,10 @@ class DoorMechanism:
     events: list[tuple[float, str]] = field(default_factory=list)  # (simulated time, what happened)
     joint: int = 0  # the leaf's prismatic joint
 
-    @property
-    def travel(self) -> float:
+    command: float | None = None  # the leaf's motor's target velocity as last commanded
+
+    @functools.cached_property
+    def travel(self) -> float:  # the frame's two poses never change: computed once, read at every step
         return float(np.linalg.norm(self.opened - self.closed))
 
     @property
@@ -96,10 +99,12 @@ class DoorMechanism:
         target = travel if wants_open else 0.0
         if not wants_open and self.opening > 0 and any(bullet.getClosestPoints(self.body, b, 0.02) for b in obstacles):
             target = position  # blocked: hold
-        velocity = float(np.clip((target - position) / dt, -DOOR_SPEED, DOOR_SPEED))
-        bullet.setJointMotorControl2(
-            self.body, self.joint, bullet.VELOCITY_CONTROL, targetVelocity=velocity, force=DOOR_FORCE
-        )
+        velocity = max(-DOOR_SPEED, min(DOOR_SPEED, (target - position) / dt))
+        if velocity != self.command:  # the motor keeps its command: only a change is sent
+            bullet.setJointMotorControl2(
+                self.body, self.joint, bullet.VELOCITY_CONTROL, targetVelocity=velocity, force=DOOR_FORCE
+            )
+            self.command = velocity
 
     def sense(self, bullet: BulletClient, t: float) -> None:
         """Read the leaf's joint after a step: its opening, and the events of reaching an end stop."""
@@ -139,7 +144,9 @@ class World:
         b = self.bullet
         b.setGravity(0, 0, -9.81)
         b.setTimeStep(time_step)
-        b.setPhysicsEngineParameter(numSolverIterations=10)
+        # 20 solver iterations: with 10, a seven-joint arm carrying an object on a fixed constraint does not
+        # converge and drifts off its targets with its motors at their limits (the real Care-O-bot's arm).
+        b.setPhysicsEngineParameter(numSolverIterations=20)
         self.bodies: dict[str, int] = {}
         self.info: dict[int, BodyInfo] = {}
         self.doors: dict[str, DoorMechanism] = {}
@@ -377,6 +384,7 @@ class World:
             b.resetJointState(body, 0, mechanism.travel)
             mechanism.opening = 1.0
         b.setJointMotorControl2(body, 0, b.VELOCITY_CONTROL, targetVelocity=0.0, force=DOOR_FORCE)
+        mechanism.command = 0.0
 
     def _free_door_slides(self) -> None:
         """The leaf slides into its wall pocket and along the floor: no contacts with the walls and

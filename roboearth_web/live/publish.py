@@ -272,7 +272,11 @@ class LiveSimulation:
         changed = {name: pose for name, pose in poses.items() if self.poses.get(name) != pose}
         self.poses.update(changed)
         self.time = float(frame.get("time", 0.0))
-        live_publish(self.group, {"type": "frame", "time": self.time, "poses": changed, "sent": time.time()})
+        message = {"type": "frame", "time": self.time, "poses": changed, "sent": time.time()}
+        for key in ("doors", "contacts"):  # the doors' states and the grippers' contacts (simulator/recording.py)
+            if key in frame:
+                message[key] = frame[key]
+        live_publish(self.group, message)
         now = time.monotonic()
         if now - self._stored_at >= self.STORE_EVERY:
             self._stored_at = now

@@ -61,6 +61,20 @@ def plan_run_environment_graph(plan_run: PlanRun, environment: Revision) -> rdfl
     return merged
 
 
+def plan_run_semantic_map(plan_run: PlanRun, environment: Revision):
+    """The simulator's semantic map of :func:`plan_run_environment_graph`. How sizes are read (KnowRob's
+    depth along x, or the project's ``core:`` contract) is decided by the map's own document, not by the
+    overlay's derived ``core:`` facts merged into it."""
+    from simulator.semantic_map import semantic_map_from_graph, uses_knowrob_axes
+
+    own = revision_graph(environment, slug=environment.document.slug)
+    return semantic_map_from_graph(
+        plan_run_environment_graph(plan_run, environment),
+        f"{environment.document.slug}@{environment.number}",
+        knowrob_axes=uses_knowrob_axes(own),
+    )
+
+
 def _map_of(plan_run: PlanRun) -> tuple[Revision, Document]:
     from .services import PlanRequestError, _environment_revision
 
@@ -84,7 +98,6 @@ def _learn(
 ):
     from simulator.errors import SimulatorError
     from simulator.learned_facts import learned_facts, map_symbols
-    from simulator.semantic_map import semantic_map_from_graph
 
     graph = plan_run_environment_graph(plan_run, revision)
     try:
@@ -94,7 +107,7 @@ def _learn(
             # the executed steps name regions as planned (a real robot's renamed parts are arms, and a
             # monitored run's replans make step k of the run another plan's step): no plan_steps here
             robot_iri=plan_run.robot_iri,
-            semantic_map=semantic_map_from_graph(graph, f"{revision.document.slug}@{revision.number}"),
+            semantic_map=plan_run_semantic_map(plan_run, revision),
         )
         if include is not None:
             include = list(include)

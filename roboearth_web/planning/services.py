@@ -508,17 +508,15 @@ def simulation_run_create(
     from simulator.learned_facts import resting_sightings
     from simulator.monitoring import execute_monitored
     from simulator.replay import write_replay_html
-    from simulator.semantic_map import semantic_map_from_graph
 
-    from .learned import plan_run_environment_graph
+    from .learned import plan_run_semantic_map
 
     index = _simulation_index(plan_run, plan_index)
     revision = _environment_revision(plan_run)
-    name = f"{revision.document.slug}@{revision.number}"
     limit = replan_limit(max_replans)
     try:
         monitored = execute_monitored(
-            semantic_map_from_graph(plan_run_environment_graph(plan_run, revision), name),  # + overlay (learned.py)
+            plan_run_semantic_map(plan_run, revision),  # + overlay (learned.py)
             local_name(plan_run.robot_iri),
             [tuple(s) for s in plan_run.plans[index]["steps"]],
             replanner=_replanner(plan_run, limit),

@@ -14,6 +14,7 @@ from ..geometry import FloatArray
 from ..platforms import ArmSpec
 from ..robot import IkResult
 from ..semantic_map import MapObject
+from ..world import World
 from .context import ExecutionContext, StepFailure
 
 APPROACH_DISTANCE = 0.15  # m: pre-grasp offset back along the approach direction
@@ -203,8 +204,7 @@ def path_obstacle(
     try:
         for k in range(1, samples + 1):
             q = start + (goal - start) * (k / samples)
-            for n, v in zip(names, q):
-                b.resetJointState(robot.body, robot.joint(n), float(v))
+            robot.reset_joints([robot.joint(n) for n in names], q)  # one call, not one per joint
             lo, hi = ctx.world.aabb(robot.body, arm_links)
             near = ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=robot.body)
             for body in near:
@@ -304,7 +304,14 @@ def _via_postures(ctx: ExecutionContext, arm: ArmSpec) -> list[dict[str, float]]
     back = shoulder_position(ctx, arm) - p
     back[2] = 0.0
     back *= 0.3 / max(float(np.linalg.norm(back)), 1e-9)
-    for offset, rot in (((0.0, 0.0, 0.15), r), ((0.0, 0.0, 0.15), None), ((back[0], back[1], 0.15), None)):
+    lifts: tuple[tuple[tuple[float, float, float], FloatArray | None], ...] = (
+        ((0.0, 0.0, 0.15), r),
+        ((0.0, 0.0, 0.15), None),
+        ((back[0], back[1], 0.15), None),
+    )
+    # lower ones too, for a hand with little room above it (under a raised tray)
+    lifts += (((0.0, 0.0, 0.06), r), ((back[0] / 2, back[1] / 2, 0.06), r))
+    for offset, rot in lifts:
         up = ctx.robot.solve_ik(arm, p + np.array(offset), rot, use_lift=False, seed=now)
         if up.ok(0.03, 0.2 if rot is not None else math.inf):
             out.append(joints_of(arm, up))
@@ -367,11 +374,94 @@ def retreat(
         go_straight(ctx, arm, p, target, rot, final=final, what="its retreat pose", pieces=3, ignore=ignore)
 
 
-def park_arm(ctx: ExecutionContext, arm_symbol: str) -> None:
+BRUSH_FORCE = 0.5  # N: an arm link pushing on something at least this hard has touched it
+
+
+class ArmContacts:
+    """A world observer while an arm moves: what the arm's links (not what they hold) touch, with the
+    hardest push on each and the link that pushed. What the world holds still (furniture, doors,
+    buttons) and what can be knocked over (objects) count; the robot's own links do not."""
+
+    def __init__(self, ctx: ExecutionContext, arm: ArmSpec, *, ignore: Iterable[str] = ()) -> None:
+        robot = ctx.robot
+        self.body = robot.body
+        self.links = robot.links_of(arm.gripper_links) | {robot.joint(n) for n in arm.joints}
+        self.link_name = robot.link_name
+        skip = {ctx.world.bodies[n] for n in ignore if n in ctx.world.bodies}
+        self.skip = skip | {ctx.world.bodies[h.object] for h in ctx.holding.values()}
+        self.touched: dict[str, tuple[float, str]] = {}  # body name -> (hardest push in N, link)
+
+    def __call__(self, world: World) -> None:
+        info = world.info
+        for c in world.bullet.getContactPoints(self.body):
+            other, link, force = c[2], c[3], float(c[9])
+            if other == self.body or other in self.skip or link not in self.links or force < BRUSH_FORCE:
+                continue
+            kind = info[other].kind if other in info else None
+            if kind not in ("static", "door", "button", "dynamic"):
+                continue
+            name = info[other].name
+            if force > self.touched.get(name, (0.0, ""))[0]:
+                self.touched[name] = (force, self.link_name(link))
+
+    def summary(self) -> str:
+        return ", ".join(f"{n} ({link}, {f:.0f} N)" for n, (f, link) in sorted(self.touched.items()))
+
+
+def park_arm(ctx: ExecutionContext, arm_symbol: str) -> str | None:
+    """The arm to its parking configuration. The straight way is checked first (:func:`path_obstacle`)
+    and what the arm touches on the way is watched (:class:`ArmContacts`): a brush is not a failure
+    (furniture stops the motors or gives way; an object knocked over fails the run's final checks),
+    but the step's report names what was touched, by which link and how hard, and the path check's
+    forecast."""
     arm = ctx.arm(arm_symbol)
     targets = dict(zip(arm.joints, arm.park))
     if arm.lift_joint:
         targets[arm.lift_joint] = arm.lift_range[1]
+    forecast = path_obstacle(ctx, arm, targets)
+    # An object the straight way would knock over (the can just put down, say) is gone round, by way of
+    # a clear posture (:func:`_detour`); furniture is brushed and reported, as the motors meet it.
+    route, backed = None, 0.0
+    if forecast is not None:
+        fixed = [ctx.world.info[b].name for b in ctx.world.kinds("static", "door", "button", "part")]
+        movable = path_obstacle(ctx, arm, targets, ignore=fixed)
+        if movable is not None:
+            forecast = movable
+            route = _detour(ctx, arm, targets, ())
+            for back in (0.08, 0.16) if route is None else ():
+                # No clear posture from here (a raised tray above the hand, say): back the hand out
+                # further along its axis, then look again.
+                try:
+                    retreat(ctx, arm, back, up=0.0)
+                except StepFailure:
+                    break
+                backed = back
+                if path_obstacle(ctx, arm, targets, ignore=fixed) is None:
+                    break
+                route = _detour(ctx, arm, targets, ())
+                if route is not None:
+                    break
+    watch = ArmContacts(ctx, arm)
+    ctx.world.observers.append(watch)
+    try:
+        for via in route or ():
+            if not ctx.move_joints(via, speed=1.2):
+                break  # the retry from wherever it stopped decides (below)
+        _park(ctx, arm, targets)
+    finally:
+        ctx.world.observers.remove(watch)
+    if not watch.touched:
+        return None
+    note = f"{arm.symbol} brushed {watch.summary()} on its way to its parking configuration"
+    if route or backed:
+        note += f" (round {forecast}: {f'backed out {backed * 100:.0f} cm, ' if backed else ''}"
+        note += f"{len(route or ())} clear posture(s) on the way)"
+    elif forecast is not None:
+        note += f" (the path check found the straight way blocked by {forecast})"
+    return note
+
+
+def _park(ctx: ExecutionContext, arm: ArmSpec, targets: dict[str, float]) -> None:
     if ctx.move_joints(targets, speed=1.2):
         return
     # Blocked on the way (the hand, or what it holds, caught on the furniture it reached over): lift the

@@ -113,15 +113,27 @@ class ExecutionContext:
             self.robot.set_joints(dict(zip(names, start + (goal - start) * s)))
             self.world.step()
         self.check_wall_deadline()
+        # Then the joints get ``settle`` seconds to arrive, and longer (up to three times that) while they
+        # are still closing in: a heavy arm whose motors are at their effort limit lags behind the
+        # interpolation without being blocked. Blocked is not getting closer.
         check_every = 6  # physics steps between looks at the joints
-        for _ in range(int(round(settle / (check_every * self.world.dt)))):
-            if self._reached(names, goal, tolerance):
+        looks = int(round(settle / (check_every * self.world.dt)))
+        window = max(1, int(round(0.25 / (check_every * self.world.dt))))
+        error = self._error(names, goal)
+        before = error
+        for look in range(3 * looks):
+            if error <= tolerance:
                 return True
+            if look >= looks and look % window == 0:
+                if before - error < 0.1 * tolerance:
+                    return False
+                before = error
             self.world.step(check_every)
-        return self._reached(names, goal, tolerance)
+            error = self._error(names, goal)
+        return error <= tolerance
 
-    def _reached(self, names: list[str], goal: FloatArray, tolerance: float) -> bool:
-        return bool(np.max(np.abs(np.array(self.robot.positions(names)) - goal)) <= tolerance) if names else True
+    def _error(self, names: list[str], goal: FloatArray) -> float:
+        return float(np.max(np.abs(np.array(self.robot.positions(names)) - goal))) if names else 0.0
 
     def set_fingers(self, arm: ArmSpec, opening: float, *, wait: float = 0.4) -> None:
         self.robot.set_joints({f: opening for f in arm.finger_joints}, max_velocity=self.platform.finger_speed)

@@ -2,6 +2,9 @@
 // recorded replays inline), fed over the job's websocket. The worker sends the scene once (meshcat
 // commands, msgpack, base64) and then frames: {time, poses: {node: [x, y, z, qx, qy, qz, qw]}, sent}
 // holding the nodes that moved; each pose becomes a set_transform of /meshcat/world/<node>.
+// A frame may also carry doors: {door: [state, label, "rrggbb"]} (the leaf is coloured by its state) and
+// contacts: [[x, y, z], ...] (where the grippers touch something: the scene's /meshcat/world/replay-contacts/c<k>
+// markers are shown there), as the recorded replays show them.
 // window.liveViewer tells tests and curious people what arrived (frames, simulated time, latency).
 (function () {
   "use strict";
@@ -53,6 +56,8 @@
     this.latency = null;    // seconds between the worker sending the last frame and the page applying it
     this.maxLatency = 0;
     this.poses = {};        // the last pose of every node
+    this.doors = {};        // the last state of every door: {door: [state, label, colour]}
+    this.contacts = [];     // the contact points shown now
     this.onupdate = null;
   }
 
@@ -86,6 +91,8 @@
         this.viewer.handle_command({type: "set_transform", path: "/meshcat/world/" + name, matrix: matrix(pose)});
         this.poses[name] = pose;
       }
+      if (frame.doors && typeof frame.doors === "object") this.showDoors(frame.doors);
+      if (Array.isArray(frame.contacts)) this.showContacts(frame.contacts);
       if (typeof frame.time === "number") {
         this.time = frame.time;
         if (this.firstTime === null && !frame.catch_up) this.firstTime = frame.time;
@@ -99,6 +106,37 @@
       }
     }
     if (this.onupdate) this.onupdate(this);
+  };
+
+  LiveViewer.prototype.showDoors = function (doors) {
+    for (var name in doors) {
+      if (!Object.prototype.hasOwnProperty.call(doors, name)) continue;
+      var state = doors[name];
+      if (!Array.isArray(state) || state.length < 3) continue;
+      var before = this.doors[name];
+      this.doors[name] = state;
+      if (before && before[2] === state[2]) continue;
+      var node = this.viewer.scene_tree.find(["meshcat", "world"].concat(name.split("/")));
+      var colour = parseInt(state[2], 16);
+      if (node && node.object && !isNaN(colour)) {
+        node.object.traverse(function (o) { if (o.material && o.material.color) o.material.color.setHex(colour); });
+      }
+    }
+    this.viewer.set_dirty();
+  };
+
+  LiveViewer.prototype.showContacts = function (points) {
+    this.contacts = [];
+    var markers = this.viewer.scene_tree.find(["meshcat", "world", "replay-contacts"]).children;
+    for (var k = 0; markers["c" + k]; k++) {
+      var node = markers["c" + k], p = points[k], shown = Array.isArray(p) && p.length === 3;
+      node.object.visible = shown;
+      if (shown) {
+        node.object.position.set(p[0], p[1], p[2]);
+        this.contacts.push(p);
+      }
+    }
+    this.viewer.set_dirty();
   };
 
   // Where the viewer shows node `name` now (its three.js object's world position), for tests.

@@ -65,6 +65,10 @@ def test_a_simulation_job_streams_its_scene_and_ten_frames_per_simulated_second(
     rate = (len(frames) - 1) / (times[-1] - times[0])
     assert rate >= 10, f"{rate:.1f} frames per simulated second"
     assert any(ROBOT_BASE in f["poses"] for f in frames)  # the robot moved in the frames
+    # the door's state and the grippers' contacts come with the frames (the live viewer shows them)
+    states = {state[0] for f in frames for state in f.get("doors", {}).values()}
+    assert {"closed", "opening"} <= states, states
+    assert any(f.get("contacts") for f in frames) and not frames[0].get("contacts")
 
     done = messages[-1]["job"]
     assert done["status"] == "succeeded", done["error"]

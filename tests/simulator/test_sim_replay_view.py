@@ -138,3 +138,95 @@ def test_a_replay_without_steps_or_robot_still_renders(tmp_path, chromium):
     assert page.evaluate("window.replayCaption()") == ""
     assert errors == [], errors
     page.close()
+
+
+def _door_colour(page) -> str:
+    return page.evaluate(
+        """() => {
+            const door = window.meshcatViewer.scene_tree.find(["meshcat", "world", "door1"]).object;
+            let colour = null;
+            door.traverse((o) => {
+                if (colour === null && o.material && o.material.color) colour = o.material.color.getHexString();
+            });
+            return colour;
+        }"""
+    )
+
+
+def _magenta(shot: np.ndarray) -> int:
+    r, g, b = shot[..., 0], shot[..., 1], shot[..., 2]
+    return int(((r > 200) & (g < 90) & (b > 170)).sum())
+
+
+def test_the_recording_keeps_the_doors_state_and_the_grippers_contacts(run):
+    rec = run.recording
+    events = {e["event"]: e["time"] for e in run.door_events if e["door"] == "door1"}
+    states = [(c.state, c.label) for c in rec.doors["door1"]]
+    until = events["pressed"] + 45.0  # the map's staysOpenFor
+    assert states[:3] == [("closed", "closed"), ("opening", "opening"), ("open", f"open until t={until:.0f} s")]
+    opening = rec.doors["door1"][1]
+    assert opening.time == pytest.approx(events["pressed"], abs=0.11)
+    assert rec.doors["door1"][2].time == pytest.approx(events["open"], abs=0.11)
+    assert len(rec.contacts) == len(rec.frames)
+    grasp = next(m for m in rec.steps if m.step[0] == "!grasp")
+    touching = [k for k, t in enumerate(rec.times) if rec.contacts[k] and grasp.started_at <= t <= grasp.ended_at]
+    assert touching, "no contact between the gripper and the drink was recorded during the grasp"
+    for k in touching:  # at the drink
+        coke = np.array(rec.frames[k]["coke1"][:3])
+        assert all(np.linalg.norm(np.array(p) - coke) < 0.12 for p in rec.contacts[k])
+    press = next(m for m in rec.steps if m.step[0] == "!press-button")
+    assert any(rec.contacts[k] for k, t in enumerate(rec.times) if press.started_at <= t <= press.ended_at)
+    assert not any(rec.contacts[k] for k, t in enumerate(rec.times) if t < grasp.started_at)
+
+
+@pytest.mark.browser
+def test_the_replay_shows_the_doors_state_and_the_contacts(run, tmp_path, chromium):
+    rec = run.recording
+    events = {e["event"]: e["time"] for e in run.door_events if e["door"] == "door1"}
+    path = tmp_path / "replay.html"
+    path.write_text(write_replay_html(rec), encoding="utf-8")
+    page = chromium.new_page(viewport={"width": 800, "height": 600})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(path.as_uri())
+    page.wait_for_function("window.replayReady === true", timeout=30000)
+
+    page.evaluate("window.replayShowTime(0)")
+    start = _shot(page)
+    assert page.evaluate("window.replayDoorStates()") == ["door1: closed"]
+    assert page.locator("#replay-doors li[data-door=door1]").get_attribute("data-state") == "closed"
+    closed_colour = _door_colour(page)
+    assert page.evaluate("window.replayContacts()") == []
+    assert _magenta(start) == 0  # no marker before anything is touched
+
+    page.evaluate(f"window.replayShowTime({(events['pressed'] + events['open']) / 2})")
+    assert page.evaluate("window.replayDoorStates()") == ["door1: opening"]
+    opening_colour = _door_colour(page)
+    page.evaluate(f"window.replayShowTime({events['open'] + 1.0})")
+    until = events["pressed"] + 45.0
+    assert page.evaluate("window.replayDoorStates()") == [f"door1: open until t={until:.0f} s"]
+    assert page.locator("#replay-doors li[data-door=door1]").get_attribute("data-state") == "open"
+    open_colour = _door_colour(page)
+    assert len({closed_colour, opening_colour, open_colour}) == 3  # the leaf's colour follows its state
+    label = page.locator("#replay-doors").bounding_box()
+    assert label["width"] > 50 and label["height"] > 10  # the label is on the page, not hidden
+
+    grasp = next(m for m in rec.steps if m.step[0] == "!grasp")
+    k = next(k for k, t in enumerate(rec.times) if rec.contacts[k] and grasp.started_at <= t <= grasp.ended_at)
+    page.evaluate(f"window.replayShowTime({rec.times[k]})")
+    shown = page.evaluate("window.replayContacts()")
+    assert len(shown) == len(rec.contacts[k]) > 0
+    coke = page.evaluate(
+        """() => {
+            const o = window.meshcatViewer.scene_tree.find(["meshcat", "world", "coke1"]).object;
+            return [o.position.x, o.position.y, o.position.z];
+        }"""
+    )
+    assert all(np.linalg.norm(np.array(p) - np.array(coke)) < 0.12 for p in shown)  # at the drink
+    at_grasp = _shot(page)
+    assert _magenta(at_grasp) > 20, "no contact marker in the frame at the grasp"
+
+    page.evaluate(f"window.replayShowTime({rec.steps[-1].ended_at})")
+    assert page.evaluate("window.replayContacts()") == []  # let go of: the markers are gone
+    assert errors == [], errors
+    page.close()
