@@ -105,6 +105,8 @@ def test_at_375_px_nothing_is_cut_off(chromium, live_server, cob_run, screenshot
             ("plan", f"/plan/runs/{cob_run.pk}/"),
             ("recipe", "/plan/recipe/transport-drink/"),
             ("documents", "/documents/"),
+            ("recipe-editor", "/documents/transport-drink/recipe/edit/"),
+            ("source-editor", "/documents/transport-drink/edit/"),
         ):
             assert page.goto(live_server.url + path).status == 200, path
             page.wait_for_load_state("load")
@@ -152,6 +154,8 @@ def test_axe_finds_no_serious_violation_on_the_main_pages(signed_in, live_server
         "/plan/compare/",
         f"/plan/compare/?runs={cob_run.pk}",
         "/jobs/",
+        "/documents/transport-drink/recipe/edit/",
+        "/documents/transport-drink/edit/",
         "/does-not-exist/",
     )
     problems = {}
