@@ -176,9 +176,9 @@ def class_tree(*, revision: Revision) -> tuple[TreeStep, ...]:
 
 def entity_usage(*, iri: str, user, exclude: Document | None = None) -> list[tuple[Document, bool]]:
     """The documents ``user`` may read (archived ones left out) whose current revision mentions ``iri``
-    (as subject, property or value), each with whether it states something about it. Candidates are found by the database (the
-    source contains the IRI's local name); their graphs are read only on a cache miss, once per state of
-    those revisions."""
+    (as subject, property or value), each with whether it states something about it. Candidates are
+    found by the database (the source contains the IRI's local name); their graphs are read only on a
+    cache miss, once per state of those revisions."""
     name = local_name(iri) or iri
     candidates = list(
         Document.objects.filter(current_revision__source__contains=name, archived_at__isnull=True)
