@@ -43,7 +43,7 @@ const theme = EditorView.theme({
   "&": {border: "1px solid #b9c3cf", borderRadius: "4px", backgroundColor: "#fff", fontSize: "0.9em"},
   "&.cm-focused": {outline: "2px solid #3b76b5", outlineOffset: "1px"},
   ".cm-scroller": {fontFamily: "var(--mono, monospace)", lineHeight: "1.35", overflow: "auto"},
-  ".cm-gutters": {backgroundColor: "#f3f5f8", color: "#6b7785", borderRight: "1px solid #dde3ea"},
+  ".cm-gutters": {backgroundColor: "#f3f5f8", color: "#4d5966", borderRight: "1px solid #dde3ea"},
 });
 
 function enhance(textarea) {
@@ -69,6 +69,9 @@ function enhance(textarea) {
     }),
   });
   textarea.parentNode.insertBefore(view.dom, textarea.nextSibling);
+  // the scrolling box is reachable by keyboard too (long lines scroll sideways without the caret)
+  view.scrollDOM.tabIndex = 0;
+  view.scrollDOM.setAttribute("aria-label", `${labelFor(textarea)} (scroll)`);
   textarea.hidden = true;
   textarea.required = false;  // it holds the editor's text only from submit on; the server checks it
   textarea.setAttribute("aria-hidden", "true");
