@@ -165,6 +165,13 @@ def _shapes(bullet: BulletClient, body: int) -> dict[int, list[VisualShape]]:
     return out
 
 
+def _joint_index(bullet: BulletClient, body: int, name: str) -> int | None:
+    for j in range(bullet.getNumJoints(body)):
+        if bullet.getJointInfo(body, j)[1].decode() == name:
+            return j
+    return None
+
+
 def scene_nodes(world: World) -> tuple[list[Node], list[tuple[str, int, int]]]:
     """The nodes of the scene and, per node, (name, body, link) to read its pose from."""
     nodes: list[Node] = []
@@ -172,6 +179,11 @@ def scene_nodes(world: World) -> tuple[list[Node], list[tuple[str, int, int]]]:
     for body, info in world.info.items():
         shapes = _shapes(world.bullet, body)
         if info.kind == "robot":
+            if -1 not in shapes:  # a real URDF on planar joints: the frame the base joints move, as "base"
+                yaw = _joint_index(world.bullet, body, "base_yaw_joint")
+                if yaw is not None:
+                    nodes.append(Node(f"{info.name}/base", ()))
+                    sources.append((f"{info.name}/base", body, yaw))
             for link, vs in shapes.items():
                 link_name = "base" if link < 0 else world.bullet.getJointInfo(body, link)[12].decode()
                 name = f"{info.name}/{link_name}"

@@ -16,6 +16,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -372,17 +373,53 @@ class Robot:
     def collisions(self, links: set[int], bodies: Iterable[int], margin: float = 0.005) -> int | None:
         """The first of ``bodies`` (ascending) that any of ``links`` touches (within ``margin``), or None.
         Only bodies whose broad-phase boxes overlap those of the links are measured."""
-        b = self.bullet
-        boxes = np.array([b.getAABB(self.body, link) for link in links], dtype=float)
-        if not len(boxes):
-            return None
-        lo, hi = boxes[:, 0].min(axis=0) - margin, boxes[:, 1].max(axis=0) + margin
-        close = {o for o, _ in (b.getOverlappingObjects(lo.tolist(), hi.tolist()) or ())}
-        for body in sorted(int(o) for o in close.intersection(bodies)):
-            for c in self.bullet.getClosestPoints(self.body, body, margin):
-                if c[3] in links:
-                    return body
+        wanted = set(bodies)
+        near = self.near_links(links, margin)
+        for body in sorted(o for o in near if o in wanted):
+            if self.link_points(near[body], body, margin):
+                return body
         return None
+
+    def near_links(self, links: Iterable[int], distance: float) -> dict[int, list[tuple[int, int]]]:
+        """For each other body whose broad-phase boxes come within ``distance`` of one of ``links``: the
+        (robot link, body link) pairs whose boxes do. The robot's boxes are read after any joint reset
+        (``getAABB``), the other bodies' from PyBullet's broad phase, so the cost follows what is near
+        the links, not how many bodies and links there are."""
+        b = self.bullet
+        pairs: dict[int, set[tuple[int, int]]] = {}
+        for link in links:
+            lo, hi = b.getAABB(self.body, link)
+            found = b.getOverlappingObjects([v - distance for v in lo], [v + distance for v in hi]) or ()
+            for body, other in found:
+                if body != self.body:
+                    pairs.setdefault(int(body), set()).add((link, int(other)))
+        return {body: sorted(p) for body, p in pairs.items()}
+
+    def link_points(self, pairs: Iterable[tuple[int, int]], body: int, distance: float) -> list[tuple[Any, ...]]:
+        """PyBullet's closest points within ``distance`` between robot links and ``body``'s links, pair by
+        pair (``pairs`` of (robot link, body link), as :meth:`near_links` gives them): the same points as
+        ``getClosestPoints(robot, body)`` has for those pairs, without measuring every other link."""
+        b = self.bullet
+        points: list[tuple[Any, ...]] = []
+        for link, other in pairs:
+            points.extend(b.getClosestPoints(self.body, body, distance, linkIndexA=link, linkIndexB=other))
+        return points
+
+    def self_points(self, links: Iterable[int], others: Iterable[int], distance: float) -> list[tuple[Any, ...]]:
+        """Closest points within ``distance`` between ``links`` and the robot's own ``others``, measured only
+        for the pairs whose boxes come that close."""
+        b = self.bullet
+        boxes = {link: b.getAABB(self.body, link) for link in {*links, *others}}
+        points: list[tuple[Any, ...]] = []
+        for link in links:
+            (alo, ahi) = boxes[link]
+            for other in others:
+                if other == link:
+                    continue
+                (blo, bhi) = boxes[other]
+                if all(alo[i] - distance <= bhi[i] and blo[i] - distance <= ahi[i] for i in range(3)):
+                    points.extend(b.getClosestPoints(self.body, self.body, distance, linkIndexA=link, linkIndexB=other))
+        return points
 
 
 def _rotation_error(current: FloatArray, target: FloatArray) -> FloatArray:

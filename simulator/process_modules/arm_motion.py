@@ -187,41 +187,47 @@ def path_obstacle(
     skip |= {ctx.world.bodies[h.object] for h in ctx.holding.values()}
     if not ctx.platform.planar_base:  # the stand-ins' box arms overlap the tray's slot (see _own_links)
         skip |= {ctx.world.bodies[o] for o in ctx.on_tray if o in ctx.world.bodies}
-    own = _own_links(ctx)
+    own = sorted(_own_links(ctx))
+    links = sorted(arm_links)
+    kinds = {"static", "door", "dynamic"}
+    info = ctx.world.info
+
+    def touching() -> dict[int, float]:
+        """The deepest penetration of the arm's links into each body near them (pair by pair)."""
+        depth: dict[int, float] = {}
+        for body, pairs in robot.near_links(links, 0.01).items():
+            if body in info and info[body].kind in kinds and body not in skip:
+                d = min((float(c[8]) for c in robot.link_points(pairs, body, 0.0)), default=0.0)
+                if d < 0.0:
+                    depth[body] = d
+        return depth
+
+    def self_touching() -> dict[int, float]:
+        depth: dict[int, float] = {}
+        for c in robot.self_points(links, own, 0.0) if own else ():
+            depth[c[4]] = min(depth.get(c[4], 0.0), float(c[8]))
+        return depth
+
     saved = {n: float(v) for n, v in zip(names, start)}
     # What the arm already touches where it is may be touched on the way out, not pushed into further.
-    depth_now: dict[int, float] = {}
-    lo, hi = ctx.world.aabb(robot.body, arm_links)
-    for body in ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=robot.body):
-        d = min((c[8] for c in b.getClosestPoints(robot.body, body, 0.0) if c[3] in arm_links), default=0.0)
-        if d < 0.0:
-            depth_now[body] = d
-    self_now: dict[int, float] = {}
-    for c in b.getClosestPoints(robot.body, robot.body, 0.0):
-        if c[3] in arm_links and c[4] in own:
-            self_now[c[4]] = min(self_now.get(c[4], 0.0), float(c[8]))
+    depth_now = touching()
+    self_now = self_touching()
     samples = max(1, int(math.ceil(float(np.max(np.abs(goal - start), initial=0.0)) / PATH_RESOLUTION)))
     try:
         for k in range(1, samples + 1):
             q = start + (goal - start) * (k / samples)
             robot.reset_joints([robot.joint(n) for n in names], q)  # one call, not one per joint
-            lo, hi = ctx.world.aabb(robot.body, arm_links)
-            near = ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=robot.body)
-            for body in near:
-                if body in skip:
-                    continue
-                allowed = depth_now.get(body, 0.0) - PATH_PENETRATION
-                for c in b.getClosestPoints(robot.body, body, 0.0):
-                    if c[3] in arm_links and c[8] < allowed:
-                        return ctx.world.info[body].name
+            for body, d in sorted(touching().items()):
+                if d < depth_now.get(body, 0.0) - PATH_PENETRATION:
+                    return info[body].name
             for obj in held:  # what the hand carries, against the world
                 lo, hi = ctx.world.aabb(obj)
                 for body in ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=obj):
                     if body not in skip and any(c[8] < -PATH_PENETRATION for c in b.getClosestPoints(obj, body, 0.0)):
-                        return ctx.world.info[body].name
-            for c in b.getClosestPoints(robot.body, robot.body, 0.0):
-                if c[3] in arm_links and c[4] in own and c[8] < self_now.get(c[4], 0.0) - PATH_PENETRATION:
-                    return f"{ctx.platform.name}'s own {robot.link_name(c[4])}"
+                        return info[body].name
+            for other, d in sorted(self_touching().items()):
+                if d < self_now.get(other, 0.0) - PATH_PENETRATION:
+                    return f"{ctx.platform.name}'s own {robot.link_name(other)}"
     finally:
         for n, v in saved.items():
             b.resetJointState(robot.body, robot.joint(n), v)

@@ -153,6 +153,13 @@
       if (!viewer) {
         viewer = new window.LiveViewer(viewerBox, root.getAttribute("data-meshcat"));
         viewer.onupdate = info;
+        var buttons = document.querySelectorAll("[data-live-view]");
+        viewer.onview = function (v) {  // the camera buttons say which view is on
+          buttons.forEach(function (b) { b.setAttribute("aria-pressed", String(b.getAttribute("data-live-view") === v.view)); });
+        };
+        buttons.forEach(function (b) {
+          b.addEventListener("click", function () { viewer.setView(b.getAttribute("data-live-view")); });
+        });
         window.liveViewer = viewer;
       }
       return viewer;

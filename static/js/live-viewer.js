@@ -5,6 +5,9 @@
 // A frame may also carry doors: {door: [state, label, "rrggbb"]} (the leaf is coloured by its state) and
 // contacts: [[x, y, z], ...] (where the grippers touch something: the scene's /meshcat/world/replay-contacts/c<k>
 // markers are shown there), as the recorded replays show them.
+// The camera follows the robot (its "<robot>/base" node stays where the scene framed it: the scene's
+// own camera) or shows an overview of the whole scene (the ground slab, /meshcat/world/replay-ground);
+// setView("follow" | "overview") switches, and buttons with data-live-view call it.
 // window.liveViewer tells tests and curious people what arrived (frames, simulated time, latency).
 (function () {
   "use strict";
@@ -58,7 +61,11 @@
     this.poses = {};        // the last pose of every node
     this.doors = {};        // the last state of every door: {door: [state, label, colour]}
     this.contacts = [];     // the contact points shown now
+    this.view = "follow";   // "follow" (the robot stays in frame) or "overview" (the whole scene)
+    this.robot = null;      // the node the follow camera keeps in view ("<robot>/base"), if any
+    this.framing = null;    // the cameras: {follow: {shift, camera}, overview: {shift, camera}}
     this.onupdate = null;
+    this.onview = null;
   }
 
   LiveViewer.prototype.scene = function (commands) {
@@ -69,6 +76,7 @@
         self.viewer = new window.MeshCat.Viewer(self.container);
       }
       for (var i = 0; i < commands.length; i++) self.viewer.handle_command_bytearray(bytes(commands[i]));
+      self.frame();
       self.ready = true;
       var pending = self.pending;
       self.pending = [];
@@ -97,6 +105,7 @@
         this.time = frame.time;
         if (this.firstTime === null && !frame.catch_up) this.firstTime = frame.time;
       }
+      if (this.robot && poses[this.robot]) this.follow();
       if (!frame.catch_up) {
         this.frames += 1;
         if (typeof frame.sent === "number") {
@@ -106,6 +115,76 @@
       }
     }
     if (this.onupdate) this.onupdate(this);
+  };
+
+  // The two cameras, read off the scene as its commands left it: "follow" is the scene's own framing (the
+  // robot where it starts, the world shifted so that it is at the orbit's centre), "overview" looks at
+  // the middle of the ground slab from far enough away for all of it to be in view.
+  LiveViewer.prototype.frame = function () {
+    var world = this.viewer.scene_tree.find(["meshcat", "world"]);
+    var root = world.object, camera = this.viewer.camera.position;
+    this.robot = null;
+    var names = Object.keys(world.children).sort();
+    for (var i = 0; i < names.length && !this.robot; i++) {
+      if (world.children[names[i]].children.base) this.robot = names[i] + "/base";
+    }
+    var follow = {shift: [root.position.x, root.position.y, root.position.z], camera: [camera.x, camera.y, camera.z]};
+    var overview = follow;
+    var ground = world.children["replay-ground"];
+    var slab = ground && ground.object;
+    if (slab) {
+      var size = 10;
+      slab.traverse(function (o) {
+        if (o.geometry && o.geometry.parameters && o.geometry.parameters.width) {
+          size = Math.max(o.geometry.parameters.width, o.geometry.parameters.height, o.geometry.parameters.depth);
+        }
+      });
+      // The camera's frame is three.js's, y up: [east, up, south] of the middle.
+      overview = {shift: [-slab.position.x, -slab.position.y, 0], camera: [0, 0.85 * size, 0.8 * size]};
+    }
+    this.framing = {follow: follow, overview: overview};
+    this.setView(this.robot ? this.view : "overview");
+  };
+
+  LiveViewer.prototype.setView = function (name) {
+    if (!this.viewer || !this.framing) {
+      this.view = name;
+      return;
+    }
+    if (name !== "overview" && name !== "follow") return;
+    if (name === "follow" && !this.robot) name = "overview";
+    this.view = name;
+    var f = this.framing[name], root = this.viewer.scene_tree.find(["meshcat", "world"]).object;
+    this.viewer.camera.position.set(f.camera[0], f.camera[1], f.camera[2]);
+    this.viewer.controls.target.set(0, 0, 0);
+    this.viewer.controls.update();
+    root.position.set(f.shift[0], f.shift[1], f.shift[2]);
+    this.follow();
+    if (this.onview) this.onview(this);
+  };
+
+  // In follow mode the world moves under the camera so that the robot stays where the scene framed it.
+  LiveViewer.prototype.follow = function () {
+    if (this.view !== "follow" || !this.robot || !this.poses[this.robot]) {
+      this.viewer.set_dirty();
+      return;
+    }
+    var p = this.poses[this.robot], z = this.framing.follow.shift[2];
+    this.viewer.scene_tree.find(["meshcat", "world"]).object.position.set(-p[0], -p[1], z);
+    this.viewer.set_dirty();
+  };
+
+  // Where node `name` shows on the canvas, in normalised device coordinates (-1..1 across, for tests).
+  LiveViewer.prototype.onScreen = function (name) {
+    if (!this.viewer) return null;
+    var node = this.viewer.scene_tree.find(("meshcat/world/" + name).split("/"));
+    if (!node || !node.object) return null;
+    var camera = this.viewer.camera;
+    this.viewer.scene.updateMatrixWorld(true);
+    camera.updateMatrixWorld(true);
+    var v = node.object.getWorldPosition(node.object.position.clone());
+    v.project(camera);
+    return [v.x, v.y];
   };
 
   LiveViewer.prototype.showDoors = function (doors) {

@@ -66,6 +66,12 @@ def test_live_viewer_moves_the_robot_before_the_job_ends_and_the_dashboard_gets_
     moved = page.evaluate("window.movedWhileRunning")
     assert moved["frames"] >= 1 and moved["d"] > 0.05
     assert page.locator("#live-viewer canvas").count() >= 1
+    # the camera follows the robot; the overview button switches to the whole scene and says so
+    assert page.evaluate("window.liveViewer.view") == "follow"
+    page.click("button[data-live-view=overview]")
+    assert page.evaluate("window.liveViewer.view") == "overview"
+    assert page.get_attribute("button[data-live-view=overview]", "aria-pressed") == "true"
+    assert page.get_attribute("button[data-live-view=follow]", "aria-pressed") == "false"
 
     # when it ends: the result as a table with links, and the recorded replay plays on the same page
     page.wait_for_selector("#job-status.status-succeeded", timeout=120000)

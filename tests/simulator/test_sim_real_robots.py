@@ -111,3 +111,29 @@ def test_the_real_amigo_executes_its_paper_plan_to_success(real, paper_world):
     assert report.success, [s.to_dict() for s in report.steps if s.outcome != "done"]
     assert report.model.startswith("amigo from amigo.urdf")
     assert report.checks["drink_at_drop_off"]["ok"] and "press-button" in " ".join(s.step[0] for s in report.steps)
+
+
+def test_a_real_robot_s_replay_and_live_frames_have_a_base_node_the_camera_follows(real, paper_world):
+    """A real URDF's root link may have no visual shape (the Care-O-bot's base_footprint): the frame its
+    planar base joints move is recorded as ``<robot>/base`` all the same, so the replay's and the live
+    viewer's follow camera have the robot to follow."""
+    from simulator.replay import robot_node, write_replay_html
+
+    frames: list[dict] = []
+    report = run_plan(
+        paper_world,
+        real["cob3-4"],
+        [("!move-to", "cob3-4-robot1", "start-region", "cabinet1-reachable-space")],
+        goal=("coke1", "cabinet1-top"),
+        frame_callback=frames.append,
+    )
+    assert report.steps[0].outcome == "done", report.steps[0].reason
+    recording = report.recording
+    assert robot_node(recording) == "cob3-4/base"
+    first, last = recording.frames[0]["cob3-4/base"], recording.frames[-1]["cob3-4/base"]
+    assert ((last[0] - first[0]) ** 2 + (last[1] - first[1]) ** 2) ** 0.5 > 0.5  # it moved with the robot
+    body = recording.frames[-1]["cob3-4/base_link"]  # the link just above it, with the base's meshes
+    assert ((body[0] - last[0]) ** 2 + (body[1] - last[1]) ** 2) ** 0.5 < 0.2
+    page = write_replay_html(recording)
+    assert '"view":"follow"' in page.replace(" ", "") and '"robot":["cob3-4","base"]' in page.replace(" ", "")
+    assert frames and all("cob3-4/base" in f["poses"] for f in frames)

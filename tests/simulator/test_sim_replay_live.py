@@ -83,3 +83,71 @@ window.liveViewer.scene({json.dumps(scene)}).then(function () {{ window.sceneRea
     assert page.evaluate("() => window.liveViewer.doors.door1[0]") == "open"
     assert errors == [], errors
     page.close()
+
+
+@pytest.mark.browser
+def test_the_live_viewer_follows_the_robot_and_has_an_overview(run, tmp_path, chromium):
+    """Follow mode keeps the robot where the scene framed it while it drives across the map; the
+    overview shows the whole ground slab and leaves the camera still while the robot moves."""
+    report, frames = run
+    scene = [base64.b64encode(c).decode("ascii") for c in scene_commands(report.recording, animate=False)]
+    page_file = tmp_path / "live.html"
+    page_file.write_text(
+        f"""<!DOCTYPE html><html><head><meta charset="utf-8"></head><body>
+<div id="pane" style="width: 640px; height: 480px"></div>
+<script src="{LIVE_JS.as_uri()}"></script>
+<script>
+window.liveViewer = new LiveViewer(document.getElementById("pane"), "{VIEWER_JS.as_uri()}");
+window.liveViewer.scene({json.dumps(scene)}).then(function () {{ window.sceneReady = true; }});
+</script></body></html>""",
+        encoding="utf-8",
+    )
+    page = chromium.new_page(viewport={"width": 700, "height": 520})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(page_file.as_uri())
+    page.wait_for_function("window.sceneReady === true", timeout=30000)
+    base = "amigo/base"
+    assert page.evaluate("() => [window.liveViewer.view, window.liveViewer.robot]") == ["follow", base]
+    start = frames[0]["poses"][base]
+    far = max(frames, key=lambda f: (f["poses"][base][0] - start[0]) ** 2 + (f["poses"][base][1] - start[1]) ** 2)
+    moved = ((far["poses"][base][0] - start[0]) ** 2 + (far["poses"][base][1] - start[1]) ** 2) ** 0.5
+    assert moved > 2.0  # the robot drives through the door: metres, not centimetres
+    on_screen = f"() => window.liveViewer.onScreen({json.dumps(base)})"
+    page.evaluate("(frame) => window.liveViewer.apply([frame])", frames[0])
+    x0, y0 = page.evaluate(on_screen)
+    assert abs(x0) < 0.5 and abs(y0) < 0.5  # framed near the middle
+    page.evaluate("(frame) => window.liveViewer.apply([frame])", far)
+    x1, y1 = page.evaluate(on_screen)
+    assert abs(x1 - x0) < 0.05 and abs(y1 - y0) < 0.05, (x0, y0, x1, y1)  # followed
+
+    page.evaluate("() => window.liveViewer.setView('overview')")
+    assert page.evaluate("() => window.liveViewer.view") == "overview"
+    page.evaluate("(frame) => window.liveViewer.apply([frame])", frames[0])
+    a = page.evaluate(on_screen)
+    page.evaluate("(frame) => window.liveViewer.apply([frame])", far)
+    b = page.evaluate(on_screen)
+    assert all(-1.0 < v < 1.0 for v in (*a, *b)), (a, b)  # both ends of the drive in view
+    assert abs(a[0] - b[0]) + abs(a[1] - b[1]) > 0.1, (a, b)  # the camera stays, the robot moves in frame
+    corners = page.evaluate(
+        """() => {
+        const v = window.liveViewer.viewer, slab = v.scene_tree.find(["meshcat", "world", "replay-ground"]).object;
+        v.scene.updateMatrixWorld(true);
+        v.camera.updateMatrixWorld(true);
+        let box = null;
+        slab.traverse((o) => { if (o.geometry && o.geometry.parameters && o.geometry.parameters.width) box = o; });
+        const p = box.geometry.parameters, out = [];
+        for (const sx of [-0.5, 0.5]) for (const sy of [-0.5, 0.5]) {
+            const c = box.position.clone().set(sx * p.width, sy * p.height, 0);
+            box.localToWorld(c);
+            c.project(v.camera);
+            out.push([c.x, c.y]);
+        }
+        return out;
+    }"""
+    )
+    assert all(-1.05 < x < 1.05 and -1.05 < y < 1.05 for x, y in corners), corners  # the whole ground in view
+    page.evaluate("() => window.liveViewer.setView('follow')")
+    assert page.evaluate(on_screen) == pytest.approx([x0, y0], abs=0.05)
+    assert errors == [], errors
+    page.close()
