@@ -12,7 +12,7 @@ import numpy.typing as npt
 
 from ..geometry import FloatArray
 from ..platforms import ArmSpec
-from ..robot import IkResult
+from ..robot import IkResult, Robot
 from ..semantic_map import MapObject
 from ..world import World
 from .context import ExecutionContext, StepFailure
@@ -135,10 +135,14 @@ def plan_reach_here(
             if ik.collides_with is not None:
                 clash = ctx.world.info[ik.collides_with].name
                 continue
+            itself = self_clash(ctx, arm, ik)
+            if itself is not None:
+                clash = itself
+                continue
             pre = ctx.robot.solve_ik(arm, pre_pose(goal, rot), rot, seed=ik.joints, collision_bodies=bodies)
             if not (pre.ok(0.02, 0.15) and pre.collides_with is None):
                 pre = ctx.robot.solve_ik(arm, pre_pose(goal, rot), rot, seed=seed, collision_bodies=bodies)
-            if pre.ok(0.02, 0.15) and pre.collides_with is None:
+            if pre.ok(0.02, 0.15) and pre.collides_with is None and self_clash(ctx, arm, pre) is None:
                 return rot, ik, pre
     x, y, z = (float(c) for c in goal)
     region = ctx.region or "its current place"
@@ -187,7 +191,7 @@ def path_obstacle(
     skip |= {ctx.world.bodies[h.object] for h in ctx.holding.values()}
     if not ctx.platform.planar_base:  # the stand-ins' box arms overlap the tray's slot (see _own_links)
         skip |= {ctx.world.bodies[o] for o in ctx.on_tray if o in ctx.world.bodies}
-    own = sorted(_own_links(ctx))
+    own = sorted(_own_links(ctx, arm))
     links = sorted(arm_links)
     kinds = {"static", "door", "dynamic"}
     info = ctx.world.info
@@ -203,10 +207,7 @@ def path_obstacle(
         return depth
 
     def self_touching() -> dict[int, float]:
-        depth: dict[int, float] = {}
-        for c in robot.self_points(links, own, 0.0) if own else ():
-            depth[c[4]] = min(depth.get(c[4], 0.0), float(c[8]))
-        return depth
+        return _self_depths(robot, links, own)
 
     saved = {n: float(v) for n, v in zip(names, start)}
     # What the arm already touches where it is may be touched on the way out, not pushed into further.
@@ -234,12 +235,46 @@ def path_obstacle(
     return None
 
 
-def _own_links(ctx: ExecutionContext) -> set[int]:
-    """The robot's links an arm must not run into: its tray (links next to the arm's shoulder, the
-    torso, always touch it in a URDF's collision shapes, so they are left out; so, for now, is the other
-    arm, which the paper's two-arm plan reaches past while it holds the drink)."""
+def _self_depths(robot: Robot, links: list[int], own: list[int]) -> dict[int, float]:
+    """How deep ``links`` reach into each of the robot's ``own`` links (negative: penetration)."""
+    depth: dict[int, float] = {}
+    for c in robot.self_points(links, own, 0.0) if own else ():
+        depth[c[4]] = min(depth.get(c[4], 0.0), float(c[8]))
+    return depth
+
+
+def self_clash(ctx: ExecutionContext, arm: ArmSpec, ik: IkResult) -> str | None:
+    """The robot's own link (another arm, the tray) that the arm would reach into at the IK solution
+    further than it does where it is now; None when there is none."""
+    own = sorted(_own_links(ctx, arm))
+    if not own:
+        return None
+    robot = ctx.robot
+    targets = joints_of(arm, ik)
+    names = list(targets)
+    saved = robot.positions(names)
+    links = sorted(robot.links_of(arm.gripper_links) | {robot.joint(n) for n in arm.joints})
+    now = _self_depths(robot, links, own)
+    dofs = [robot.joint(n) for n in names]
+    try:
+        robot.reset_joints(dofs, [targets[n] for n in names])
+        for other, d in sorted(_self_depths(robot, links, own).items()):
+            if d < now.get(other, 0.0) - PATH_PENETRATION:
+                return f"{ctx.platform.name}'s own {robot.link_name(other)}"
+    finally:
+        robot.reset_joints(dofs, saved)
+    return None
+
+
+def _own_links(ctx: ExecutionContext, arm: ArmSpec) -> set[int]:
+    """The robot's links an arm must not run into: the other arms (their links and grippers, wherever
+    they are parked or holding something) and the tray. Links next to the arm's shoulder, the torso,
+    always touch it in a URDF's collision shapes, so they are left out."""
     robot = ctx.robot
     own: set[int] = set()
+    for other in ctx.platform.arms:
+        if other.symbol != arm.symbol:
+            own |= robot.links_of(other.gripper_links) | {robot.joint(n) for n in other.joints}
     tray = ctx.platform.tray
     # The project's stand-in models' boxes overlap where a real robot's meshes do not: theirs unchecked.
     if tray is not None and ctx.platform.planar_base:
