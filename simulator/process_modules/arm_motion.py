@@ -299,9 +299,25 @@ def go(
         # Furniture with no way round: the arm goes on and its motors stop it if the furniture does.
         for via in route or ():
             if not ctx.move_joints(via, speed=speed):
-                raise StepFailure(f"{arm.symbol} was stopped on its way round {blocked} to {what}")
+                raise StepFailure(f"{arm.symbol} was stopped on its way round {blocked} to {what}{_against(ctx, arm)}")
     if not ctx.move_joints(targets, speed=speed):
-        raise StepFailure(f"{arm.symbol} was stopped on its way to {what} (something blocks the arm)")
+        against = _against(ctx, arm) or " (something blocks the arm)"
+        raise StepFailure(f"{arm.symbol} was stopped on its way to {what}{against}")
+
+
+def _against(ctx: ExecutionContext, arm: ArmSpec) -> str:
+    """What the arm is pressed against now, strongest first: " by door11 (hand_left, 1200 N)", or ""."""
+    robot, info = ctx.robot, ctx.world.info
+    links = robot.links_of(arm.gripper_links) | {robot.joint(n) for n in arm.joints}
+    force: dict[tuple[str, str], float] = {}
+    for c in ctx.bullet.getContactPoints(robot.body):
+        if c[3] in links and c[2] in info and c[2] != robot.body:
+            key = (info[c[2]].name, robot.link_name(c[3]))
+            force[key] = force.get(key, 0.0) + float(c[9])
+    if not force:
+        return ""
+    (body, link), newtons = max(force.items(), key=lambda kv: kv[1])
+    return f" by {body} ({link}, {newtons:.0f} N)"
 
 
 def _detour(

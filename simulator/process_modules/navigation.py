@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ..geometry import FloatArray, wrap_angle
+from ..real_robots import BASE_JOINTS
 from .context import ExecutionContext, StepFailure
 
 SAFETY_DISTANCE = 0.05  # m
@@ -48,7 +49,7 @@ def waypoints(ctx: ExecutionContext, source: str, target: str) -> list[FloatArra
     return points
 
 
-def move_to(ctx: ExecutionContext, robot: str, source: str, target: str) -> None:
+def move_to(ctx: ExecutionContext, robot: str, source: str, target: str) -> str | None:
     m = ctx.world.map
     if robot != ctx.platform.robot_symbol:
         raise StepFailure(f"this run simulates {ctx.platform.robot_symbol}, not {robot!r}")
@@ -63,13 +64,52 @@ def move_to(ctx: ExecutionContext, robot: str, source: str, target: str) -> None
             f"{target} is not adjacent to {source} in the topological map, nor reached through a door passage"
         )
     through_door = m.passage_between(source, target) is not None
-    points = route(ctx, waypoints(ctx, source, target), source, target, fixed=(1,) if through_door else ())
+    points = waypoints(ctx, source, target)
     yaw_goal = m.regions[target].pose.yaw
+    back, near = stand_off(ctx, points[-1], yaw_goal)
+    points[-1] = points[-1] - back * np.array([math.cos(yaw_goal), math.sin(yaw_goal)])
+    points = route(ctx, points, source, target, fixed=(1,) if through_door else ())
     drive(ctx, points, yaw_goal, target=target)
     ctx.region = target
+    if back > 0.0:
+        return f"{robot} stood {back:.2f} m back from {target}'s pose: there it would touch {near}"
+    return None
 
 
 OBSTACLE_KINDS = ("static", "door", "button")
+STAND_OFF_STEP = 0.025  # m
+STAND_OFF_MAX = 0.3  # m: how far back from a region's pose the base may stand when the pose is too close
+
+
+def stand_off(ctx: ExecutionContext, goal: FloatArray, yaw: float) -> tuple[float, str | None]:
+    """How far behind the region's pose ``goal`` (facing ``yaw``) the robot, as it stands now (its arms
+    parked or holding), keeps the safety distance from the furniture in front; and what it would touch
+    at the pose itself. A region derived from a map stands a fixed distance in front of the furniture
+    (``planner.deliberation.map_geometry``), which a robot with arms parked far out does not fit: it
+    stands back, as a navigation stack picks the nearest free pose to a goal in an obstacle's inflation.
+    (0.0, None) when the pose is free or nothing within ``STAND_OFF_MAX`` is."""
+    world, robot, b = ctx.world, ctx.robot, ctx.bullet
+    saved = robot.positions(BASE_JOINTS)
+    joints = [robot.joint(n) for n in BASE_JOINTS]
+    facing = np.array([math.cos(yaw), math.sin(yaw)])
+    first: str | None = None
+    try:
+        back = 0.0
+        while back <= STAND_OFF_MAX + 1e-9:
+            x, y = np.asarray(goal, dtype=float) - back * facing
+            robot.reset_joints(joints, [float(x), float(y), yaw])
+            hit = None
+            for body in world.near(robot.body, SAFETY_DISTANCE + 0.02, ("static",)):
+                if b.getClosestPoints(robot.body, body, SAFETY_DISTANCE + 0.02):
+                    hit = world.info[body].name
+                    break
+            if hit is None:
+                return (back, first) if first is not None else (0.0, None)
+            first = first or hit
+            back += STAND_OFF_STEP
+        return 0.0, None
+    finally:
+        robot.reset_joints(joints, saved)
 
 
 def base_radius(ctx: ExecutionContext) -> float:

@@ -103,3 +103,43 @@ def test_a_pick_and_place_planned_on_the_derived_regions_runs_in_the_kitchen(del
     release = next(s for s in report.steps if s.step[0] == "!release")
     assert "came to rest on cupboard9" in release.reason
     assert report.checks["drink_at_drop_off"]["ok"]
+    assert not [s.reason for s in report.steps if s.step[0] == "!move-to" and s.reason]  # onto every pose
+
+
+def test_a_region_pose_too_close_for_amigo_s_parked_arms_is_stood_back_from(deliberation, sources, kitchen):
+    """The derived regions stand 0.45 m in front of the furniture; the Amigo box model's parked hands
+    reach 0.6 m forward, so at cupboard3's pose they would be in its door. The base stands back from the
+    pose (as a navigation stack takes the nearest free pose to a goal) and the step says so; the
+    Care-O-bot, whose arm parks over its base, drives onto the pose."""
+    from tests.paper import AMIGO
+
+    params = {"knowrob:objectActedOn": str(IAS.drink1), "knowrob:toLocation": str(IAS["cupboard9-top"])}
+    result = deliberation.instantiate(TASK, AMIGO, str(KITCHEN), sources, params=params)
+    steps = [tuple(map(str, s)) for s in result.plans[result.chosen].steps]
+    moves = [s for s in steps if s[0] == "!move-to"]
+    upto = next(k for k, s in enumerate(moves) if s[3] == "cupboard3-reachable-space")
+    report = run_plan(kitchen, "amigo", moves[: upto + 1], record=False, goal=("drink1", "dishwasher0"))
+    assert all(s.outcome == "done" for s in report.steps), [(s.step, s.reason) for s in report.steps]
+    note = report.steps[-1].reason
+    assert note.startswith("amigo-robot1 stood 0.") and "back from cupboard3-reachable-space's pose" in note, note
+    assert "there it would touch door9" in note
+    back = float(note.split("stood ")[1].split(" m")[0])
+    assert 0.05 <= back <= 0.3
+
+
+def test_an_arm_stopped_by_furniture_names_what_stopped_it(deliberation, sources, kitchen):
+    """The real Amigo (its URDF, meshes and all) reaching from cupboard1's region for the drink on the
+    dishwasher goes up into the wall cupboard's door above it: the path check finds no clear posture to
+    go by, the motors meet the door, and the step names it, with the link and the force."""
+    from tests.paper import AMIGO
+
+    params = {"knowrob:objectActedOn": str(IAS.drink1), "knowrob:toLocation": str(IAS["cupboard9-top"])}
+    result = deliberation.instantiate(TASK, AMIGO, str(KITCHEN), sources, params=params)
+    steps = [tuple(map(str, s)) for s in result.plans[result.chosen].steps]
+    reach = next(k for k, s in enumerate(steps) if s[0] == "!move-arm-to")
+    urdf = FIXTURES / "corpus" / "robots" / "amigo" / "amigo.urdf"
+    report = run_plan(kitchen, urdf, steps[: reach + 1], record=False, goal=("drink1", "dishwasher0"))
+    failed = report.failed_step
+    assert failed is not None and failed.step == steps[reach]
+    assert failed.reason.startswith("amigo-arm-left was stopped on its way to drink1-pose"), failed.reason
+    assert " by door11 (hand_left, " in failed.reason and failed.reason.endswith(" N)"), failed.reason
