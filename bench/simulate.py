@@ -11,8 +11,8 @@ Then the scale series: the same runs in the paper world with 50, 200 and 800 mor
 world >= 30x and the 800-box world >= 20x with the box models.  Usage::
 
 Then, with ``--real``, the same plans on the real corpus URDFs (``fixtures/corpus/robots``, meshes and
-all): the real-time factor of the run (URDF loading included) against the target >= 10x, and how far the
-plan got.  Usage::
+all), in the same series of worlds: the real-time factor of the run (URDF loading included; the target,
+>= 10x, is the paper world's) and how far the plan got.  Usage::
 
     .venv/bin/python bench/simulate.py [--repeat N] [--markdown] [--series-only] [--real] [--code DIR]
 
@@ -93,39 +93,45 @@ def series(world_map, repeat: int, markdown: bool) -> bool:
     return ok
 
 
-def real_models(world_map, repeat: int, markdown: bool) -> bool:
-    """The paper plans on the real URDFs: real-time factor and how far each plan got."""
-    header = ["robot", "URDF", "sim s", "wall s", "RTF", "RTF (CPU)", "steps done", "first failure"]
+def real_models(world_map, repeat: int, markdown: bool, worlds=SERIES) -> bool:
+    """The paper plans on the real URDFs, in the paper world and with the scale series' boxes: real-time
+    factor and how far each plan got (the target, >= 10x, is the paper world's)."""
+    header = ["robot", "URDF", "world", "sim s", "wall s", "RTF", "RTF (CPU)", "steps done", "first failure"]
     rows, ok = [], True
-    for robot, urdf, plan in REAL:
-        steps = read_plan(REPO / "tests" / "simulator" / "data" / plan)
-        runs = []
-        for _ in range(repeat):
-            cpu0 = time.process_time()
-            report = run_plan(world_map, urdf, steps, record=False)
-            runs.append((report, time.process_time() - cpu0))
-        report = runs[0][0]
-        sim = statistics.median(r.sim_time for r, _ in runs)
-        rtf = sim / statistics.median(r.wall_time for r, _ in runs)
-        rtf_cpu = sim / statistics.median(c for _, c in runs)
-        done = sum(s.outcome == "done" for s in report.steps)
-        failed = report.failed_step
-        ok = ok and report.success and rtf_cpu >= REAL_TARGET
-        rows.append(
-            [
-                robot,
-                urdf.name,
-                f"{sim:.1f}",
-                f"{statistics.median(r.wall_time for r, _ in runs):.2f}",
-                f"{rtf:.0f}x",
-                f"{rtf_cpu:.0f}x",
-                f"{done} of {report.total_steps}",
-                f"{' '.join(failed.step)}: {failed.reason}" if failed else "-",
-            ]
-        )
+    for n in worlds:
+        m = with_boxes(world_map, n)
+        for robot, urdf, plan in REAL:
+            steps = read_plan(REPO / "tests" / "simulator" / "data" / plan)
+            runs = []
+            for _ in range(repeat):
+                cpu0 = time.process_time()
+                report = run_plan(m, urdf, steps, record=False)
+                runs.append((report, time.process_time() - cpu0))
+            report = runs[0][0]
+            sim = statistics.median(r.sim_time for r, _ in runs)
+            rtf = sim / statistics.median(r.wall_time for r, _ in runs)
+            rtf_cpu = sim / statistics.median(c for _, c in runs)
+            done = sum(s.outcome == "done" for s in report.steps)
+            failed = report.failed_step
+            if n == 0:
+                ok = ok and report.success and rtf_cpu >= REAL_TARGET
+            rows.append(
+                [
+                    robot,
+                    urdf.name,
+                    "paper world" if n == 0 else f"+{n} boxes",
+                    f"{sim:.1f}",
+                    f"{statistics.median(r.wall_time for r, _ in runs):.2f}",
+                    f"{rtf:.0f}x",
+                    f"{rtf_cpu:.0f}x" + (" ok" if n == 0 and rtf_cpu >= REAL_TARGET else ""),
+                    f"{done} of {report.total_steps}",
+                    f"{' '.join(failed.step)}: {failed.reason}" if failed else "-",
+                ]
+            )
     print()
     _table(header, rows, markdown)
-    print(f"target (real URDFs): every plan succeeds at >= {REAL_TARGET:.0f}x (CPU): {'met' if ok else 'NOT met'}")
+    verdict = "met" if ok else "NOT met"
+    print(f"target (real URDFs, paper world): every plan succeeds at >= {REAL_TARGET:.0f}x (CPU): {verdict}")
     return ok
 
 
