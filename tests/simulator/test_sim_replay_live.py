@@ -22,23 +22,8 @@ def run(plan_runs):
     return report, plan_runs.frames[("amigo", "amigo-paper-plan.json")]
 
 
-def test_streamed_frames_carry_the_doors_state_and_the_contacts(run):
-    report, frames = run
-    assert frames and all(set(f) == {"time", "poses", "doors", "contacts"} for f in frames)
-    states = [f["doors"]["door1"] for f in frames]
-    assert states[0] == ["closed", "closed", f"{DOOR_COLOURS['closed']:06x}"]
-    assert {s[0] for s in states} >= {"closed", "opening", "open"}
-    pressed = next(e["time"] for e in report.door_events if e["event"] == "pressed")
-    assert f"open until t={pressed + 45.0:.0f} s" in {s[1] for s in states}
-    grasp = next(s for s in report.steps if s.step[0] == "!grasp")
-    during = [f for f in frames if grasp.started_at <= f["time"] <= grasp.started_at + grasp.sim_time]
-    assert any(f["contacts"] for f in during)
-    assert not any(f["contacts"] for f in frames if f["time"] < grasp.started_at)
-
-
-@pytest.mark.browser
-def test_the_live_viewer_colours_the_door_and_shows_the_contacts(run, tmp_path, chromium):
-    report, frames = run
+def _live_page(report, tmp_path, chromium):
+    """A page with the site's live viewer holding the run's scene (no frames yet), and its errors."""
     scene = [base64.b64encode(c).decode("ascii") for c in scene_commands(report.recording, animate=False)]
     page_file = tmp_path / "live.html"
     page_file.write_text(
@@ -56,6 +41,27 @@ window.liveViewer.scene({json.dumps(scene)}).then(function () {{ window.sceneRea
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.goto(page_file.as_uri())
     page.wait_for_function("window.sceneReady === true", timeout=30000)
+    return page, errors
+
+
+def test_streamed_frames_carry_the_doors_state_and_the_contacts(run):
+    report, frames = run
+    assert frames and all(set(f) == {"time", "poses", "doors", "contacts"} for f in frames)
+    states = [f["doors"]["door1"] for f in frames]
+    assert states[0] == ["closed", "closed", f"{DOOR_COLOURS['closed']:06x}"]
+    assert {s[0] for s in states} >= {"closed", "opening", "open"}
+    pressed = next(e["time"] for e in report.door_events if e["event"] == "pressed")
+    assert f"open until t={pressed + 45.0:.0f} s" in {s[1] for s in states}
+    grasp = next(s for s in report.steps if s.step[0] == "!grasp")
+    during = [f for f in frames if grasp.started_at <= f["time"] <= grasp.started_at + grasp.sim_time]
+    assert any(f["contacts"] for f in during)
+    assert not any(f["contacts"] for f in frames if f["time"] < grasp.started_at)
+
+
+@pytest.mark.browser
+def test_the_live_viewer_colours_the_door_and_shows_the_contacts(run, tmp_path, chromium):
+    report, frames = run
+    page, errors = _live_page(report, tmp_path, chromium)
     door_colour = """() => {
         let colour = null;
         window.liveViewer.viewer.scene_tree.find(["meshcat", "world", "door1"]).object.traverse((o) => {
@@ -90,23 +96,7 @@ def test_the_live_viewer_follows_the_robot_and_has_an_overview(run, tmp_path, ch
     """Follow mode keeps the robot where the scene framed it while it drives across the map; the
     overview shows the whole ground slab and leaves the camera still while the robot moves."""
     report, frames = run
-    scene = [base64.b64encode(c).decode("ascii") for c in scene_commands(report.recording, animate=False)]
-    page_file = tmp_path / "live.html"
-    page_file.write_text(
-        f"""<!DOCTYPE html><html><head><meta charset="utf-8"></head><body>
-<div id="pane" style="width: 640px; height: 480px"></div>
-<script src="{LIVE_JS.as_uri()}"></script>
-<script>
-window.liveViewer = new LiveViewer(document.getElementById("pane"), "{VIEWER_JS.as_uri()}");
-window.liveViewer.scene({json.dumps(scene)}).then(function () {{ window.sceneReady = true; }});
-</script></body></html>""",
-        encoding="utf-8",
-    )
-    page = chromium.new_page(viewport={"width": 700, "height": 520})
-    errors: list[str] = []
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    page.goto(page_file.as_uri())
-    page.wait_for_function("window.sceneReady === true", timeout=30000)
+    page, errors = _live_page(report, tmp_path, chromium)
     base = "amigo/base"
     assert page.evaluate("() => [window.liveViewer.view, window.liveViewer.robot]") == ["follow", base]
     start = frames[0]["poses"][base]
