@@ -128,9 +128,10 @@ def test_a_region_pose_too_close_for_amigo_s_parked_arms_is_stood_back_from(deli
 
 
 def test_an_arm_stopped_by_furniture_names_what_stopped_it(deliberation, sources, kitchen):
-    """The real Amigo (its URDF, meshes and all) reaching from cupboard1's region for the drink on the
-    dishwasher goes up into the wall cupboard's door above it: the path check finds no clear posture to
-    go by, the motors meet the door, and the step names it, with the link and the force."""
+    """The real Amigo (its URDF, meshes and all) reaching from cupboard1's region for the drink in the
+    middle of the dishwasher's top (0.28 m behind its front) sweeps its hand into the dishwasher's door
+    (door11, the front): the path check finds no clear posture to go by, the motors meet the door, and
+    the step names it, with the link and the force."""
     from tests.paper import AMIGO
 
     params = {"knowrob:objectActedOn": str(IAS.drink1), "knowrob:toLocation": str(IAS["cupboard9-top"])}
