@@ -2,8 +2,9 @@
 
 For Amigo's and the Care-O-bot's paper plans (``tests/simulator/data``) on ``fixtures/environment/
 paper-world.owl``: simulated time, wall time of the run (world build included, map parsing not), their
-ratio (real-time factor, one core), CPU time and its ratio (steadier on a shared machine), physics steps per wall second, and the time and size of writing the meshcat replay. The
-median of ``--repeat`` runs is kept.
+ratio (real-time factor, one core), CPU time and its ratio (steadier on a shared machine), physics
+steps per wall second, and the time and size of writing the meshcat replay. The median of ``--repeat``
+runs is kept.
 
 Then the scale series: the same runs in the paper world with 50, 200 and 800 more static boxes
 (``simulator.clutter.with_boxes``), as real-time factors (wall and CPU), against the targets: the paper

@@ -175,64 +175,87 @@ PATH_RESOLUTION = 0.05  # rad (m for a lift): joint-space spacing of the configu
 PATH_PENETRATION = 0.005  # m: deeper than this into something counts as a collision on the way
 
 
-def path_obstacle(
-    ctx: ExecutionContext, arm: ArmSpec, targets: dict[str, float], *, ignore: Iterable[str] = ()
-) -> str | None:
-    """What the arm (or what it holds) would run into on the straight joint-space way to ``targets``:
-    configurations along it are set and the arm's links measured against the bodies near it (PyBullet's
-    broad phase), the robot's own other links included (self-collision); None when the way is free."""
-    robot, b = ctx.robot, ctx.bullet
-    names = list(targets)
-    start = np.array(robot.positions(names))
-    goal = np.array([targets[n] for n in names])
-    arm_links = robot.links_of(arm.gripper_links) | {robot.joint(n) for n in arm.joints}
-    skip = {ctx.world.bodies[n] for n in ignore if n in ctx.world.bodies}
-    held = [ctx.world.bodies[h.object] for a, h in ctx.holding.items() if a == arm.symbol]
-    skip |= {ctx.world.bodies[h.object] for h in ctx.holding.values()}
-    if not ctx.platform.planar_base:  # the stand-ins' box arms overlap the tray's slot (see _own_links)
-        skip |= {ctx.world.bodies[o] for o in ctx.on_tray if o in ctx.world.bodies}
-    own = sorted(_own_links(ctx, arm))
-    links = sorted(arm_links)
-    kinds = {"static", "door", "dynamic"}
-    info = ctx.world.info
+class ArmClearance:
+    """What an arm may touch, measured where it is now: configurations of ``names`` (the arm's joints,
+    its lift) are then set one by one and :meth:`blocked` says what the arm (or what it holds) would run
+    into there. The arm's links are measured against the bodies near them (PyBullet's broad phase) and
+    against the robot's own other arm and tray (self-collision); what the arm already touches where it
+    is may be touched on the way out, not pushed into further. :meth:`restore` puts the arm back."""
 
-    def touching() -> dict[int, float]:
+    def __init__(self, ctx: ExecutionContext, arm: ArmSpec, names: Sequence[str], ignore: Iterable[str] = ()) -> None:
+        robot = ctx.robot
+        self.ctx, self.robot, self.names = ctx, robot, list(names)
+        self.dofs = [robot.joint(n) for n in self.names]
+        self.saved = robot.positions(self.names)
+        bodies = ctx.world.bodies
+        self.links = sorted(robot.links_of(arm.gripper_links) | {robot.joint(n) for n in arm.joints})
+        skip = {bodies[n] for n in ignore if n in bodies}
+        self.held = [bodies[h.object] for a, h in ctx.holding.items() if a == arm.symbol]
+        skip |= {bodies[h.object] for h in ctx.holding.values()}
+        if not ctx.platform.planar_base:  # the stand-ins' box arms overlap the tray's slot (see _own_links)
+            skip |= {bodies[o] for o in ctx.on_tray if o in bodies}
+        self.skip = skip
+        self.own = sorted(_own_links(ctx, arm))
+        self.depth_now = self._touching()
+        self.self_now = _self_depths(robot, self.links, self.own)
+
+    def _touching(self) -> dict[int, float]:
         """The deepest penetration of the arm's links into each body near them (pair by pair)."""
+        info, robot = self.ctx.world.info, self.robot
         depth: dict[int, float] = {}
-        for body, pairs in robot.near_links(links, 0.01).items():
-            if body in info and info[body].kind in kinds and body not in skip:
+        for body, pairs in robot.near_links(self.links, 0.01).items():
+            if body in info and info[body].kind in _PATH_KINDS and body not in self.skip:
                 d = min((float(c[8]) for c in robot.link_points(pairs, body, 0.0)), default=0.0)
                 if d < 0.0:
                     depth[body] = d
         return depth
 
-    def self_touching() -> dict[int, float]:
-        return _self_depths(robot, links, own)
-
-    saved = {n: float(v) for n, v in zip(names, start)}
-    # What the arm already touches where it is may be touched on the way out, not pushed into further.
-    depth_now = touching()
-    self_now = self_touching()
-    samples = max(1, int(math.ceil(float(np.max(np.abs(goal - start), initial=0.0)) / PATH_RESOLUTION)))
-    try:
-        for k in range(1, samples + 1):
-            q = start + (goal - start) * (k / samples)
-            robot.reset_joints([robot.joint(n) for n in names], q)  # one call, not one per joint
-            for body, d in sorted(touching().items()):
-                if d < depth_now.get(body, 0.0) - PATH_PENETRATION:
+    def blocked(self, q: Sequence[float]) -> str | None:
+        """What the arm runs into with ``names`` at ``q``; None when nothing (the arm stays there)."""
+        ctx, robot, b = self.ctx, self.robot, self.ctx.bullet
+        info = ctx.world.info
+        robot.reset_joints(self.dofs, q)  # one call, not one per joint
+        for body, d in sorted(self._touching().items()):
+            if d < self.depth_now.get(body, 0.0) - PATH_PENETRATION:
+                return info[body].name
+        for obj in self.held:  # what the hand carries, against the world
+            lo, hi = ctx.world.aabb(obj)
+            for body in ctx.world.in_box(lo - 0.01, hi + 0.01, _PATH_KINDS, exclude=obj):
+                if body not in self.skip and any(c[8] < -PATH_PENETRATION for c in b.getClosestPoints(obj, body, 0.0)):
                     return info[body].name
-            for obj in held:  # what the hand carries, against the world
-                lo, hi = ctx.world.aabb(obj)
-                for body in ctx.world.in_box(lo - 0.01, hi + 0.01, ("static", "door", "dynamic"), exclude=obj):
-                    if body not in skip and any(c[8] < -PATH_PENETRATION for c in b.getClosestPoints(obj, body, 0.0)):
-                        return info[body].name
-            for other, d in sorted(self_touching().items()):
-                if d < self_now.get(other, 0.0) - PATH_PENETRATION:
-                    return f"{ctx.platform.name}'s own {robot.link_name(other)}"
+        for other, d in sorted(_self_depths(robot, self.links, self.own).items()):
+            if d < self.self_now.get(other, 0.0) - PATH_PENETRATION:
+                return f"{ctx.platform.name}'s own {robot.link_name(other)}"
+        return None
+
+    def segment(self, a: Sequence[float], z: Sequence[float]) -> str | None:
+        """What the arm runs into on the straight joint-space way from ``a`` to ``z`` (``a`` not checked),
+        configurations ``PATH_RESOLUTION`` apart; None when the way is free."""
+        start, goal = np.asarray(a, dtype=float), np.asarray(z, dtype=float)
+        samples = max(1, int(math.ceil(float(np.max(np.abs(goal - start), initial=0.0)) / PATH_RESOLUTION)))
+        for k in range(1, samples + 1):
+            hit = self.blocked(start + (goal - start) * (k / samples))
+            if hit is not None:
+                return hit
+        return None
+
+    def restore(self) -> None:
+        self.robot.reset_joints(self.dofs, self.saved)
+
+
+_PATH_KINDS = ("static", "door", "dynamic")
+
+
+def path_obstacle(
+    ctx: ExecutionContext, arm: ArmSpec, targets: dict[str, float], *, ignore: Iterable[str] = ()
+) -> str | None:
+    """What the arm (or what it holds) would run into on the straight joint-space way to ``targets``
+    (:class:`ArmClearance`); None when the way is free."""
+    check = ArmClearance(ctx, arm, list(targets), ignore)
+    try:
+        return check.segment(check.saved, [targets[n] for n in check.names])
     finally:
-        for n, v in saved.items():
-            b.resetJointState(robot.body, robot.joint(n), v)
-    return None
+        check.restore()
 
 
 def _self_depths(robot: Robot, links: list[int], own: list[int]) -> dict[int, float]:
@@ -286,11 +309,17 @@ def go(
     ctx: ExecutionContext, arm: ArmSpec, ik: IkResult, *, what: str, speed: float = 1.0, ignore: Iterable[str] = ()
 ) -> None:
     """The arm to the IK solution in joint space; when the straight way would run into something, by way
-    of a clear posture (lifted, then the arm's parking or reaching posture), else a failure naming it."""
+    of a clear posture (lifted, then the arm's parking or reaching posture), else along a collision-free
+    path searched in joint space (``arm_paths``, OMPL's RRT-Connect), else a failure naming it."""
     targets = joints_of(arm, ik)
     blocked = path_obstacle(ctx, arm, targets, ignore=ignore)
     if blocked is not None:
         route = _detour(ctx, arm, targets, ignore)
+        if route is None:
+            from .arm_paths import plan_arm_path
+
+            planned = plan_arm_path(ctx, arm, targets, ignore=ignore)
+            route = planned[:-1] if planned is not None else None
         body = ctx.world.bodies.get(blocked)
         movable = body is not None and ctx.world.info[body].kind == "dynamic"
         if route is None and (movable or body is None):

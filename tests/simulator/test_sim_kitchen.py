@@ -127,19 +127,41 @@ def test_a_region_pose_too_close_for_amigo_s_parked_arms_is_stood_back_from(deli
     assert 0.05 <= back <= 0.3
 
 
-def test_an_arm_stopped_by_furniture_names_what_stopped_it(deliberation, sources, kitchen):
-    """The real Amigo (its URDF, meshes and all) reaching from cupboard1's region for the drink in the
-    middle of the dishwasher's top (0.28 m behind its front) sweeps its hand into the dishwasher's door
-    (door11, the front): the path check finds no clear posture to go by, the motors meet the door, and
-    the step names it, with the link and the force."""
+def _amigo_steps(deliberation, sources):
     from tests.paper import AMIGO
 
     params = {"knowrob:objectActedOn": str(IAS.drink1), "knowrob:toLocation": str(IAS["cupboard9-top"])}
     result = deliberation.instantiate(TASK, AMIGO, str(KITCHEN), sources, params=params)
-    steps = [tuple(map(str, s)) for s in result.plans[result.chosen].steps]
+    return [tuple(map(str, s)) for s in result.plans[result.chosen].steps]
+
+
+REAL_AMIGO = FIXTURES / "corpus" / "robots" / "amigo" / "amigo.urdf"
+
+
+def test_the_real_amigo_picks_the_drink_by_a_path_round_the_dishwasher_s_front(deliberation, sources, kitchen):
+    """The real Amigo (its URDF, meshes and all) reaching from cupboard1's region for the drink in the
+    middle of the dishwasher's top (0.28 m behind its front): the straight way and every clear posture
+    sweep the hand into the dishwasher's front (door11), so the arm takes a path searched in joint space
+    (OMPL's RRT-Connect); the drink is grasped and put on cupboard9."""
+    steps = _amigo_steps(deliberation, sources)
+    report = run_plan(kitchen, REAL_AMIGO, steps, record=False)
+    failed = report.failed_step
+    assert report.success, f"{' '.join(failed.step)}: {failed.reason}" if failed else report.checks
+    grasp = next(s for s in report.steps if s.step[0] == "!grasp")
+    assert "contacts on both sides" in grasp.reason
+    release = next(s for s in report.steps if s.step[0] == "!release")
+    assert "came to rest on cupboard9" in release.reason
+
+
+def test_an_arm_stopped_by_furniture_names_what_stopped_it(deliberation, sources, kitchen, monkeypatch):
+    """The same reach with the path search given no checks to make: the arm goes the straight way, the
+    motors meet the dishwasher's front, and the step names it, with the link and the force."""
+    import simulator.process_modules.arm_paths as arm_paths
+
+    monkeypatch.setattr(arm_paths, "CHECKS", 0)
+    steps = _amigo_steps(deliberation, sources)
     reach = next(k for k, s in enumerate(steps) if s[0] == "!move-arm-to")
-    urdf = FIXTURES / "corpus" / "robots" / "amigo" / "amigo.urdf"
-    report = run_plan(kitchen, urdf, steps[: reach + 1], record=False, goal=("drink1", "dishwasher0"))
+    report = run_plan(kitchen, REAL_AMIGO, steps[: reach + 1], record=False, goal=("drink1", "dishwasher0"))
     failed = report.failed_step
     assert failed is not None and failed.step == steps[reach]
     assert failed.reason.startswith("amigo-arm-left was stopped on its way to drink1-pose"), failed.reason
