@@ -11,6 +11,7 @@ gives the same path on any machine, busy or not."""
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Iterable, Sequence
 
 from ..platforms import ArmSpec
@@ -19,6 +20,9 @@ from .context import ExecutionContext
 
 CHECKS = 6000  # configuration checks one search may make (each ~0.1-0.5 ms): bounded cost
 SEED = 7
+# OMPL's random numbers come from one process-wide generator: searches of simulations running in
+# threads of one process (the in-process jobs) take turns, so that each starts from the same seed.
+_SEARCH = threading.Lock()
 
 
 def plan_arm_path(
@@ -61,9 +65,10 @@ def plan_arm_path(
         for k in range(len(names)):
             start[k], goal[k] = start_q[k], goal_q[k]
         setup.setStartAndGoalStates(start, goal)
-        setup.setPlanner(og.RRTConnect(info))
-        ou.RNG.setSeed(SEED)
-        solved = setup.solve(ob.PlannerTerminationCondition(lambda: checks[0] >= CHECKS))
+        with _SEARCH:
+            ou.RNG.setSeed(SEED)
+            setup.setPlanner(og.RRTConnect(info))
+            solved = setup.solve(ob.PlannerTerminationCondition(lambda: checks[0] >= CHECKS))
         if not solved or not setup.haveExactSolutionPath():
             return None
         path = setup.getSolutionPath()

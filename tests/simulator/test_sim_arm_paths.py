@@ -6,6 +6,8 @@ at the target, is the same when searched again, and a target that is itself bloc
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -20,15 +22,20 @@ from simulator.world import World
 from tests.simulator.conftest import REPO
 
 
-@pytest.fixture(scope="module")
-def at_cabinet():
+def _at_cabinet() -> ExecutionContext:
     world_map = read_semantic_map(REPO / "fixtures" / "environment" / "paper-world.owl")
     world = World(world_map)
     robot = Robot(world.bullet, PLATFORMS["amigo"])
     world.attach_robot(robot, world_map.regions["cabinet1-reachable-space"].pose)
     world.step(10)
-    yield ExecutionContext(world, robot, region="cabinet1-reachable-space")
-    world.close()
+    return ExecutionContext(world, robot, region="cabinet1-reachable-space")
+
+
+@pytest.fixture(scope="module")
+def at_cabinet():
+    ctx = _at_cabinet()
+    yield ctx
+    ctx.world.close()
 
 
 def _targets(ctx, arm, blocked_goal: bool):
@@ -72,3 +79,30 @@ def test_a_blocked_target_or_no_checks_left_gets_no_path(at_cabinet, monkeypatch
     (free, *_) = _targets(ctx, arm, blocked_goal=False)
     monkeypatch.setattr(arm_paths, "CHECKS", 0)
     assert plan_arm_path(ctx, arm, free) is None
+
+
+def test_searches_in_threads_find_the_paths_a_lone_search_finds(at_cabinet):
+    """Simulations of in-process jobs run in threads of one process, and OMPL's random numbers come from
+    one process-wide generator: concurrent searches still give each the path it gets alone."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    arm = at_cabinet.arm("amigo-arm-right")
+    targets = _targets(at_cabinet, arm, blocked_goal=False)[:4]
+    alone = [plan_arm_path(at_cabinet, arm, q) for q in targets]
+    others = [_at_cabinet() for _ in range(2)]
+    try:
+
+        def search(ctx):
+            return [plan_arm_path(ctx, ctx.arm("amigo-arm-right"), q) for q in targets]
+
+        interval = sys.getswitchinterval()
+        sys.setswitchinterval(1e-6)  # threads take turns as often as they can
+        try:
+            with ThreadPoolExecutor(2) as pool:
+                results = list(pool.map(search, others))
+        finally:
+            sys.setswitchinterval(interval)
+    finally:
+        for ctx in others:
+            ctx.world.close()
+    assert results == [alone, alone]
