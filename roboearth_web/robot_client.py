@@ -147,9 +147,12 @@ class RobotClient:
         """The chosen plan as CRAM Plan Language (Lisp text)."""
         return self.request("GET", _plan_url(plan) + "cpl", accept="text/x-lisp")[2]
 
-    def simulate(self, plan: dict | int | str, *, plan_index: int | None = None) -> dict:
-        """Ask for a simulation of the plan (default: the chosen one); returns the queued job."""
-        body = {} if plan_index is None else {"plan_index": plan_index}
+    def simulate(self, plan: dict | int | str, *, plan_index: int | None = None, model: str | None = None) -> dict:
+        """Ask for a simulation of the plan (default: the chosen one) on the robot's URDF (``model``
+        "urdf") or the stand-in ("box"; default: the site's choice); returns the queued job."""
+        body: dict[str, Any] = {} if plan_index is None else {"plan_index": plan_index}
+        if model is not None:
+            body["model"] = model
         return self.request("POST", _plan_url(plan) + "simulations/", body)[2]
 
     def simulation(self, job_or_id: dict | int | str) -> dict:

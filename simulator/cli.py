@@ -79,9 +79,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     record = _writable(args.record, "replay") if args.record else None
     steps = read_plan(args.plan)
     progress = None if args.quiet else _progress_bar(sys.stderr)
+    robot = args.robot
+    if str(robot).endswith((".owl", ".rdf", ".ttl")):
+        from .srdl_reader import platform_from_srdl
+
+        robot = platform_from_srdl(robot, box_model=args.box_model)
     report = run_plan(
         args.environment,
-        args.robot,
+        robot,
         steps,
         progress=progress,
         record=record is not None,
@@ -149,7 +154,16 @@ def build_parser() -> ArgumentParser:
     run.add_argument(
         "--environment", required=True, help="semantic map (OWL), e.g. fixtures/environment/paper-world.owl"
     )
-    run.add_argument("--robot", required=True, help="amigo, cob3-4, or an SRDL file of one of them")
+    run.add_argument(
+        "--robot",
+        required=True,
+        help="amigo, cob3-4 (the stand-in models), a URDF, or an SRDL file: one naming its URDF "
+        "(core:urdfModel, as urdf2srdl writes it) runs on that URDF when it lies beside the SRDL "
+        "(or in a folder named after it)",
+    )
+    run.add_argument(
+        "--box-model", action="store_true", help="run an SRDL's robot on the project's stand-in model, not its URDF"
+    )
     run.add_argument("--plan", required=True, help="the planner's --json output or a SHOP plan file")
     run.add_argument("--record", metavar="REPLAY.html", help="write a self-contained meshcat replay")
     run.add_argument("--json", action="store_true", help="print the report as JSON")

@@ -137,6 +137,9 @@ def urdf_to_srdl(
     g.add((robot, RDF.type, OWL.NamedIndividual))
     g.add((robot, RDF.type, robot_class))
     g.add((robot, COMP.succeedingLink, link_iri(model.root)))
+    # the URDF it was made from, by file name: the simulator runs the robot on it where it is found
+    # (simulator.srdl_reader.platform_from_srdl; the site looks in the corpus' robots folder)
+    g.add((robot, CORE.urdfModel, Literal(model.source.replace("\\", "/").rsplit("/", 1)[-1])))
 
     for link in model.links:
         iri = link_iri(link)

@@ -341,7 +341,10 @@ class PlanSimulateApi(PlanningApi):
         serializer = SimulationInputSerializer(data=request.data)
         serializer.is_valid(raise_exception=True)
         job = services.simulation_job_create(
-            plan_run=run, plan_index=serializer.validated_data.get("plan_index"), user=request.user
+            plan_run=run,
+            plan_index=serializer.validated_data.get("plan_index"),
+            user=request.user,
+            model=serializer.validated_data.get("model"),
         )
         return _accepted(request, job)
 

@@ -135,6 +135,13 @@ class SimulationInputSerializer(serializers.Serializer):
     plan_index = serializers.IntegerField(
         required=False, allow_null=True, min_value=0, max_value=10_000, help_text="0-based; default: the chosen plan"
     )
+    model = serializers.ChoiceField(
+        choices=["urdf", "box"],
+        required=False,
+        allow_null=True,
+        help_text='"urdf": the URDF the robot\'s document names (core:urdfModel), meshes and all; "box": the '
+        "project's faster stand-in model; default: the site's SIMULATION_MODEL",
+    )
 
 
 class SimulationStepSerializer(serializers.Serializer):

@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from django.conf import settings
 from django.urls import reverse
 
 from planner.deliberation.errors import DeliberationError
@@ -477,6 +478,37 @@ def _environment_revision(plan_run: PlanRun) -> Revision:
     return revision
 
 
+SIMULATION_MODELS = ("urdf", "box")
+
+
+def simulation_robot(plan_run: PlanRun, model: str | None = None):
+    """What the simulator runs a plan run's robot on: with ``model`` "urdf" (the default,
+    ``settings.SIMULATION_MODEL``), the URDF the robot's document names (``core:urdfModel``, as
+    ``urdf2srdl`` writes it), found in the corpus' robots folder with its meshes; with "box", or when the
+    document names none that is found, the project's stand-in model of the robot, by name. The run's
+    report says which model ran."""
+    from planner.owl.names import local_name
+    from roboearth_web.knowledge.corpus import CorpusNotFound, robots_dir
+    from roboearth_web.knowledge.services import revision_graph
+    from simulator.srdl_reader import find_urdf, srdl_urdf_model
+
+    model = model or getattr(settings, "SIMULATION_MODEL", "urdf")
+    if model not in SIMULATION_MODELS:
+        raise PlanRequestError(f"model must be one of {', '.join(SIMULATION_MODELS)}, not {model!r}")
+    name = local_name(plan_run.robot_iri)
+    if model == "box":
+        return name
+    revision = selectors.plan_run_revision(run=plan_run, role="robot", iri=plan_run.robot_iri)
+    urdf = srdl_urdf_model(revision_graph(revision, slug=revision.document.slug)) if revision else None
+    if not urdf:
+        return name
+    try:
+        folder = robots_dir()
+    except CorpusNotFound:
+        return name
+    return find_urdf(urdf, [folder]) or name
+
+
 def _simulation_index(plan_run: PlanRun, plan_index: int | None) -> int:
     if not plan_run.plans:
         raise PlanRequestError(f"plan run {plan_run.pk} has no plan to simulate")
@@ -494,6 +526,7 @@ def simulation_run_create(
     progress: Callable[[int, int, tuple], None] | None = None,
     live=None,
     max_replans: Any = None,
+    model: str | None = None,
 ) -> SimulationRun:
     """Execute plan ``plan_index`` (default: the chosen one) of ``plan_run`` in PyBullet on the exact
     environment revision it was planned on, and store the outcome. A plan that fails in simulation is a
@@ -502,7 +535,6 @@ def simulation_run_create(
     failed step is replanned from what was observed, on the knowledge the plan run read, up to
     ``max_replans`` times (default 3, 0: never); the report's ``monitoring`` lists the original plan,
     each failure with its reason, each new plan and the outcome, in order."""
-    from planner.owl.names import local_name
     from simulator.errors import SimulatorError
     from simulator.execution import RunOptions
     from simulator.learned_facts import resting_sightings
@@ -517,7 +549,7 @@ def simulation_run_create(
     try:
         monitored = execute_monitored(
             plan_run_semantic_map(plan_run, revision),  # + overlay (learned.py)
-            local_name(plan_run.robot_iri),
+            simulation_robot(plan_run, model),  # its URDF, or the stand-in model
             [tuple(s) for s in plan_run.plans[index]["steps"]],
             replanner=_replanner(plan_run, limit),
             max_replans=limit,
@@ -560,14 +592,19 @@ def simulation_job_create(
     user=None,
     time_limit: int | None = None,
     max_replans: Any = None,
+    model: str | None = None,
 ) -> Job:
     """Simulate a plan run's plan in the background; who may see the job is who may see the run (the
     caller checked that ``user`` may). Refuses at once what cannot be simulated (``PlanRequestError``).
-    ``max_replans``: how often a failed step may be replanned (default 3, 0: never; negative: refused)."""
+    ``max_replans``: how often a failed step may be replanned (default 3, 0: never; negative: refused).
+    ``model``: "urdf" (the robot's own URDF, the default) or "box" (the faster stand-in)."""
     from .tasks import simulate_task
 
     index = _simulation_index(plan_run, plan_index)
     replans = replan_limit(max_replans)
+    model = model or getattr(settings, "SIMULATION_MODEL", "urdf")
+    if model not in SIMULATION_MODELS:
+        raise PlanRequestError(f"model must be one of {', '.join(SIMULATION_MODELS)}, not {model!r}")
     _environment_revision(plan_run)
     return job_create(
         kind="simulate",
@@ -579,6 +616,7 @@ def simulation_job_create(
             "plan_run": plan_run.pk,
             "plan_index": index,
             "max_replans": replans,
+            "model": model,
             "task": plan_run.task_iri,
             "robot": plan_run.robot_iri,
             "environment": plan_run.environment_iri,
@@ -604,6 +642,7 @@ def simulation_job_work(job: Job, progress: Progress) -> dict[str, Any]:
             user=job.created_by,
             live=live_simulation(job),
             max_replans=job.params.get("max_replans"),
+            model=job.params.get("model"),
         )
     except PlanRequestError as exc:
         raise JobError(str(exc)) from exc

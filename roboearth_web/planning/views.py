@@ -116,7 +116,12 @@ def run_detail(request: HttpRequest, run: PlanRun) -> HttpResponse:
     return render(
         request,
         "planning/run_detail.html",
-        {"run": run, "tree": run.result.get("tree"), "reports": selectors.execution_report_list(run=run)},
+        {
+            "run": run,
+            "tree": run.result.get("tree"),
+            "reports": selectors.execution_report_list(run=run),
+            "simulation_model": getattr(settings, "SIMULATION_MODEL", "urdf"),
+        },
     )
 
 
@@ -145,7 +150,7 @@ def run_download(request: HttpRequest, run: PlanRun, name: str) -> HttpResponse:
 @access(PLAN_RUN)
 def run_simulate(request: HttpRequest, run: PlanRun) -> HttpResponse:
     try:
-        job = services.simulation_job_create(plan_run=run, user=request.user)
+        job = services.simulation_job_create(plan_run=run, user=request.user, model=request.POST.get("model") or None)
     except PlanRequestError as exc:
         return render(request, "planning/run_detail.html", {"run": run, "error": str(exc)}, status=400)
     except JobServiceUnavailable as exc:

@@ -201,6 +201,10 @@ CHANNEL_LAYERS = {
 }
 LIVE_ENABLED = env_bool("LIVE_ENABLED", True)
 LIVE_FRAME_RATE = float(os.environ.get("LIVE_FRAME_RATE", "12"))
+# SIMULATION_MODEL: what simulations run a robot on by default: "urdf" (the URDF its robot document
+# names, core:urdfModel, from the corpus' robots folder, meshes and all) or "box" (the project's faster
+# stand-in models). A simulate request may ask for either.
+SIMULATION_MODEL = os.environ.get("SIMULATION_MODEL", "urdf")
 # In-process jobs (no REDIS_URL) run in a pool of threads of the web process, off the request thread: a
 # submit answers at once and the job's page follows it live. JOBS_IN_PROCESS_THREADS=0 runs them inside
 # the request instead (the test settings do, so that a test sees the job done when its POST returns).

@@ -24,6 +24,9 @@ if os.environ.get("ROBOEARTH_TEST_PHASE") != "worker":
     CHANNEL_LAYERS = {"default": {"BACKEND": "channels.layers.InMemoryChannelLayer", "CONFIG": {"capacity": 1000}}}
 # in-process jobs run inside the request that submits them, unless a test (tests/live) asks for threads
 JOBS_IN_PROCESS_THREADS = env_bool("JOBS_IN_PROCESS_THREADS", False)  # noqa: F405
+# The site's own tests simulate on the stand-in models (a third of the time); the tests of the real
+# models ask for "urdf" (tests/planning/test_simulation_model.py) or run the simulator on the URDFs.
+SIMULATION_MODEL = os.environ.get("SIMULATION_MODEL", "box")  # noqa: F405
 
 # The embedded SPARQL store (RocksDB) admits one process: each test process gets its own scratch copy
 # (tests/sparql gives each of its tests a fresh one).

@@ -6,6 +6,7 @@ is simulated."""
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import pytest
 
@@ -137,3 +138,31 @@ def test_a_real_robot_s_replay_and_live_frames_have_a_base_node_the_camera_follo
     page = write_replay_html(recording)
     assert '"view":"follow"' in page.replace(" ", "") and '"robot":["cob3-4","base"]' in page.replace(" ", "")
     assert frames and all("cob3-4/base" in f["poses"] for f in frames)
+
+
+def test_an_srdl_naming_its_urdf_runs_on_it_where_it_lies(real, tmp_path, corpus, repo):
+    """``urdf2srdl`` writes the URDF's file name into the SRDL (``core:urdfModel``); ``--robot SRDL``
+    then runs the robot on that URDF when it lies beside the SRDL (or in a folder named after it, as the
+    corpus keeps one beside its meshes), and on the stand-in model otherwise or with ``--box-model``."""
+    import shutil
+
+    from simulator.srdl_reader import find_urdf, platform_from_srdl, srdl_urdf_model
+
+    out = tmp_path / "cob.owl"
+    assert main(["urdf2srdl", str(real["cob3-4"]), "-o", str(out)]) == 0
+    from rdflib import Graph
+
+    assert srdl_urdf_model(Graph().parse(out)) == "cob3-4.urdf"
+    with pytest.raises(RobotModelError, match="it names its URDF cob3-4.urdf, which was not found"):
+        platform_from_srdl(out)  # the real robot's SRDL, its URDF not beside it: said, not mapped to a stand-in
+    shutil.copytree(real["cob3-4"].parent, tmp_path / "cob3-4")  # the URDF and its meshes, beside the SRDL
+    platform = platform_from_srdl(out)
+    assert platform.planar_base and Path(platform.urdf) == tmp_path / "cob3-4" / "cob3-4.urdf"
+    # the project's own SRDL (made from the stand-in's URDF) on the stand-in when asked
+    assert not platform_from_srdl(repo / "fixtures" / "robots" / "amigo.owl", box_model=True).planar_base
+    # the committed SRDL fixtures name their URDF; the corpus has the real ones
+    assert platform_from_srdl(repo / "fixtures" / "robots" / "amigo.owl", urdf_folders=[corpus / "robots"]).planar_base
+    # only names below the folders searched
+    for name in ("../cob3-4/cob3-4.urdf", "/etc/passwd.urdf", "cob3-4.txt", ""):
+        assert find_urdf(name, [corpus / "robots"]) is None, name
+    assert find_urdf("cob3-4.urdf", [corpus / "robots"]) == corpus / "robots" / "cob3-4" / "cob3-4.urdf"
