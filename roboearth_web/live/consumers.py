@@ -102,7 +102,7 @@ class JobConsumer(_Base):
         if not summary["finished"]:  # a simulation under way: start from the scene and the robot as it is now
             scene = await asyncio.to_thread(publish.store.get, self.job_id, "scene")
             if scene:
-                await self.send_json({"type": "scene", "job": self.job_id, "commands": scene})
+                await self.send_json(publish.scene_message(self.job_id, len(scene)))
                 poses = await asyncio.to_thread(publish.store.get, self.job_id, "poses")
                 if poses and poses.get("poses"):
                     await self.send_json({"type": "frames", "frames": [dict(poses, type="frame", catch_up=True)]})

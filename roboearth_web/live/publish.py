@@ -241,6 +241,14 @@ def job_changed(job_id: int) -> None:
     live_publish(JOBS_GROUP, message)
 
 
+def scene_message(job_id: int, commands: int) -> dict[str, Any]:
+    """What tells a live page that a simulation's scene is ready: where to fetch it (``live:scene``,
+    the stored meshcat commands as JSON) and how many commands it holds."""
+    from django.urls import reverse
+
+    return {"type": "scene", "job": int(job_id), "url": reverse("live:scene", args=[int(job_id)]), "commands": commands}
+
+
 class LiveSimulation:
     """What a simulation job hands the simulator (``simulator.execution.run_plan``'s scene and frame
     callbacks): the scene once, as meshcat commands, then at ``rate`` frames per simulated second the
@@ -261,11 +269,13 @@ class LiveSimulation:
         return {"scene_callback": self.scene, "frame_callback": self.frame, "frame_rate": self.rate}
 
     def scene(self, commands: list[bytes]) -> None:
+        """The scene is kept in the store and fetched by the page over HTTP (``scene_message``): a real
+        robot's meshes make it megabytes, more than a websocket message may carry."""
         encoded = [base64.b64encode(c).decode("ascii") for c in commands]
         self.poses = {}
         store.put(self.job_id, "scene", encoded)
         store.put(self.job_id, "poses", {"time": 0.0, "poses": {}})
-        live_publish(self.group, {"type": "scene", "job": self.job_id, "commands": encoded})
+        live_publish(self.group, scene_message(self.job_id, len(encoded)))
 
     def frame(self, frame: Any) -> None:
         poses = frame.get("poses", {})

@@ -3,8 +3,8 @@ served from the site for the live viewer: no CDN, the same file the recorded rep
 
 from __future__ import annotations
 
-from django.http import FileResponse, HttpRequest, HttpResponse
-from django.views.decorators.cache import cache_control
+from django.http import FileResponse, Http404, HttpRequest, HttpResponse, JsonResponse
+from django.views.decorators.cache import cache_control, never_cache
 from django.views.decorators.http import require_GET
 
 
@@ -14,6 +14,30 @@ def meshcat_viewer_js(request: HttpRequest) -> HttpResponse:
     from simulator.replay import VIEWER_JS
 
     return FileResponse(VIEWER_JS.open("rb"), content_type="text/javascript; charset=utf-8")
+
+
+@require_GET
+@never_cache
+def job_scene(request: HttpRequest, job_id: int) -> HttpResponse:
+    """A running simulation's scene (meshcat commands, msgpack, base64), as its live page fetches it: too
+    big for a websocket message once a real robot's meshes are in it. Who may see the job may read it;
+    404 for anyone else and once the run's scene has expired from the store."""
+    from roboearth_web.jobs import selectors
+    from roboearth_web.jobs.models import Job
+    from roboearth_web.knowledge.permissions import can_view_job
+
+    from .publish import store
+
+    try:
+        job = selectors.job_get(job_id)
+    except Job.DoesNotExist:
+        raise Http404("no such job") from None
+    if not can_view_job(request.user, job):
+        raise Http404("no such job")
+    scene = store.get(job.pk, "scene")
+    if not scene:
+        raise Http404("this job has no live scene (not a simulation, or it ended over an hour ago)")
+    return JsonResponse({"job": job.pk, "commands": scene})
 
 
 # meshcat's viewer adds two <style> elements when it starts: an empty one it fills through the CSSOM

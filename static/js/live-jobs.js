@@ -243,9 +243,15 @@
       if (data.type === "job" && data.job) {
         root.setAttribute("data-live-state", "open");
         update(data.job);
-      } else if (data.type === "scene" && Array.isArray(data.commands)) {
+      } else if (data.type === "scene" && typeof data.url === "string") {
+        // the scene (megabytes with a real robot's meshes) comes over HTTP, not the websocket
         if (live) live.hidden = false;
-        ensureViewer().scene(data.commands);
+        var v = ensureViewer();
+        v.ready = false;  // frames that come meanwhile wait for the scene
+        fetch(data.url, {headers: {"Accept": "application/json"}, credentials: "same-origin"})
+          .then(function (r) { return r.ok ? r.json() : null; })
+          .then(function (scene) { if (scene && Array.isArray(scene.commands)) v.scene(scene.commands); })
+          .catch(function () { if (live) live.setAttribute("data-scene", "unavailable"); });
       } else if (data.type === "frames" && Array.isArray(data.frames)) {
         ensureViewer().apply(data.frames);
       } else if (data.type === "simulation-end" && live) {

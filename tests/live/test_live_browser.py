@@ -47,6 +47,7 @@ def test_live_viewer_moves_the_robot_before_the_job_ends_and_the_dashboard_gets_
     page.on("pageerror", lambda e: errors.append(f"job page: {e}"))
     page.on("console", lambda m: errors.append(f"job page: {m.text}") if "Content Security Policy" in m.text else None)
     page.goto(f"{daphne_server.url}/plan/runs/{cob_plan_run.pk}/")
+    page.select_option("#sim-model-choice", "urdf")  # the real Care-O-bot, meshes and all
     started = time.monotonic()
     page.click(f"form[action='/plan/runs/{cob_plan_run.pk}/simulate/'] button")
     page.wait_for_selector("#job-page")
@@ -66,6 +67,9 @@ def test_live_viewer_moves_the_robot_before_the_job_ends_and_the_dashboard_gets_
     moved = page.evaluate("window.movedWhileRunning")
     assert moved["frames"] >= 1 and moved["d"] > 0.05
     assert page.locator("#live-viewer canvas").count() >= 1
+    assert job.params["model"] == "urdf"
+    # the real robot's own links move in the viewer (the stand-in has no laser scanner link)
+    page.wait_for_function("() => !!window.liveViewer.poses['cob3-4/base_laser_front_link']", timeout=30000)
     # the camera follows the robot; the overview button switches to the whole scene and says so
     assert page.evaluate("window.liveViewer.view") == "follow"
     page.click("button[data-live-view=overview]")

@@ -65,8 +65,8 @@ def test_a_job_page_socket_gets_the_job_then_the_scene_then_only_the_poses_that_
 
         stream = publish.LiveSimulation(job.pk, rate=10)
         stream.scene([b"\x81\xa4type\xa3set"])
-        scene = await ws.receive_json_from(timeout=T)
-        assert scene == {"type": "scene", "job": job.pk, "commands": ["gaR0eXBlo3NldA=="]}
+        scene = await ws.receive_json_from(timeout=T)  # where to fetch it: scenes are too big for a message
+        assert scene == {"type": "scene", "job": job.pk, "url": f"/live/jobs/{job.pk}/scene/", "commands": 1}
         stream.frame({"time": 0.1, "poses": {"cob/base": [0, 0, 0, 0, 0, 0, 1], "bed": [1, 1, 0, 0, 0, 0, 1]}})
         stream.frame({"time": 0.2, "poses": {"cob/base": [0.1, 0, 0, 0, 0, 0, 1], "bed": [1, 1, 0, 0, 0, 0, 1]}})
         frames = []
@@ -95,7 +95,7 @@ def test_a_viewer_that_joins_mid_run_starts_from_the_scene_and_the_robot_as_it_i
         ws = _socket(f"/ws/jobs/{job.pk}/", cookie)
         await ws.connect()
         assert (await ws.receive_json_from(timeout=T))["type"] == "job"
-        assert (await ws.receive_json_from(timeout=T))["commands"] == ["kA=="]
+        assert (await ws.receive_json_from(timeout=T))["url"] == f"/live/jobs/{job.pk}/scene/"
         catch_up = await ws.receive_json_from(timeout=T)
         assert catch_up["frames"][0]["catch_up"] is True
         assert catch_up["frames"][0]["poses"] == {"cob/base": [2.0, 1.0, 0, 0, 0, 0, 1]}
@@ -189,3 +189,26 @@ def test_frames_queued_while_a_send_is_under_way_go_as_one_message_in_order():
         ("jobs", "job"),
     ]
     assert [f["time"] for f in batched[1][1]["frames"]] == [0.1, 0.2]
+
+
+def test_the_scene_is_fetched_over_http_by_those_who_may_see_the_job(users):
+    """A real robot's scene is megabytes (its meshes), more than a websocket message may carry (daphne:
+    1 MiB): the page fetches it from ``/live/jobs/<id>/scene/``, which answers who may see the job."""
+    ada, bob = users
+    job = _private_job(ada, status=Job.Status.RUNNING)
+    big = [bytes([0x90]) * 700_000, b"\x81\xa4type\xa3set"]  # 1.4 MB of commands
+    publish.LiveSimulation(job.pk, rate=10).scene(big)
+    client = Client()
+    client.force_login(ada)
+    answer = client.get(f"/live/jobs/{job.pk}/scene/")
+    assert answer.status_code == 200 and answer["Cache-Control"].startswith("max-age=0")
+    import base64
+
+    assert [base64.b64decode(c) for c in answer.json()["commands"]] == big
+    client.force_login(bob)
+    assert client.get(f"/live/jobs/{job.pk}/scene/").status_code == 404  # not his job
+    assert Client().get(f"/live/jobs/{job.pk}/scene/").status_code == 404  # nor anyone's who is not signed in
+    other = _private_job(ada)
+    client.force_login(ada)
+    assert client.get(f"/live/jobs/{other.pk}/scene/").status_code == 404  # no scene (not simulating)
+    assert client.get("/live/jobs/999999/scene/").status_code == 404

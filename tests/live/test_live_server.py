@@ -56,8 +56,14 @@ def test_a_simulation_job_streams_its_scene_and_ten_frames_per_simulated_second(
     assert messages[0]["type"] == "job" and messages[0]["job"]["id"] == job["id"]
     kinds = [m["type"] for m in messages]
     assert "scene" in kinds and kinds.index("scene") < kinds.index("frames")
-    scene = messages[kinds.index("scene")]["commands"]
-    assert len(scene) > 20  # every shape of the paper's world and the robot, as meshcat commands
+    told = messages[kinds.index("scene")]
+    assert told["url"] == f"/live/jobs/{job['id']}/scene/"
+    fetch = urllib.request.Request(
+        daphne_server.url + told["url"], headers={"Cookie": f"sessionid={session_cookie(owner)}"}
+    )
+    with urllib.request.urlopen(fetch, timeout=30) as answer:  # the scene itself comes over HTTP
+        scene = json.loads(answer.read())["commands"]
+    assert len(scene) == told["commands"] > 20  # every shape of the paper's world and the robot
 
     frames = [f for m in messages if m["type"] == "frames" for f in m["frames"] if not f.get("catch_up")]
     times = [f["time"] for f in frames]
