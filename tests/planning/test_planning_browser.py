@@ -2,6 +2,8 @@
 Playwright): from the recipe page, plan for the Care-O-bot, execute the chosen plan in the simulator
 and watch the replay."""
 
+import re
+
 import pytest
 
 from tests.paper import KB
@@ -35,6 +37,7 @@ def test_plan_simulate_and_replay_in_the_browser(chromium, live_server, django_u
     page.click("text=Execute the chosen plan in the simulator")
     page.wait_for_selector(".status-succeeded", timeout=60000)
     page.click("text=Open the simulation and its replay")
+    page.wait_for_url(re.compile(r"/plan/simulations/\d+/$"))  # a click does not wait for the page it opens
     assert "success" in page.locator("h1").inner_text()
     assert page.locator("#steps tr.cannot").count() == 0
     replay = page.wait_for_selector("iframe[title=replay]").content_frame()
