@@ -96,13 +96,7 @@ def test_a_pick_and_place_planned_on_the_derived_regions_runs_in_the_kitchen(del
     steps = [tuple(map(str, s)) for s in plan.steps]
     assert {r for s in steps if s[0] == "!move-to" for r in s[2:]} <= set(kitchen.regions)  # derived regions
     report = run_plan(kitchen, "cob3-4", steps, record=False)
-    failed = report.failed_step
-    assert report.success, f"{' '.join(failed.step)}: {failed.reason}" if failed else report.checks
-    grasp = next(s for s in report.steps if s.step[0] == "!grasp")
-    assert "contacts on both sides" in grasp.reason
-    release = next(s for s in report.steps if s.step[0] == "!release")
-    assert "came to rest on cupboard9" in release.reason
-    assert report.checks["drink_at_drop_off"]["ok"]
+    _assert_carried_to_cupboard9(report)
     assert not [s.reason for s in report.steps if s.step[0] == "!move-to" and s.reason]  # onto every pose
 
 
@@ -127,6 +121,17 @@ def test_a_region_pose_too_close_for_amigo_s_parked_arms_is_stood_back_from(deli
     assert 0.05 <= back <= 0.3
 
 
+def _assert_carried_to_cupboard9(report) -> None:
+    """The run succeeded with a physical grasp (both sides) and the drink at rest on cupboard9."""
+    failed = report.failed_step
+    assert report.success, f"{' '.join(failed.step)}: {failed.reason}" if failed else report.checks
+    grasp = next(s for s in report.steps if s.step[0] == "!grasp")
+    assert "contacts on both sides" in grasp.reason
+    release = next(s for s in report.steps if s.step[0] == "!release")
+    assert "came to rest on cupboard9" in release.reason
+    assert report.checks["drink_at_drop_off"]["ok"]
+
+
 def _amigo_steps(deliberation, sources):
     from tests.paper import AMIGO
 
@@ -144,13 +149,7 @@ def test_the_real_amigo_picks_the_drink_by_a_path_round_the_dishwasher_s_front(d
     sweep the hand into the dishwasher's front (door11), so the arm takes a path searched in joint space
     (OMPL's RRT-Connect); the drink is grasped and put on cupboard9."""
     steps = _amigo_steps(deliberation, sources)
-    report = run_plan(kitchen, REAL_AMIGO, steps, record=False)
-    failed = report.failed_step
-    assert report.success, f"{' '.join(failed.step)}: {failed.reason}" if failed else report.checks
-    grasp = next(s for s in report.steps if s.step[0] == "!grasp")
-    assert "contacts on both sides" in grasp.reason
-    release = next(s for s in report.steps if s.step[0] == "!release")
-    assert "came to rest on cupboard9" in release.reason
+    _assert_carried_to_cupboard9(run_plan(kitchen, REAL_AMIGO, steps, record=False))
 
 
 def test_an_arm_stopped_by_furniture_names_what_stopped_it(deliberation, sources, kitchen, monkeypatch):
