@@ -481,6 +481,15 @@ def _environment_revision(plan_run: PlanRun) -> Revision:
 SIMULATION_MODELS = ("urdf", "box")
 
 
+def simulation_model(model: str | None) -> str:
+    """``model``, or the site's default (``settings.SIMULATION_MODEL``); anything but "urdf" or "box"
+    is refused."""
+    model = model or getattr(settings, "SIMULATION_MODEL", "urdf")
+    if model not in SIMULATION_MODELS:
+        raise PlanRequestError(f"model must be one of {', '.join(SIMULATION_MODELS)}, not {model!r}")
+    return model
+
+
 def simulation_robot(plan_run: PlanRun, model: str | None = None):
     """What the simulator runs a plan run's robot on: with ``model`` "urdf" (the default,
     ``settings.SIMULATION_MODEL``), the URDF the robot's document names (``core:urdfModel``, as
@@ -492,9 +501,7 @@ def simulation_robot(plan_run: PlanRun, model: str | None = None):
     from roboearth_web.knowledge.services import revision_graph
     from simulator.srdl_reader import find_urdf, srdl_urdf_model
 
-    model = model or getattr(settings, "SIMULATION_MODEL", "urdf")
-    if model not in SIMULATION_MODELS:
-        raise PlanRequestError(f"model must be one of {', '.join(SIMULATION_MODELS)}, not {model!r}")
+    model = simulation_model(model)
     name = local_name(plan_run.robot_iri)
     if model == "box":
         return name
@@ -602,9 +609,7 @@ def simulation_job_create(
 
     index = _simulation_index(plan_run, plan_index)
     replans = replan_limit(max_replans)
-    model = model or getattr(settings, "SIMULATION_MODEL", "urdf")
-    if model not in SIMULATION_MODELS:
-        raise PlanRequestError(f"model must be one of {', '.join(SIMULATION_MODELS)}, not {model!r}")
+    model = simulation_model(model)
     _environment_revision(plan_run)
     return job_create(
         kind="simulate",
